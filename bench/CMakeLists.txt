@@ -1,0 +1,7 @@
+file(GLOB EOSTAB_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${EOSTAB_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${EOSTAB_WARNINGS})
+  target_link_libraries(${name} PRIVATE eostab benchmark::benchmark)
+endforeach()

@@ -1,0 +1,41 @@
+// eostab: performance metrics computed from a Trace alone.
+#pragma once
+
+#include <optional>
+
+#include "eostab/sim/trace.hpp"
+
+namespace eostab {
+
+struct MetricsOptions {
+  bool step_response{true};              ///< compute rise/settling/overshoot/peak
+  double settling_band{0.02};            ///< band as a fraction of |r_final - y0|
+  double convergence_threshold_rad{1e-3};  ///< absolute |e| threshold [rad]
+  double transient_s{5.0};               ///< steady-state window starts here [s]
+};
+
+struct Metrics {
+  // Step response (python-control step_info conventions, final value = final reference)
+  std::optional<double> rise_time_s;      ///< 10 % -> 90 % of the step
+  std::optional<double> settling_time_s;  ///< stays within the band afterwards
+  std::optional<double> overshoot_pct;
+  std::optional<double> peak_rad;         ///< max |θ|
+  std::optional<double> peak_time_s;
+  std::optional<double> convergence_time_s;  ///< |e| stays below the threshold afterwards
+  // Integrals over the whole trace (trapezoid)
+  double iae{0};   ///< ∫|e| dt [rad s]
+  double ise{0};   ///< ∫e² dt [rad² s]
+  double itae{0};  ///< ∫t|e| dt [rad s²]
+  // After the transient window
+  double rms_error_rad{0};
+  double max_abs_error_rad{0};
+  double max_observer_error{0};   ///< max |D - D̂| [rad/s^2]
+  // Control effort
+  double chattering_V_per_s{0};   ///< Σ|Δu| / duration
+  double control_rms_V{0};
+  double max_abs_u_V{0};
+};
+
+[[nodiscard]] Metrics compute_metrics(const Trace& trace, const MetricsOptions& options);
+
+}  // namespace eostab

@@ -1,0 +1,70 @@
+// eostab core: sign-correct fractional powers and switching functions.
+//
+// Freestanding: no heap, no exceptions, no RTTI, no iostreams. Templated on the
+// scalar so that the firmware build can use `float` and the simulator `double`.
+#pragma once
+
+#include <cmath>
+
+namespace eostab::core {
+
+/// sign(x) in {-1, 0, +1}.
+template <class T>
+[[nodiscard]] constexpr T sign(T x) noexcept {
+  return x > T(0) ? T(1) : (x < T(0) ? T(-1) : T(0));
+}
+
+/// |x|^r for r > 0. Never NaN for finite x: the base is made non-negative first.
+/// Used for the even-numerator powers e^(g/h-1) and ė^(p/q-1) (NOTES.md, traps).
+template <class T>
+[[nodiscard]] inline T abs_pow(T x, T r) noexcept {
+  const T ax = std::fabs(x);
+  return ax > T(0) ? T(std::pow(ax, r)) : T(0);
+}
+
+/// sig(x)^r = sign(x)·|x|^r, the real odd root of x^r for r = (odd)/(odd).
+/// std::pow of a negative base with a fractional exponent returns NaN; this
+/// keeps the sign instead (NOTES.md, "Errata and traps").
+template <class T>
+[[nodiscard]] inline T sig_pow(T x, T r) noexcept {
+  return sign(x) * abs_pow(x, r);
+}
+
+/// How the discontinuous sgn(s) of a sliding-mode law is realised.
+enum class SwitchingFunction : int {
+  kSign = 0,        ///< sgn(s): the paper's law, chattering included
+  kSaturation = 1,  ///< sat(s/φ): linear inside the boundary layer |s| < φ
+  kTanh = 2,        ///< tanh(s/φ)
+};
+
+/// sgn(s), sat(s/φ) or tanh(s/φ); φ = boundary_layer (> 0 for the smooth ones).
+template <class T>
+[[nodiscard]] inline T switching(SwitchingFunction fn, T s, T boundary_layer) noexcept {
+  switch (fn) {
+    case SwitchingFunction::kSaturation: {
+      const T v = s / boundary_layer;
+      return v > T(1) ? T(1) : (v < T(-1) ? T(-1) : v);
+    }
+    case SwitchingFunction::kTanh:
+      return T(std::tanh(s / boundary_layer));
+    case SwitchingFunction::kSign:
+    default:
+      return sign(s);
+  }
+}
+
+/// Clamp x to [-limit, limit]; limit <= 0 means "no limit".
+template <class T>
+[[nodiscard]] constexpr T clamp_symmetric(T x, T limit) noexcept {
+  if (!(limit > T(0))) return x;
+  return x > limit ? limit : (x < -limit ? -limit : x);
+}
+
+/// True when x is finite (no NaN, no infinity), without <cmath> classification
+/// macros that some freestanding libraries lack.
+template <class T>
+[[nodiscard]] constexpr bool is_finite(T x) noexcept {
+  return x == x && x - x == T(0);
+}
+
+}  // namespace eostab::core

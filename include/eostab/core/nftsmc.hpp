@@ -1,0 +1,193 @@
+// eostab core: the improved non-singular fast terminal sliding-mode controller
+// (I-NFTSMC) of the paper, and the same law with a fixed switching gain.
+//
+// Each equation lives in one function below, with its number. Real-time safe:
+// no allocation, no exceptions, constant cost per step.
+#pragma once
+
+#include "eostab/core/math.hpp"
+#include "eostab/core/types.hpp"
+
+namespace eostab::core {
+
+/// Whether the switching gain is ε + σ(D̂)γ(t) (I-NFTSMC) or ε alone.
+enum class GainMode : int {
+  kTimeVarying = 0,  ///< eq. (9): ε + σ(D̂) γ,  γ' = -k γ + N, γ(0) = F
+  kFixed = 1,        ///< "fixed switching gain" comparison of Fig. 4-5: ε only
+};
+
+template <class T>
+struct NftsmcParams {
+  T alpha{3};       ///< α > 0 of eq. (7)
+  T beta{5};        ///< β > 0 of eq. (7)
+  int g{5};         ///< positive odd integers with g/h > p/q
+  int h{3};
+  int p{7};         ///< positive odd integers with 1 < p/q < 2
+  int q{5};
+  T epsilon{1.5};   ///< ε > 0, constant switching gain [rad/s^2]
+  GainMode gain_mode{GainMode::kTimeVarying};
+  T k_per_s{1};     ///< k > 0 of γ' = -kγ + N [1/s]
+  T n_rad_s3{0};    ///< N >= 0 of γ' = -kγ + N [rad/s^3]
+  T f_rad_s2{1};    ///< F = γ(0) >= 0 [rad/s^2]
+  T sigma_threshold{T(1e-3)};  ///< σ(D̂) = 1 when |D̂| > threshold (eq. 10) [rad/s^2]
+  SwitchingFunction switching{SwitchingFunction::kSign};
+  T boundary_layer{T(0.01)};///< φ of sat(s/φ) and tanh(s/φ)
+};
+
+[[nodiscard]] constexpr bool is_positive_odd(int v) noexcept { return v > 0 && (v % 2) == 1; }
+
+template <class T>
+[[nodiscard]] constexpr ParamError validate(const NftsmcParams<T>& c) noexcept {
+  if (!(c.alpha > T(0)) || !is_finite(c.alpha)) return ParamError::kAlpha;
+  if (!(c.beta > T(0)) || !is_finite(c.beta)) return ParamError::kBeta;
+  if (!is_positive_odd(c.g)) return ParamError::kG;
+  if (!is_positive_odd(c.h)) return ParamError::kH;
+  if (!is_positive_odd(c.p)) return ParamError::kP;
+  if (!is_positive_odd(c.q)) return ParamError::kQ;
+  // 1 < p/q < 2, integer-exact: q < p < 2q
+  if (!(c.p > c.q && c.p < 2 * c.q)) return ParamError::kPOverQ;
+  // g/h > p/q  <=>  g q > p h (all positive)
+  if (!(static_cast<long long>(c.g) * c.q > static_cast<long long>(c.p) * c.h))
+    return ParamError::kGOverH;
+  if (!(c.epsilon > T(0)) || !is_finite(c.epsilon)) return ParamError::kEpsilon;
+  if (c.gain_mode == GainMode::kTimeVarying) {
+    if (!(c.k_per_s > T(0)) || !is_finite(c.k_per_s)) return ParamError::kK;
+    if (!(c.n_rad_s3 >= T(0)) || !is_finite(c.n_rad_s3)) return ParamError::kN;
+    if (!(c.f_rad_s2 >= T(0)) || !is_finite(c.f_rad_s2)) return ParamError::kF;
+    if (!(c.sigma_threshold >= T(0)) || !is_finite(c.sigma_threshold))
+      return ParamError::kSigmaThreshold;
+  } else if (c.gain_mode != GainMode::kFixed) {
+    return ParamError::kKind;
+  }
+  if (c.switching != SwitchingFunction::kSign && c.switching != SwitchingFunction::kSaturation &&
+      c.switching != SwitchingFunction::kTanh)
+    return ParamError::kSwitching;
+  if (c.switching != SwitchingFunction::kSign &&
+      (!(c.boundary_layer > T(0)) || !is_finite(c.boundary_layer)))
+    return ParamError::kBoundaryLayer;
+  return ParamError::kOk;
+}
+
+/// Exponents of the law, computed once from the integers.
+template <class T>
+struct NftsmcExponents {
+  T g_over_h;          ///< g/h
+  T g_over_h_minus_1;  ///< g/h - 1 = (g-h)/h, even numerator: |e|^(g/h-1)
+  T p_over_q;          ///< p/q
+  T p_over_q_minus_1;  ///< p/q - 1 = (p-q)/q, even numerator: |ė|^(p/q-1)
+  T two_minus_p_over_q;  ///< 2 - p/q = (2q-p)/q, odd numerator: sig(ė)^(2-p/q)
+};
+
+template <class T>
+[[nodiscard]] constexpr NftsmcExponents<T> exponents(const NftsmcParams<T>& c) noexcept {
+  const T gh = T(c.g) / T(c.h);
+  const T pq = T(c.p) / T(c.q);
+  return {gh, T(c.g - c.h) / T(c.h), pq, T(c.p - c.q) / T(c.q), T(2 * c.q - c.p) / T(c.q)};
+}
+
+/// s = e + e^(g/h)/α + ė^(p/q)/β   (eq. 7), odd roots sign-correct.
+template <class T>
+[[nodiscard]] inline T nftsmc_surface(const NftsmcParams<T>& c, const NftsmcExponents<T>& x,
+                                      T e, T e_dot) noexcept {
+  return e + sig_pow(e, x.g_over_h) / c.alpha + sig_pow(e_dot, x.p_over_q) / c.beta;
+}
+
+/// ṡ = ė + (g/(αh)) e^(g/h-1) ė + (p/(βq)) ė^(p/q-1) ë   (eq. 8).
+template <class T>
+[[nodiscard]] inline T nftsmc_surface_rate(const NftsmcParams<T>& c, const NftsmcExponents<T>& x,
+                                           T e, T e_dot, T e_ddot) noexcept {
+  return e_dot + (T(c.g) / (c.alpha * T(c.h))) * abs_pow(e, x.g_over_h_minus_1) * e_dot +
+         (T(c.p) / (c.beta * T(c.q))) * abs_pow(e_dot, x.p_over_q_minus_1) * e_ddot;
+}
+
+/// σ(D̂) = 0 when D̂ = 0, else 1   (eq. 10), realised as |D̂| > threshold
+/// (NOTES.md item 6: a literal D̂ != 0 is almost always true in floating point).
+template <class T>
+[[nodiscard]] constexpr T sigma_of(T d_hat, T threshold) noexcept {
+  return (d_hat > threshold || d_hat < -threshold) ? T(1) : T(0);
+}
+
+/// U = (1/b)[ -(βq/p)(1 + (g/(αh)) e^(g/h-1)) ė^(2-p/q) + ẍd - a x2 - D̂
+///            - (ε + σ(D̂)γ) sgn(s) ]   (eq. 9, first line).
+template <class T>
+[[nodiscard]] inline T nftsmc_law(const NftsmcParams<T>& c, const NftsmcExponents<T>& x,
+                                  const Model<T>& m, T e, T e_dot, T x2, T xd_ddot, T d_hat,
+                                  T switching_gain, T s) noexcept {
+  const T equivalent = -(c.beta * T(c.q) / T(c.p)) *
+                       (T(1) + (T(c.g) / (c.alpha * T(c.h))) * abs_pow(e, x.g_over_h_minus_1)) *
+                       sig_pow(e_dot, x.two_minus_p_over_q);
+  const T reaching = switching_gain * switching(c.switching, s, c.boundary_layer);
+  return (equivalent + xd_ddot - m.a_per_s * x2 - d_hat - reaching) / m.b_rad_s2_per_V;
+}
+
+/// γ(t+T) for γ' = -kγ + N over one period T, exactly:
+/// γ(t+T) = N/k + (γ(t) - N/k) e^(-kT)   (eq. 9, second line; solution eq. 15).
+template <class T>
+[[nodiscard]] inline T gain_advance(T gamma, T k_per_s, T n, T decay) noexcept {
+  const T g_inf = n / k_per_s;
+  return g_inf + (gamma - g_inf) * decay;
+}
+
+template <class T>
+struct NftsmcState {
+  T gamma{0};
+  T cached_dt_s{0};
+  T decay{1};  ///< e^(-kT)
+};
+
+/// The I-NFTSMC (or the fixed-gain law). Holds no observer: D̂ is an input, so
+/// the same law can be driven by the NDOB, by a perfect D (tests) or by zero.
+template <class T>
+class Nftsmc {
+ public:
+  Nftsmc() = default;
+  Nftsmc(const NftsmcParams<T>& params, const Model<T>& model) noexcept
+      : params_(params), exps_(exponents(params)), model_(model) {
+    reset();
+  }
+
+  void reset() noexcept {
+    state_ = NftsmcState<T>{};
+    state_.gamma = params_.gain_mode == GainMode::kTimeVarying ? params_.f_rad_s2 : T(0);
+  }
+
+  /// One control tick: returns the (unlimited) command and fills the status.
+  /// γ is advanced over dt_s after the command is computed.
+  T step(const Measurement<T>& y, const Reference<T>& r, T d_hat, T dt_s,
+         Status<T>& status) noexcept {
+    const T e = y.theta_rad - r.theta_rad;        // e = x1 - xd
+    const T e_dot = y.omega_rad_s - r.omega_rad_s;  // ė = x2 - xd'
+    const T s = nftsmc_surface(params_, exps_, e, e_dot);
+    T sigma = T(0);
+    T gain = params_.epsilon;
+    if (params_.gain_mode == GainMode::kTimeVarying) {
+      sigma = sigma_of(d_hat, params_.sigma_threshold);
+      gain += sigma * state_.gamma;  // ε + σ(D̂) γ
+    }
+    const T u = nftsmc_law(params_, exps_, model_, e, e_dot, y.omega_rad_s, r.alpha_rad_s2,
+                           d_hat, gain, s);
+    status.s = s;
+    status.gamma = state_.gamma;
+    status.sigma = sigma;
+    if (params_.gain_mode == GainMode::kTimeVarying && dt_s > T(0)) {
+      if (dt_s != state_.cached_dt_s) {
+        state_.cached_dt_s = dt_s;
+        state_.decay = T(std::exp(-params_.k_per_s * dt_s));
+      }
+      state_.gamma = gain_advance(state_.gamma, params_.k_per_s, params_.n_rad_s3, state_.decay);
+    }
+    return u;
+  }
+
+  [[nodiscard]] const NftsmcParams<T>& params() const noexcept { return params_; }
+  [[nodiscard]] const NftsmcExponents<T>& exps() const noexcept { return exps_; }
+  [[nodiscard]] const NftsmcState<T>& state() const noexcept { return state_; }
+
+ private:
+  NftsmcParams<T> params_{};
+  NftsmcExponents<T> exps_{};
+  Model<T> model_{};
+  NftsmcState<T> state_{};
+};
+
+}  // namespace eostab::core

@@ -1,0 +1,85 @@
+// eostab: a scenario file (TOML), validated into plain structs whose fields
+// mirror the file keys one to one. The key table lives in eostab/io/schema.hpp
+// and drives validation, `eostab list`, `--help` and docs/scenario-format.md.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "eostab/core/controller.hpp"
+#include "eostab/plant.hpp"
+#include "eostab/sim/reference.hpp"
+
+namespace eostab {
+
+enum class Integrator : int { kRk4 = 0, kEuler = 1 };
+
+struct SimulationSpec {
+  double dt_s{1e-4};               ///< integration step [s]
+  double control_period_s{1e-4};   ///< controller period, a multiple of dt_s [s]
+  double log_period_s{1e-3};       ///< logging period, a multiple of dt_s [s]
+  Integrator integrator{Integrator::kRk4};
+  double divergence_bound_rad{1e3};  ///< |θ| beyond this stops the run [rad]
+};
+
+struct MetricsSpec {
+  double settling_band{0.02};            ///< fraction of the step size
+  double convergence_threshold_rad{1e-3};  ///< |e| threshold of convergence time [rad]
+  double transient_s{5.0};               ///< window excluded from steady-state metrics [s]
+};
+
+struct ControllerSpec {
+  std::string name;  ///< `name` key, else the type
+  std::string type;  ///< "i-nftsmc", "nftsmc-fixed", "smc", "pid"
+  core::ControllerParams<double> params;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source;               ///< file path (or "<string>")
+  double duration_s{0.0};
+  MotorConstants nominal;           ///< [plant]: what controller and observer use
+  MotorConstants actual;            ///< [plant.actual]: the true plant (defaults to nominal)
+  double initial_angle_rad{0.0};
+  double initial_rate_rad_s{0.0};
+  FrictionParams friction;
+  std::vector<Disturbance> disturbances;
+  ReferenceSpec reference;
+  SimulationSpec simulation;
+  MetricsSpec metrics;
+  std::vector<ControllerSpec> controllers;
+};
+
+/// A configuration error with its location. what() is the one-line message
+/// "FILE:LINE:COL: KEY: what was expected (got VALUE)".
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(std::string file, int line, int column, std::string key, const std::string& message);
+  [[nodiscard]] const std::string& file() const noexcept { return file_; }
+  [[nodiscard]] int line() const noexcept { return line_; }
+  [[nodiscard]] int column() const noexcept { return column_; }
+  [[nodiscard]] const std::string& key() const noexcept { return key_; }
+ private:
+  std::string file_;
+  int line_;
+  int column_;
+  std::string key_;
+};
+
+/// Load and validate a scenario. `overrides` are "KEY=VALUE" strings (the CLI's
+/// --set), applied before validation: "plant.inertia_kg_m2=0.7",
+/// "controller.i-nftsmc.k=2.5" (controller by name), "disturbance.0.amplitude_rad_s2=0.2".
+/// Throws ScenarioError.
+[[nodiscard]] Scenario load_scenario_file(const std::string& path,
+                                          const std::vector<std::string>& overrides = {});
+[[nodiscard]] Scenario load_scenario_string(std::string_view text, const std::string& source_name,
+                                            const std::vector<std::string>& overrides = {});
+
+/// Number of integration steps in duration_s (rounded to the nearest step).
+[[nodiscard]] std::int64_t step_count(const Scenario& sc) noexcept;
+
+}  // namespace eostab

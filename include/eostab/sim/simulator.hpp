@@ -1,0 +1,68 @@
+// eostab: the fixed-step simulator. RK4 on the continuous plant, the command
+// held (zero-order hold) over each control period; integration step, control
+// period and logging period are separate. Time is an integer step count times
+// dt_s. Deterministic: the same scenario gives bit-identical output.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "eostab/sim/scenario.hpp"
+#include "eostab/sim/trace.hpp"
+
+namespace eostab {
+
+/// What the controller saw and did at one control tick (for replay vectors).
+struct ControlTick {
+  double t_s{0};
+  core::Measurement<double> measurement{};
+  core::Reference<double> reference{};
+  core::Status<double> status{};
+};
+
+struct SimOptions {
+  std::vector<ControlTick>* ticks{nullptr};  ///< if set, every control tick is appended
+};
+
+struct SimResult {
+  std::string controller;       ///< ControllerSpec::name
+  Trace trace;
+  bool diverged{false};
+  double diverged_time_s{0.0};  ///< time of the first bad state
+  std::string message;          ///< "controller X diverged at t = ... s: ..." when diverged
+};
+
+/// Simulate one controller of the scenario. Never throws for numerical
+/// trouble: a non-finite state or |θ| > divergence_bound_rad stops the run and
+/// is reported in the result, with the trace kept up to that point.
+[[nodiscard]] SimResult simulate(const Scenario& scenario, const ControllerSpec& controller,
+                                 const SimOptions& options = {});
+
+/// One RK4 step of x' = f(t, x) over h (classic 4-stage). f is any callable.
+template <class F, class X>
+[[nodiscard]] X rk4_step(const F& f, double t, const X& x, double h) {
+  const X k1 = f(t, x);
+  X tmp = x;
+  for (std::size_t i = 0; i < x.size(); ++i) tmp[i] = x[i] + 0.5 * h * k1[i];
+  const X k2 = f(t + 0.5 * h, tmp);
+  for (std::size_t i = 0; i < x.size(); ++i) tmp[i] = x[i] + 0.5 * h * k2[i];
+  const X k3 = f(t + 0.5 * h, tmp);
+  for (std::size_t i = 0; i < x.size(); ++i) tmp[i] = x[i] + h * k3[i];
+  const X k4 = f(t + h, tmp);
+  X out = x;
+  // x(t+h) = x + h/6 (k1 + 2 k2 + 2 k3 + k4)
+  for (std::size_t i = 0; i < x.size(); ++i)
+    out[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  return out;
+}
+
+/// One explicit Euler step, for comparison.
+template <class F, class X>
+[[nodiscard]] X euler_step(const F& f, double t, const X& x, double h) {
+  const X k1 = f(t, x);
+  X out = x;
+  for (std::size_t i = 0; i < x.size(); ++i) out[i] = x[i] + h * k1[i];
+  return out;
+}
+
+}  // namespace eostab

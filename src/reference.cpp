@@ -1,0 +1,34 @@
+#include "eostab/sim/reference.hpp"
+
+#include <cmath>
+
+namespace eostab {
+
+core::Reference<double> ReferenceSpec::at(double t) const noexcept {
+  core::Reference<double> r{};
+  const double tau = t - start_time_s;
+  switch (kind) {
+    case ReferenceKind::kStep:
+      r.theta_rad = offset_rad + (tau >= 0.0 ? amplitude_rad : 0.0);
+      break;
+    case ReferenceKind::kSine: {
+      if (tau < 0.0) {
+        r.theta_rad = offset_rad + amplitude_rad * std::sin(phase_rad);
+        break;
+      }
+      const double w = frequency_rad_s;
+      const double ph = w * tau + phase_rad;
+      r.theta_rad = offset_rad + amplitude_rad * std::sin(ph);
+      r.omega_rad_s = amplitude_rad * w * std::cos(ph);
+      r.alpha_rad_s2 = -amplitude_rad * w * w * std::sin(ph);
+      break;
+    }
+    case ReferenceKind::kRamp:
+      r.theta_rad = offset_rad + (tau >= 0.0 ? slope_rad_s * tau : 0.0);
+      r.omega_rad_s = tau >= 0.0 ? slope_rad_s : 0.0;
+      break;
+  }
+  return r;
+}
+
+}  // namespace eostab

@@ -1,0 +1,424 @@
+#include "eostab/io/schema.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace eostab::schema {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string fmt_num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+Param real(std::string key, std::string unit, double def, std::string desc, double lo = -kInf,
+           bool lo_open = false, double hi = kInf, bool hi_open = false) {
+  Param p;
+  p.key = std::move(key);
+  p.type = Type::kReal;
+  p.unit = std::move(unit);
+  p.description = std::move(desc);
+  p.default_value = def;
+  p.default_text = fmt_num(def);
+  p.min = lo;
+  p.min_open = lo_open;
+  p.max = hi;
+  p.max_open = hi_open;
+  return p;
+}
+Param positive(std::string key, std::string unit, double def, std::string desc) {
+  return real(std::move(key), std::move(unit), def, std::move(desc), 0.0, true);
+}
+Param nonneg(std::string key, std::string unit, double def, std::string desc) {
+  return real(std::move(key), std::move(unit), def, std::move(desc), 0.0, false);
+}
+Param required(Param p) {
+  p.required = true;
+  p.default_text = "required";
+  return p;
+}
+Param odd(std::string key, int def, std::string desc) {
+  Param p;
+  p.key = std::move(key);
+  p.type = Type::kOddInteger;
+  p.description = std::move(desc);
+  p.default_value = def;
+  p.default_text = std::to_string(def);
+  p.min = 1;
+  return p;
+}
+Param choice(std::string key, std::vector<std::string> choices, std::string def, std::string desc) {
+  Param p;
+  p.key = std::move(key);
+  p.type = Type::kChoice;
+  p.description = std::move(desc);
+  p.default_text = std::move(def);
+  p.choices = std::move(choices);
+  return p;
+}
+Param string(std::string key, std::string def, std::string desc) {
+  Param p;
+  p.key = std::move(key);
+  p.type = Type::kString;
+  p.description = std::move(desc);
+  p.default_text = std::move(def);
+  return p;
+}
+Param boolean(std::string key, bool def, std::string desc) {
+  Param p;
+  p.key = std::move(key);
+  p.type = Type::kBool;
+  p.description = std::move(desc);
+  p.default_value = def ? 1.0 : 0.0;
+  p.default_text = def ? "true" : "false";
+  return p;
+}
+Param type_key(const std::string& family, const std::string& value) {
+  Param p = choice("type", types_of(family), value,
+                   "selects this " + family + " type (required)");
+  p.required = true;
+  p.default_text = "required";
+  return p;
+}
+
+std::vector<Param> motor_keys(bool actual) {
+  const std::string suffix = actual ? " of the true plant (defaults to the [plant] value)" : "";
+  std::vector<Param> v{
+      positive("resistance_ohm", "ohm", 7.77, "armature resistance R" + suffix),
+      positive("torque_constant_Nm_per_A", "N·m/A", 6.0, "motor torque coefficient Km" + suffix),
+      nonneg("back_emf_V_s_per_rad", "V·s/rad", 1.2, "back-EMF coefficient Ce" + suffix),
+      positive("amplifier_gain", "V/V", 11.0, "PWM power amplifier gain Ku" + suffix),
+      positive("inertia_kg_m2", "kg·m²", 0.6, "load moment of inertia J (the paper's I)" + suffix),
+  };
+  if (actual)
+    for (Param& p : v) p.default_text = "[plant] value";
+  return v;
+}
+
+std::vector<Param> observer_keys() {
+  return {
+      choice("observer", {"ndob", "none"}, "ndob",
+             "disturbance observer: the NDOB of eq. (3), or none (D̂ = 0)"),
+      positive("observer_gain", "1/s", 100.0, "NDOB gain l of eq. (3)"),
+      choice("observer_discretization", {"exact-zoh", "euler"}, "exact-zoh",
+             "exact-zoh: exact for eq. (2) with u held and D constant over a period; euler: forward Euler of eq. (3)"),
+  };
+}
+
+std::vector<Param> switching_keys() {
+  return {
+      choice("switching", {"sign", "saturation", "tanh"}, "sign",
+             "realisation of sgn(s): the paper's sign, sat(s/φ) or tanh(s/φ)"),
+      positive("boundary_layer", "", 0.01, "φ of sat(s/φ) and tanh(s/φ)"),
+  };
+}
+
+std::vector<Param> controller_common(const std::string& type) {
+  return {
+      type_key("controller", type),
+      string("name", "the type", "name in outputs (CSV file name, metrics key); unique per scenario"),
+      nonneg("output_limit_V", "V", 0.0, "|U| limit applied by the controller, 0 = none"),
+  };
+}
+
+std::vector<Param> nftsmc_keys(bool time_varying) {
+  std::vector<Param> v{
+      positive("alpha", "", 3.0, "α of the surface, eq. (7)"),
+      positive("beta", "", 5.0, "β of the surface, eq. (7)"),
+      odd("g", 5, "positive odd integer, g/h > p/q, eq. (7)"),
+      odd("h", 3, "positive odd integer, eq. (7)"),
+      odd("p", 7, "positive odd integer, 1 < p/q < 2, eq. (7)"),
+      odd("q", 5, "positive odd integer, eq. (7)"),
+      positive("epsilon", "rad/s²", 1.5, "constant switching gain ε of eq. (9)"),
+  };
+  if (time_varying) {
+    v.push_back(positive("k", "1/s", 2.0, "decay rate k of γ' = -kγ + N, eq. (9)"));
+    v.push_back(nonneg("N", "rad/s³", 0.0, "input N of γ' = -kγ + N, eq. (9)"));
+    v.push_back(nonneg("F", "rad/s²", 1.0, "initial gain γ(0) = F, eq. (9)"));
+    v.push_back(nonneg("sigma_threshold", "rad/s²", 1e-3,
+                       "σ(D̂) of eq. (10) is 1 when |D̂| > threshold, else 0"));
+  }
+  return v;
+}
+
+template <class... Vs>
+std::vector<Param> cat(Vs... vs) {
+  std::vector<Param> out;
+  (out.insert(out.end(), vs.begin(), vs.end()), ...);
+  return out;
+}
+
+std::vector<Section> build() {
+  std::vector<Section> s;
+  s.push_back({"", "top level", "scenario identity and length",
+               {required(string("name", "", "scenario name (used for output folders)")),
+                string("description", "\"\"", "free text"),
+                required(positive("duration_s", "s", 20.0, "simulated time"))},
+               {"plant", "friction", "reference", "disturbance", "simulation", "metrics", "controller"}});
+  s.push_back({"plant", "[plant]",
+               "nominal motor constants (eq. 1-2): what the controller and observer use, and the true plant unless [plant.actual] says otherwise",
+               cat(motor_keys(false),
+                   std::vector<Param>{real("initial_angle_rad", "rad", 0.0, "θ(0)"),
+                                      real("initial_rate_rad_s", "rad/s", 0.0, "θ'(0)")}),
+               {"actual"}});
+  s.push_back({"plant.actual", "[plant.actual]",
+               "true motor constants, for internal parameter variation (the controller keeps the nominal a, b)",
+               motor_keys(true), {}});
+  s.push_back({"friction", "[friction]",
+               "bearing/brush friction torque opposing the pitch rate; part of the lumped D",
+               {choice("model", {"none", "coulomb-viscous", "stribeck", "lugre"}, "none",
+                       "friction model"),
+                nonneg("coulomb_Nm", "N·m", 0.0, "Coulomb level Tc"),
+                nonneg("static_Nm", "N·m", 0.0, "static (breakaway) level Ts, Stribeck and LuGre"),
+                positive("stribeck_velocity_rad_s", "rad/s", 0.01, "Stribeck velocity ωs"),
+                nonneg("viscous_Nm_s_per_rad", "N·m·s/rad", 0.0, "viscous coefficient Bv"),
+                nonneg("smoothing_rad_s", "rad/s", 1e-3,
+                       "φ of tanh(ω/φ) replacing sgn(ω); 0 = discontinuous sign"),
+                positive("lugre_stiffness_Nm_per_rad", "N·m/rad", 1e4, "LuGre bristle stiffness σ0"),
+                nonneg("lugre_damping_Nm_s_per_rad", "N·m·s/rad", 100.0, "LuGre bristle damping σ1")},
+               {}});
+  const auto ref_common = [](const std::string& type) {
+    return std::vector<Param>{type_key("reference", type),
+                              real("offset_rad", "rad", 0.0, "constant added to the reference"),
+                              nonneg("start_time_s", "s", 0.0, "the reference starts moving here")};
+  };
+  s.push_back({"reference.step", "[reference] type = \"step\"", "x_d = offset + amplitude for t >= start",
+               cat(ref_common("step"),
+                   std::vector<Param>{real("amplitude_rad", "rad", 1.0, "step height")}),
+               {}});
+  s.push_back({"reference.sine", "[reference] type = \"sine\"",
+               "x_d = offset + amplitude sin(ω (t - start) + phase)",
+               cat(ref_common("sine"),
+                   std::vector<Param>{real("amplitude_rad", "rad", 1.0, "amplitude"),
+                                      required(positive("frequency_rad_s", "rad/s", 0.5, "ω")),
+                                      real("phase_rad", "rad", 0.0, "phase")}),
+               {}});
+  s.push_back({"reference.ramp", "[reference] type = \"ramp\"", "x_d = offset + slope (t - start) for t >= start",
+               cat(ref_common("ramp"),
+                   std::vector<Param>{required(real("slope_rad_s", "rad/s", 0.1, "slope"))}),
+               {}});
+  const auto dist_common = [](const std::string& type) {
+    return std::vector<Param>{type_key("disturbance", type),
+                              nonneg("start_time_s", "s", 0.0, "zero before this time")};
+  };
+  s.push_back({"disturbance.sine", "[[disturbance]] type = \"sine\"",
+               "acceleration A sin(ω t + φ) added to x2' [rad/s²]",
+               cat(dist_common("sine"),
+                   std::vector<Param>{required(real("amplitude_rad_s2", "rad/s²", 0.1, "A")),
+                                      required(nonneg("frequency_rad_s", "rad/s", 3.14159, "ω")),
+                                      real("phase_rad", "rad", 0.0, "φ")}),
+               {}});
+  s.push_back({"disturbance.constant", "[[disturbance]] type = \"constant\"",
+               "constant acceleration added to x2' [rad/s²]",
+               cat(dist_common("constant"),
+                   std::vector<Param>{required(real("value_rad_s2", "rad/s²", 0.0, "value"))}),
+               {}});
+  s.push_back({"disturbance.torque-sine", "[[disturbance]] type = \"torque-sine\"",
+               "torque Td = A sin(ω t + φ), entering eq. (1) as -Td/J",
+               cat(dist_common("torque-sine"),
+                   std::vector<Param>{required(real("amplitude_Nm", "N·m", 0.0, "A")),
+                                      required(nonneg("frequency_rad_s", "rad/s", 0.0, "ω")),
+                                      real("phase_rad", "rad", 0.0, "φ")}),
+               {}});
+  s.push_back({"disturbance.torque-constant", "[[disturbance]] type = \"torque-constant\"",
+               "constant torque Td, entering eq. (1) as -Td/J",
+               cat(dist_common("torque-constant"),
+                   std::vector<Param>{required(real("value_Nm", "N·m", 0.0, "Td"))}),
+               {}});
+  s.push_back({"simulation", "[simulation]", "solver and sampling",
+               {positive("dt_s", "s", 1e-4, "fixed integration step"),
+                positive("control_period_s", "s", 1e-4,
+                         "controller period (command held between ticks, ZOH); a multiple of dt_s"),
+                positive("log_period_s", "s", 1e-3, "trace sample period; a multiple of dt_s"),
+                choice("integrator", {"rk4", "euler"}, "rk4", "fixed-step integrator"),
+                positive("divergence_bound_rad", "rad", 1e3,
+                         "|θ| beyond this (or a non-finite state) stops the run as diverged")},
+               {}});
+  s.push_back({"metrics", "[metrics]", "how the metrics are computed",
+               {real("settling_band", "", 0.02, "settling band as a fraction of the step size", 0.0,
+                     true, 1.0, true),
+                positive("convergence_threshold_rad", "rad", 1e-3,
+                         "|e| threshold of convergence_time_s"),
+                nonneg("transient_s", "s", 5.0,
+                       "window excluded from the steady-state metrics (rms/max error, observer error)")},
+               {}});
+  s.push_back({"controller.i-nftsmc", "[[controller]] type = \"i-nftsmc\"",
+               "the paper's I-NFTSMC: surface (7), law (9) with γ' = -kγ + N, σ(D̂) (10), with the NDOB (3)",
+               cat(controller_common("i-nftsmc"), nftsmc_keys(true), switching_keys(), observer_keys()),
+               {}});
+  s.push_back({"controller.nftsmc-fixed", "[[controller]] type = \"nftsmc-fixed\"",
+               "law (9) with the fixed switching gain ε (no γ): the paper's fixed-gain comparison",
+               cat(controller_common("nftsmc-fixed"), nftsmc_keys(false), switching_keys(),
+                   observer_keys()),
+               {}});
+  s.push_back({"controller.smc", "[[controller]] type = \"smc\"",
+               "traditional SMC: s = c e + ė, U = (1/b)(-c ė + ẍd - a x2 - D̂ - K sw(s) - λ s)",
+               cat(controller_common("smc"),
+                   std::vector<Param>{positive("c", "1/s", 1.0, "surface slope c"),
+                                      positive("switching_gain", "rad/s²", 1.0, "switching gain K"),
+                                      nonneg("reaching_rate", "1/s", 0.0,
+                                             "λ of the exponential reaching term -λ s")},
+                   switching_keys(), observer_keys()),
+               {}});
+  {
+    Section pid{"controller.pid", "[[controller]] type = \"pid\"",
+                "cascaded angle/rate PID of gimbal firmware, derivative on measurement, clamping anti-windup",
+                cat(controller_common("pid"),
+                    std::vector<Param>{positive("angle_kp", "1/s", 20.0, "angle-loop proportional gain"),
+                                       nonneg("angle_ki", "1/s²", 0.0, "angle-loop integral gain"),
+                                       positive("rate_kp", "V·s/rad", 2.0, "rate-loop proportional gain"),
+                                       nonneg("rate_ki", "V/rad", 10.0, "rate-loop integral gain"),
+                                       nonneg("rate_kd", "V·s²/rad", 0.0, "rate-loop derivative gain"),
+                                       nonneg("rate_limit_rad_s", "rad/s", 0.0,
+                                              "|rate command| limit, 0 = none"),
+                                       nonneg("derivative_filter_s", "s", 1e-3,
+                                              "time constant of the derivative filter"),
+                                       boolean("rate_feedforward", true,
+                                               "add the reference rate to the rate command")}),
+                {}};
+    s.push_back(std::move(pid));
+  }
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> types_of(std::string_view family) {
+  if (family == "controller") return {"i-nftsmc", "nftsmc-fixed", "smc", "pid"};
+  if (family == "disturbance") return {"sine", "constant", "torque-sine", "torque-constant"};
+  if (family == "reference") return {"step", "sine", "ramp"};
+  return {};
+}
+
+const std::vector<Section>& sections() {
+  static const std::vector<Section> table = build();
+  return table;
+}
+
+const Section& section(std::string_view path) {
+  for (const Section& s : sections())
+    if (s.path == path) return s;
+  throw std::logic_error("schema: no section " + std::string(path));
+}
+
+const Param* find(const Section& s, std::string_view key) {
+  for (const Param& p : s.params)
+    if (p.key == key) return &p;
+  return nullptr;
+}
+
+bool in_range(const Param& p, double v) {
+  if (p.min_open ? !(v > p.min) : !(v >= p.min)) return false;
+  if (p.max_open ? !(v < p.max) : !(v <= p.max)) return false;
+  return true;
+}
+
+std::string range_text(const Param& p) {
+  switch (p.type) {
+    case Type::kString: return "text";
+    case Type::kBool: return "true or false";
+    case Type::kOddInteger: return "positive odd integer";
+    case Type::kChoice: {
+      std::string out = "one of: ";
+      for (std::size_t i = 0; i < p.choices.size(); ++i) out += (i ? ", " : "") + p.choices[i];
+      return out;
+    }
+    case Type::kInteger:
+    case Type::kReal: break;
+  }
+  const bool lo = std::isfinite(p.min);
+  const bool hi = std::isfinite(p.max);
+  const std::string kind = p.type == Type::kInteger ? "integer" : "real";
+  if (!lo && !hi) return "any finite " + kind;
+  if (lo && !hi) return std::string(p.min_open ? "> " : ">= ") + fmt_num(p.min);
+  if (!lo && hi) return std::string(p.max_open ? "< " : "<= ") + fmt_num(p.max);
+  return std::string(p.min_open ? "(" : "[") + fmt_num(p.min) + ", " + fmt_num(p.max) +
+         (p.max_open ? ")" : "]");
+}
+
+std::string markdown() {
+  std::string out =
+      "# Scenario file format\n\n"
+      "Generated by `eostab list --markdown` from the same key table that validates scenario files;"
+      " do not edit by hand.\n\n"
+      "A scenario is a TOML file. Keys not listed here are rejected (with a \"did you mean\" hint),"
+      " every value is checked against its type and range, and a controller's constraints"
+      " (odd integers, 1 < p/q < 2, g/h > p/q) are checked when the file is loaded."
+      " `--set KEY=VALUE` overrides any key: `plant.inertia_kg_m2=0.7`,"
+      " `controller.NAME.KEY=VALUE` (a controller by its name, else its type),"
+      " `disturbance.INDEX.KEY=VALUE` (0-based).\n\n";
+  for (const Section& s : sections()) {
+    out += "## " + (s.path.empty() ? std::string("Top level") : "`" + s.title + "`") + "\n\n";
+    out += s.description + "\n\n";
+    out += "| key | type | unit | default | valid | description |\n|---|---|---|---|---|---|\n";
+    for (const Param& p : s.params) {
+      const char* ty = "real";
+      switch (p.type) {
+        case Type::kReal: ty = "real"; break;
+        case Type::kInteger: ty = "integer"; break;
+        case Type::kOddInteger: ty = "integer"; break;
+        case Type::kString: ty = "string"; break;
+        case Type::kChoice: ty = "string"; break;
+        case Type::kBool: ty = "boolean"; break;
+      }
+      out += "| `" + p.key + "` | " + ty + " | " + (p.unit.empty() ? "-" : p.unit) + " | " +
+             p.default_text + " | " + range_text(p) + " | " + p.description + " |\n";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+std::string text_table(const Section& s) {
+  std::size_t wk = 3, wu = 4, wd = 7, wr = 5;
+  for (const Param& p : s.params) {
+    wk = std::max(wk, p.key.size());
+    wu = std::max(wu, p.unit.size());
+    wd = std::max(wd, p.default_text.size());
+    wr = std::max(wr, range_text(p).size());
+  }
+  const auto pad = [](const std::string& v, std::size_t w) {
+    return v + std::string(w > v.size() ? w - v.size() : 0, ' ');
+  };
+  std::string out = (s.path.empty() ? std::string("top level") : s.title) + ": " + s.description + "\n";
+  out += "  " + pad("key", wk) + "  " + pad("unit", wu) + "  " + pad("default", wd) + "  " +
+         pad("valid", wr) + "  description\n";
+  for (const Param& p : s.params)
+    out += "  " + pad(p.key, wk) + "  " + pad(p.unit.empty() ? "-" : p.unit, wu) + "  " +
+           pad(p.default_text, wd) + "  " + pad(range_text(p), wr) + "  " + p.description + "\n";
+  return out;
+}
+
+std::string suggest(std::string_view bad, const std::vector<std::string>& candidates) {
+  const auto dist = [](std::string_view a, std::string_view b) {
+    std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+      cur[0] = i;
+      for (std::size_t j = 1; j <= b.size(); ++j) {
+        const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+      }
+      std::swap(prev, cur);
+    }
+    return prev[b.size()];
+  };
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(2, bad.size() / 3) + 1;
+  for (const std::string& c : candidates) {
+    const std::size_t d = dist(bad, c);
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
+}  // namespace eostab::schema

@@ -1,0 +1,81 @@
+#include "eostab/sim/trace.hpp"
+
+#include <array>
+#include <charconv>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+namespace eostab {
+
+void Trace::reserve(std::size_t n) {
+  for (auto* v : {&t_s, &theta_rad, &theta_ref_rad, &error_rad, &omega_rad_s, &u_V, &s, &d, &d_hat,
+                  &gamma})
+    v->reserve(n);
+}
+
+std::string trace_to_csv(const Trace& tr) {
+  std::string out;
+  out.reserve(tr.size() * 160 + 80);
+  out += kTraceCsvHeader;
+  out += '\n';
+  const std::array<const std::vector<double>*, 10> cols{&tr.t_s,  &tr.theta_rad, &tr.theta_ref_rad,
+                                                        &tr.error_rad, &tr.omega_rad_s, &tr.u_V,
+                                                        &tr.s,     &tr.d,         &tr.d_hat,
+                                                        &tr.gamma};
+  char buf[40];
+  for (std::size_t i = 0; i < tr.size(); ++i) {
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      if (c) out += ',';
+      // Shortest text that reads back to the same double (bit-exact round trip).
+      const auto res = std::to_chars(buf, buf + sizeof buf, (*cols[c])[i]);
+      out.append(buf, res.ptr);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+Trace trace_from_csv(const std::string& text, const std::string& source) {
+  std::istringstream in(text);
+  std::string line;
+  Trace tr;
+  int lineno = 0;
+  if (!std::getline(in, line))
+    throw std::runtime_error(source + ":1: empty file, expected the header " + kTraceCsvHeader);
+  ++lineno;
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != kTraceCsvHeader)
+    throw std::runtime_error(source + ":1: header must be " + std::string(kTraceCsvHeader));
+  std::array<std::vector<double>*, 10> cols{&tr.t_s,  &tr.theta_rad, &tr.theta_ref_rad,
+                                            &tr.error_rad, &tr.omega_rad_s, &tr.u_V,
+                                            &tr.s,     &tr.d,         &tr.d_hat,
+                                            &tr.gamma};
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const char* p = line.data();
+    const char* end = line.data() + line.size();
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      double v = 0;
+      const auto res = std::from_chars(p, end, v);
+      if (res.ec != std::errc{})
+        throw std::runtime_error(source + ":" + std::to_string(lineno) + ": column " +
+                                 std::to_string(c + 1) + " is not a number");
+      cols[c]->push_back(v);
+      p = res.ptr;
+      if (c + 1 < cols.size()) {
+        if (p == end || *p != ',')
+          throw std::runtime_error(source + ":" + std::to_string(lineno) +
+                                   ": expected 10 comma-separated columns");
+        ++p;
+      }
+    }
+    if (p != end)
+      throw std::runtime_error(source + ":" + std::to_string(lineno) + ": trailing characters");
+  }
+  return tr;
+}
+
+}  // namespace eostab
