@@ -1,0 +1,53 @@
+// eostab: the paper's reproduction (`eostab paper`). Reads the claims file
+// scenarios/paper.toml and the scenario files it names, runs them, and writes
+// DIR/metrics.json, DIR/<scenario>/<controller>.csv, DIR/figures/fig*.{png,svg}
+// and DIR/report.md. Everything is validated before anything is written.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "eostab/analysis/run.hpp"
+
+namespace eostab {
+
+struct PaperOptions {
+  std::string scenario_dir;                ///< folder with paper.toml and the scenarios
+  std::string out_dir{"paper-results"};
+  std::vector<std::string> overrides;      ///< --set KEY=VALUE, applied to every scenario
+  unsigned jobs{0};                        ///< 0 = all hardware threads
+  bool figures{true};
+  std::function<void(double)> progress;    ///< fraction done, may be empty
+};
+
+struct ClaimRow {
+  std::string text;
+  std::string source;
+  std::string scenario;   ///< scenario name (with the variant's overrides, if any)
+  std::string unit;
+  double paper{0};
+  bool has_paper{false};
+  double ours{0};
+  bool has_ours{false};
+  std::string difference;
+  bool held{false};
+  std::string reason;
+};
+
+struct PaperSummary {
+  std::vector<ScenarioRun> runs;
+  std::vector<ClaimRow> rows;
+  std::string report_markdown;
+  int claims{0};
+  int held{0};
+  bool any_diverged{false};
+};
+
+/// Throws ScenarioError (bad scenario/claims file/override) or OutputError.
+[[nodiscard]] PaperSummary run_paper(const PaperOptions& options);
+
+/// The claims table as aligned plain text (for the terminal).
+[[nodiscard]] std::string claims_text_table(const PaperSummary& summary);
+
+}  // namespace eostab
