@@ -1,6 +1,14 @@
 cmake_minimum_required(VERSION 3.25)
 project(eostab VERSION 0.1.0 LANGUAGES C CXX)
 
+# The Cortex-M4F build (preset cortex-m4f, cmake/arm-none-eabi.cmake) builds only
+# the freestanding core, the C API and the QEMU images.
+if(CMAKE_CROSSCOMPILING)
+  enable_testing()
+  add_subdirectory(firmware)
+  return()
+endif()
+
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)

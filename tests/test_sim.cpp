@@ -95,7 +95,13 @@ observer_discretization = "euler"
   ASSERT_NEAR(t.t_s[i], 0.05, 1e-12);
   const double expected = 0.5 * std::exp(-5.0);
   EXPECT_NEAR(t.d[i] - t.d_hat[i], expected, 0.05 * expected);
-  EXPECT_NEAR(t.d_hat.back(), 0.5, 1e-6);
+  // Forward Euler predicts the rate increment only to O(T), which leaves a
+  // steady bias of O(T) (here ~1e-4 relative); the exact-ZOH form has none.
+  EXPECT_NEAR(t.d_hat.back(), 0.5, 1e-3 * 0.5);
+  Scenario exact = sc;
+  exact.controllers[0].params.observer.discretization = core::ObserverDiscretization::kExactZoh;
+  // exact form at t = 0.2 s: D̂ = D (1 - e^(-20)) to rounding
+  EXPECT_NEAR(simulate(exact, exact.controllers[0]).trace.d_hat.back(), 0.5 * (1.0 - std::exp(-20.0)), 1e-12);
 }
 
 // ṡ of eq. (8) against a central finite difference of s along the simulated
@@ -163,7 +169,9 @@ TEST(Simulator, ZeroOrderHoldKeepsTheCommandOverTheControlPeriod) {
   sc.simulation.control_period_s = 1e-3;  // 10 integration steps per control tick
   const SimResult r = simulate(sc, sc.controllers[0]);
   for (std::size_t i = 0; i + 1 < 200; ++i) {
-    if ((i + 1) % 10 != 0) ASSERT_EQ(r.trace.u_V[i + 1], r.trace.u_V[i]) << i;
+    if ((i + 1) % 10 != 0) {
+      ASSERT_EQ(r.trace.u_V[i + 1], r.trace.u_V[i]) << i;
+    }
   }
 }
 
