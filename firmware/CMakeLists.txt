@@ -13,10 +13,7 @@
 cmake_minimum_required(VERSION 3.20)
 
 if(NOT CMAKE_PROJECT_NAME OR CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
-  project(eostab_firmware LANGUAGES C CXX ASM)
-else()
-  enable_language(C)
-  enable_language(ASM)
+  project(eostab_firmware LANGUAGES C CXX)
 endif()
 
 if(NOT CMAKE_CROSSCOMPILING)
@@ -29,6 +26,8 @@ set(EOSTAB_REPLAY_SCENARIO "${EOSTAB_ROOT}/scenarios/sine-disturbed.toml"
     CACHE FILEPATH "scenario whose host simulation is replayed under QEMU")
 set(EOSTAB_REPLAY_RECORDER "" CACHE FILEPATH
     "host eostab_record_replay executable (empty: build it with ExternalProject)")
+set(EOSTAB_REPLAY_MAX_TICKS 40000 CACHE STRING
+    "control ticks replayed per controller (sine-disturbed runs at 10 kHz: 40000 = 4 s; ~24 B each)")
 set(EOSTAB_QEMU "qemu-system-arm" CACHE STRING "QEMU system emulator for Arm")
 set(EOSTAB_HOST_CC "cc" CACHE STRING "host C compiler for the recorder")
 set(EOSTAB_HOST_CXX "c++" CACHE STRING "host C++ compiler for the recorder")
@@ -45,6 +44,13 @@ endif()
 
 set(EOSTAB_FW_WARNINGS -Wall -Wextra -Werror -Wshadow -Wdouble-promotion -Wconversion
                        -Wno-sign-conversion)
+# The CPU and float-model flags also come from the toolchain's *_FLAGS_INIT;
+# repeat them per target so that a user's CMAKE_C_FLAGS cannot drop them.
+set(EOSTAB_FW_CPU_FLAGS -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard)
+add_compile_options(${EOSTAB_FW_CPU_FLAGS} -ffp-contract=off -ffunction-sections -fdata-sections)
+add_link_options(${EOSTAB_FW_CPU_FLAGS})
+set(EOSTAB_REPLAY_TOL_REL "1e-6" CACHE STRING
+    "replay tolerance: |du| <= TOL * (|u_host| + 1 V) when not bit-identical")
 set(EOSTAB_FW_LINKER_SCRIPT "${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld")
 
 # The C API over core::Controller<float>: the part a firmware project links.
@@ -76,30 +82,35 @@ if(EOSTAB_REPLAY_RECORDER)
   set(_recorder "${EOSTAB_REPLAY_RECORDER}")
   set(_recorder_dep "${EOSTAB_REPLAY_RECORDER}")
 else()
+  # Build the recorder for the host from the top-level project (host compiler,
+  # no toolchain file): target eostab_record_replay of tests/firmware.cmake.
   include(ExternalProject)
   set(_host_bin "${CMAKE_CURRENT_BINARY_DIR}/host-tools")
   ExternalProject_Add(eostab_host_tools
-    SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/tools"
+    SOURCE_DIR "${EOSTAB_ROOT}"
     BINARY_DIR "${_host_bin}"
     CMAKE_ARGS -DCMAKE_BUILD_TYPE=Release -DCMAKE_TOOLCHAIN_FILE=
                -DCMAKE_C_COMPILER=${EOSTAB_HOST_CC} -DCMAKE_CXX_COMPILER=${EOSTAB_HOST_CXX}
+               -DEOSTAB_BUILD_TESTS=ON -DEOSTAB_BUILD_BENCH=OFF
     BUILD_COMMAND ${CMAKE_COMMAND} --build "${_host_bin}" --target eostab_record_replay
     INSTALL_COMMAND ""
     BUILD_ALWAYS ON
-    BUILD_BYPRODUCTS "${_host_bin}/eostab_record_replay")
-  set(_recorder "${_host_bin}/eostab_record_replay")
-  set(_recorder_dep eostab_host_tools)
+    BUILD_BYPRODUCTS "${_host_bin}/firmware-tools/eostab_record_replay")
+  set(_recorder "${_host_bin}/firmware-tools/eostab_record_replay")
+  set(_recorder_dep eostab_host_tools "${_recorder}")
 endif()
 
 set(_vectors "${CMAKE_CURRENT_BINARY_DIR}/replay_vectors.c")
 add_custom_command(
   OUTPUT "${_vectors}"
   COMMAND "${_recorder}" "${EOSTAB_REPLAY_SCENARIO}" "${_vectors}"
+          --max-ticks ${EOSTAB_REPLAY_MAX_TICKS}
   DEPENDS ${_recorder_dep} "${EOSTAB_REPLAY_SCENARIO}"
   COMMENT "Recording replay vectors from a host simulation of ${EOSTAB_REPLAY_SCENARIO}"
   VERBATIM)
 
 eostab_fw_image(eostab_replay replay_main.c "${_vectors}")
+target_compile_definitions(eostab_replay PRIVATE "EOSTAB_REPLAY_TOL_REL=((float)(${EOSTAB_REPLAY_TOL_REL}))")
 # The generated data is one big initializer: no -Wconversion noise to vet there.
 set_source_files_properties("${_vectors}" PROPERTIES COMPILE_OPTIONS "-Wno-conversion")
 
@@ -120,7 +131,7 @@ add_custom_target(fw_size ALL
 # -icount shift=0: one instruction = 1 ns of virtual time, so SysTick counts
 # instructions (deterministic, independent of the host's speed).
 set(EOSTAB_QEMU_ARGS -M mps2-an386 -cpu cortex-m4 -nographic -monitor none -serial none
-                     -semihosting-config enable=on,target=native -icount shift=0)
+                     -semihosting-config enable=on,target=native -icount shift=0,sleep=off)
 enable_testing()
 add_test(NAME qemu_replay
          COMMAND ${EOSTAB_QEMU} ${EOSTAB_QEMU_ARGS} -kernel "$<TARGET_FILE:eostab_replay>")

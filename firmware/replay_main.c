@@ -9,6 +9,7 @@
  * -ffp-contract=off and the only non-IEEE-exact operations, powf/expf/expm1f/
  * tanhf, are counted separately: any difference there comes from newlib's libm
  * versus glibc's, and is reported as "within tolerance" with its size. */
+#include <math.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -18,7 +19,7 @@
 #include "semihost.h"
 
 #ifndef EOSTAB_REPLAY_TOL_REL
-#define EOSTAB_REPLAY_TOL_REL 1e-5f
+#define EOSTAB_REPLAY_TOL_REL 1e-6f
 #endif
 /* |Δu| <= TOL_REL * (|u_host| + U_SCALE): U_SCALE keeps near-zero commands
  * from demanding a relative match finer than the libm difference allows. */
@@ -107,7 +108,7 @@ int main(void) {
         ++tol;
       } else {
         if (bad < 5u) {
-          eostab_fw_puts("\n  MISMATCH tick ");
+          eostab_fw_puts(bad == 0u ? "\n  MISMATCH tick " : "\n  MISMATCH tick ");
           eostab_fw_put_u32(k);
           eostab_fw_puts(": target ");
           eostab_fw_put_f32(u);
@@ -119,7 +120,7 @@ int main(void) {
     }
     const float mean_counts = rc->n_ticks ? (float)counts / (float)rc->n_ticks : 0.0f;
     const float mean_instr = (mean_counts - (float)overhead) * ipc;
-    eostab_fw_puts(": ");
+    eostab_fw_puts(bad ? "\n  " : ": ");
     eostab_fw_put_u32(rc->n_ticks);
     eostab_fw_puts(" commands, bit-identical ");
     eostab_fw_put_u32(exact);
@@ -147,6 +148,25 @@ int main(void) {
     total_tol += tol;
     total_bad += bad;
   }
+
+  /* Where the non-identical commands come from: newlib powf vs glibc powf. */
+  uint32_t pow_diff = 0, pow_max_ulp = 0;
+  for (uint32_t i = 0; i < eostab_replay_pow_probe_count; ++i) {
+    const eostab_replay_pow_probe* pp = &eostab_replay_pow_probes[i];
+    const float y = powf(pp->x, pp->r);
+    if (bits_of(y) != bits_of(pp->host_pow)) {
+      ++pow_diff;
+      const uint32_t d = ulp_distance(y, pp->host_pow);
+      if (d > pow_max_ulp) pow_max_ulp = d;
+    }
+  }
+  eostab_fw_puts("libm probe: newlib powf differs from the host's (glibc) powf in ");
+  eostab_fw_put_u32(pow_diff);
+  eostab_fw_puts(" of ");
+  eostab_fw_put_u32(eostab_replay_pow_probe_count);
+  eostab_fw_puts(" samples, by at most ");
+  eostab_fw_put_u32(pow_max_ulp);
+  eostab_fw_puts(" ulp\n");
 
   eostab_fw_puts(total_bad == 0u && !init_failed && total > 0u ? "REPLAY PASS" : "REPLAY FAIL");
   eostab_fw_puts(": ");

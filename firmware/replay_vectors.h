@@ -30,7 +30,16 @@ typedef struct eostab_replay_case {
   const eostab_replay_tick* ticks;
 } eostab_replay_case;
 
+/* powf(x, r) as computed on the host, to compare newlib's libm with glibc's. */
+typedef struct eostab_replay_pow_probe {
+  float x;
+  float r;
+  float host_pow;
+} eostab_replay_pow_probe;
+
 extern const eostab_replay_case eostab_replay_cases[];
+extern const eostab_replay_pow_probe eostab_replay_pow_probes[];
+extern const uint32_t eostab_replay_pow_probe_count;
 extern const uint32_t eostab_replay_case_count;
 extern const char eostab_replay_source[]; /* scenario file it came from */
 
