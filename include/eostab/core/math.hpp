@@ -53,6 +53,19 @@ template <class T>
   }
 }
 
+/// Whether fn is a known switching function and φ suits it (φ > 0 and finite
+/// for saturation/tanh). Returns 0 when valid, 1 for an unknown function, 2 for
+/// a bad boundary layer; callers map these to their ParamError.
+template <class T>
+[[nodiscard]] constexpr int check_switching(SwitchingFunction fn, T boundary_layer) noexcept {
+  if (fn != SwitchingFunction::kSign && fn != SwitchingFunction::kSaturation &&
+      fn != SwitchingFunction::kTanh)
+    return 1;
+  const bool finite = boundary_layer == boundary_layer && boundary_layer - boundary_layer == T(0);
+  if (fn != SwitchingFunction::kSign && (!(boundary_layer > T(0)) || !finite)) return 2;
+  return 0;
+}
+
 /// Clamp x to [-limit, limit]; limit <= 0 means "no limit".
 template <class T>
 [[nodiscard]] constexpr T clamp_symmetric(T x, T limit) noexcept {

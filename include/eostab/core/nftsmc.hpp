@@ -59,13 +59,11 @@ template <class T>
   } else if (c.gain_mode != GainMode::kFixed) {
     return ParamError::kKind;
   }
-  if (c.switching != SwitchingFunction::kSign && c.switching != SwitchingFunction::kSaturation &&
-      c.switching != SwitchingFunction::kTanh)
-    return ParamError::kSwitching;
-  if (c.switching != SwitchingFunction::kSign &&
-      (!(c.boundary_layer > T(0)) || !is_finite(c.boundary_layer)))
-    return ParamError::kBoundaryLayer;
-  return ParamError::kOk;
+  switch (check_switching(c.switching, c.boundary_layer)) {
+    case 1: return ParamError::kSwitching;
+    case 2: return ParamError::kBoundaryLayer;
+    default: return ParamError::kOk;
+  }
 }
 
 /// Exponents of the law, computed once from the integers.

@@ -29,13 +29,11 @@ template <class T>
   if (!(c.switching_gain > T(0)) || !is_finite(c.switching_gain)) return ParamError::kSmcGain;
   if (!(c.reaching_rate_per_s >= T(0)) || !is_finite(c.reaching_rate_per_s))
     return ParamError::kSmcReachingRate;
-  if (c.switching != SwitchingFunction::kSign && c.switching != SwitchingFunction::kSaturation &&
-      c.switching != SwitchingFunction::kTanh)
-    return ParamError::kSwitching;
-  if (c.switching != SwitchingFunction::kSign &&
-      (!(c.boundary_layer > T(0)) || !is_finite(c.boundary_layer)))
-    return ParamError::kBoundaryLayer;
-  return ParamError::kOk;
+  switch (check_switching(c.switching, c.boundary_layer)) {
+    case 1: return ParamError::kSwitching;
+    case 2: return ParamError::kBoundaryLayer;
+    default: return ParamError::kOk;
+  }
 }
 
 /// s = c e + ė
