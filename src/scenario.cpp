@@ -4,7 +4,9 @@
 #include "eostab/sim/scenario.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -45,7 +47,11 @@ std::string num(double v) {
 std::string describe(const toml::node& n) {
   std::ostringstream os;
   if (n.is_string()) os << '"' << *n.value<std::string>() << '"';
-  else if (n.is_floating_point()) os << num(*n.value<double>());
+  else if (n.is_floating_point()) {
+    std::string t = num(*n.value<double>());
+    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";  // 7.0 is not the integer 7
+    os << t;
+  }
   else if (n.is_integer()) os << *n.value<std::int64_t>();
   else if (n.is_boolean()) os << (*n.value<bool>() ? "true" : "false");
   else if (n.is_table()) os << "a table";
@@ -61,8 +67,15 @@ struct Where {
   int column{0};
 };
 
+/// Nodes put in place by --set, with the argument that did it: toml++ does
+/// not copy source regions when a node is inserted, so errors about an
+/// overridden value are located by this table (filled by apply_override,
+/// valid while one load_scenario_string runs on this thread).
+thread_local std::map<const toml::node*, std::string> t_set_nodes;
+
 Where where_of(const toml::node* n, const std::string& file) {
   if (n == nullptr) return {file, 0, 0};
+  if (const auto it = t_set_nodes.find(n); it != t_set_nodes.end()) return {"--set " + it->second, 0, 0};
   const toml::source_region& src = n->source();
   if (src.path && src.path->rfind("--set ", 0) == 0) return {*src.path, 0, 0};
   return {file, static_cast<int>(src.begin.line), static_cast<int>(src.begin.column)};
@@ -113,6 +126,17 @@ class Reader {
     if (v <= 0 || v % 2 == 0 || v > 1000001)
       fail(key, "expected a positive odd integer up to 1000001 (got " + std::to_string(v) + ")");
     return static_cast<int>(v);
+  }
+  std::int64_t integer(const std::string& key) const {
+    const Param& p = param(key);
+    const toml::node* n = t_.get(key);
+    if (n == nullptr) return static_cast<std::int64_t>(missing(p).default_value);
+    if (!n->is_integer())
+      fail(key, "expected an integer, " + schema::range_text(p) + " (got " + describe(*n) + ")");
+    const std::int64_t v = *n->value<std::int64_t>();
+    if (!schema::in_range(p, static_cast<double>(v)))
+      fail(key, "expected an integer " + schema::range_text(p) + " (got " + std::to_string(v) + ")");
+    return v;
   }
   std::string str(const std::string& key) const {
     const Param& p = param(key);
@@ -371,6 +395,7 @@ Disturbance read_disturbance(const toml::table& t, std::size_t index, const std:
 const toml::array* array_of_tables(const toml::table& root, const std::string& key, const std::string& file) {
   const toml::node* n = root.get(key);
   if (n == nullptr) return nullptr;
+  if (n->is_array() && n->as_array()->empty()) return n->as_array();  // `key = []`: none
   if (!n->is_array_of_tables())
     fail_at(n, file, key, "expected an array of tables [[" + key + "]] (got " + describe(*n) + ")");
   return n->as_array();
@@ -380,6 +405,67 @@ void check_multiple(const Reader& r, const std::string& key, double period, doub
   const double ratio = period / dt;
   if (std::fabs(ratio - std::round(ratio)) > 1e-9 * std::max(1.0, ratio) || std::round(ratio) < 1.0)
     r.fail(key, "expected a whole multiple of dt_s = " + num(dt) + " (got " + num(period) + ")");
+}
+
+// [sensors], [actuator], [base_motion]: all off unless set (docs/sweeps.md).
+void read_realism(const toml::table& root, const std::string& file, Scenario& sc) {
+  if (const toml::table* t = sub_table(root, "sensors", file)) {
+    const Reader r(*t, schema::section("sensors"), "sensors", file);
+    SensorSpec& s = sc.sensors;
+    s.encoder_counts_per_rev = r.real("encoder_counts_per_rev");
+    const std::int64_t bits = r.integer("encoder_bits");
+    if (bits > 0) {
+      if (r.has("encoder_counts_per_rev"))
+        r.fail("encoder_bits", "give encoder_bits or encoder_counts_per_rev, not both");
+      s.encoder_counts_per_rev = std::ldexp(1.0, static_cast<int>(bits));
+    }
+    s.gyro_noise_density_rad_s_rtHz = r.real("gyro_noise_density_rad_s_rtHz");
+    s.gyro_bias_rad_s = r.real("gyro_bias_rad_s");
+    s.sample_delay_samples = static_cast<int>(r.integer("sample_delay_samples"));
+    s.rate_source = r.choice("rate_source") == "encoder" ? RateSource::kEncoder : RateSource::kGyro;
+    s.rate_filter_cutoff_hz = r.real("rate_filter_cutoff_hz");
+  }
+  if (const toml::table* t = sub_table(root, "actuator", file)) {
+    const Reader r(*t, schema::section("actuator"), "actuator", file);
+    sc.actuator.saturation_V = r.real("saturation_V");
+    sc.actuator.pwm_bits = static_cast<int>(r.integer("pwm_bits"));
+    if (sc.actuator.pwm_bits > 0 && !(sc.actuator.saturation_V > 0))
+      r.fail("pwm_bits", "needs saturation_V > 0 (the PWM range is ±saturation_V)");
+  }
+  if (const toml::table* t = sub_table(root, "base_motion", file)) {
+    const Reader r(*t, schema::section("base_motion"), "base_motion", file);
+    BaseMotionSpec& b = sc.base_motion;
+    const std::string prof = r.choice("profile");
+    b.kind = prof == "sine" ? BaseMotionKind::kSine
+             : prof == "random" ? BaseMotionKind::kRandom
+             : prof == "csv" ? BaseMotionKind::kCsv
+                             : BaseMotionKind::kNone;
+    b.amplitude_rad_s = r.real("amplitude_rad_s");
+    b.frequency_rad_s = r.real("frequency_rad_s");
+    b.phase_rad = r.real("phase_rad");
+    b.rms_rad_s = r.real("rms_rad_s");
+    b.bandwidth_hz = r.real("bandwidth_hz");
+    b.sample_period_s = r.real("sample_period_s");
+    if (b.kind == BaseMotionKind::kCsv) {
+      b.file = r.has("file") ? r.str("file") : "";
+      if (b.file.empty()) r.fail("profile", "profile = \"csv\" needs file = \"PATH\" (columns t_s,rate_rad_s)");
+      std::filesystem::path path(b.file);
+      if (path.is_relative() && file != "<string>")
+        path = std::filesystem::path(file).parent_path() / path;
+      std::error_code fs_ec;
+      if (std::filesystem::exists(path, fs_ec) && !std::filesystem::is_regular_file(path, fs_ec))
+        r.fail("file", "the base-rate profile " + path.string() + " is not a regular file");
+      std::ifstream in(path, std::ios::binary);
+      if (!in) r.fail("file", "cannot open the base-rate profile " + path.string());
+      std::ostringstream ss;
+      ss << in.rdbuf();
+      try {
+        b.profile = std::make_shared<const BaseProfile>(parse_base_profile_csv(ss.str(), path.string()));
+      } catch (const std::runtime_error& e) {
+        r.fail("file", e.what());
+      }
+    }
+  }
 }
 
 Scenario build(const toml::table& root, const std::string& file) {
@@ -392,6 +478,7 @@ Scenario build(const toml::table& root, const std::string& file) {
     top.fail("name", "expected a non-empty name without slashes (got \"" + sc.name + "\")");
   sc.description = top.has("description") ? top.str("description") : "";
   sc.duration_s = top.real("duration_s");
+  sc.seed = static_cast<std::uint64_t>(top.integer("seed"));
 
   // [plant] and [plant.actual]
   if (const toml::table* pt = sub_table(root, "plant", file)) {
@@ -464,9 +551,10 @@ Scenario build(const toml::table& root, const std::string& file) {
     SimulationSpec& s = sc.simulation;
     s.dt_s = r.real("dt_s");
     s.control_period_s = r.has("control_period_s") ? r.real("control_period_s") : s.dt_s;
-    s.log_period_s = r.has("log_period_s") ? r.real("log_period_s") : std::max(s.dt_s, 1e-3);
+    s.log_period_s = r.has("log_period_s") ? r.real("log_period_s") : s.dt_s * std::max(1.0, std::round(1e-3 / s.dt_s));  // ~1 ms, a multiple of dt_s
     s.integrator = r.choice("integrator") == "euler" ? Integrator::kEuler : Integrator::kRk4;
     s.divergence_bound_rad = r.real("divergence_bound_rad");
+    s.computation_delay_samples = static_cast<int>(r.integer("computation_delay_samples"));
     check_multiple(r, "control_period_s", s.control_period_s, s.dt_s);
     check_multiple(r, "log_period_s", s.log_period_s, s.dt_s);
     if (sc.duration_s < s.dt_s)
@@ -482,6 +570,8 @@ Scenario build(const toml::table& root, const std::string& file) {
       top.fail("duration_s", "expected at most 2e9 steps of dt_s (got " + num(sc.duration_s / sc.simulation.dt_s) + ")");
   }
 
+  read_realism(root, file, sc);
+
   // [metrics]
   if (const toml::table* mt = sub_table(root, "metrics", file)) {
     const Reader r(*mt, schema::section("metrics"), "metrics", file);
@@ -493,7 +583,8 @@ Scenario build(const toml::table& root, const std::string& file) {
   // [[controller]]
   const toml::array* ctrls = array_of_tables(root, "controller", file);
   if (ctrls == nullptr || ctrls->empty())
-    fail_at(&root, file, "controller", "expected at least one [[controller]] table");
+    fail_at(root.get("controller") != nullptr ? root.get("controller") : &root, file, "controller",
+            "expected at least one [[controller]] table");
   std::set<std::string> names;
   for (std::size_t i = 0; i < ctrls->size(); ++i) {
     const toml::table& t = *ctrls->get(i)->as_table();
@@ -555,6 +646,7 @@ toml::table& ensure_table(toml::table& parent, const std::string& key, const std
   if (n == nullptr) {
     parent.insert(key, toml::table{});
     n = parent.get(key);
+    t_set_nodes[n] = arg;
   }
   if (!n->is_table()) bad_set(arg, "\"" + key + "\" is not a table in the scenario");
   return *n->as_table();
@@ -570,7 +662,11 @@ void apply_override(toml::table& root, const std::string& arg) {
   try {
     parsed = toml::parse("v = " + value_text, "--set " + arg);
   } catch (const toml::parse_error&) {
-    parsed = toml::parse("v = " + toml_quote(value_text), "--set " + arg);
+    try {
+      parsed = toml::parse("v = " + toml_quote(value_text), "--set " + arg);
+    } catch (const toml::parse_error& e) {
+      bad_set(arg, "cannot read the value: " + std::string(e.description()));
+    }
   }
   const std::vector<std::string> seg = split(key, '.');
   for (const std::string& sgm : seg)
@@ -635,7 +731,17 @@ void apply_override(toml::table& root, const std::string& arg) {
     leaf = seg.back();
   }
   if (sec != nullptr && !(leaf == "type")) check_key(arg, *sec, leaf);
+  if (const toml::node* old = target->get(leaf)) t_set_nodes.erase(old);
   target->insert_or_assign(leaf, *parsed.get("v"));
+  // Record the new node and everything inside it (an inline table or array).
+  const auto record = [&arg](const toml::node& n, const auto& self) -> void {
+    t_set_nodes[&n] = arg;
+    if (const toml::table* t = n.as_table())
+      for (auto&& [k, child] : *t) self(child, self);
+    if (const toml::array* a = n.as_array())
+      for (const toml::node& child : *a) self(child, self);
+  };
+  record(*target->get(leaf), record);
 }
 
 }  // namespace
@@ -650,11 +756,25 @@ Scenario load_scenario_string(std::string_view text, const std::string& source,
     throw ScenarioError(source, static_cast<int>(b.line), static_cast<int>(b.column), "",
                         "malformed TOML: " + std::string(e.description()));
   }
+  struct ClearSetNodes {
+    ClearSetNodes() { t_set_nodes.clear(); }
+    ~ClearSetNodes() { t_set_nodes.clear(); }
+  } clear_set_nodes;
   for (const std::string& o : overrides) apply_override(root, o);
   return build(root, source);
 }
 
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
+  // Only a regular file: a directory would read as an empty document, and a
+  // device or FIFO (/dev/zero, /dev/stdin) would never end.
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(st))
+    throw ScenarioError(path, 0, 0, "", "is a directory, expected a scenario file (TOML)");
+  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
+    throw ScenarioError(path, 0, 0, "", "is not a regular file, expected a scenario file (TOML)");
+  if (std::filesystem::exists(st) && std::filesystem::file_size(path, ec) > (std::uintmax_t{16} << 20))
+    throw ScenarioError(path, 0, 0, "", "is larger than 16 MiB, expected a scenario file (TOML)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path, 0, 0, "", "cannot open the file (missing or unreadable)");
   std::ostringstream ss;

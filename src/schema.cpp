@@ -79,6 +79,18 @@ Param boolean(std::string key, bool def, std::string desc) {
   p.default_text = def ? "true" : "false";
   return p;
 }
+Param integer(std::string key, std::string unit, double def, std::string desc, double lo, double hi) {
+  Param p;
+  p.key = std::move(key);
+  p.type = Type::kInteger;
+  p.unit = std::move(unit);
+  p.description = std::move(desc);
+  p.default_value = def;
+  p.default_text = fmt_num(def);
+  p.min = lo;
+  p.max = hi;
+  return p;
+}
 Param type_key(const std::string& family, const std::string& value) {
   Param p = choice("type", types_of(family), value,
                    "selects this " + family + " type (required)");
@@ -159,8 +171,11 @@ std::vector<Section> build() {
   s.push_back({"", "top level", "scenario identity and length",
                {required(string("name", "", "scenario name (used for output folders)")),
                 string("description", "\"\"", "free text"),
-                required(positive("duration_s", "s", 20.0, "simulated time"))},
-               {"plant", "friction", "reference", "disturbance", "simulation", "metrics", "controller"}});
+                required(positive("duration_s", "s", 20.0, "simulated time")),
+                integer("seed", "", 0, "seed of every random input (gyro noise, random base motion); same seed, bit-identical output",
+                        0, 9007199254740992.0)},
+               {"plant", "friction", "reference", "disturbance", "simulation", "metrics", "controller",
+                "sensors", "actuator", "base_motion"}});
   s.push_back({"plant", "[plant]",
                "nominal motor constants (eq. 1-2): what the controller and observer use, and the true plant unless [plant.actual] says otherwise",
                cat(motor_keys(false),
@@ -238,7 +253,41 @@ std::vector<Section> build() {
                 positive("log_period_s", "s", 1e-3, "trace sample period; a multiple of dt_s"),
                 choice("integrator", {"rk4", "euler"}, "rk4", "fixed-step integrator"),
                 positive("divergence_bound_rad", "rad", 1e3,
-                         "|θ| beyond this (or a non-finite state) stops the run as diverged")},
+                         "|θ| beyond this (or a non-finite state) stops the run as diverged"),
+                integer("computation_delay_samples", "control periods", 0,
+                        "computation delay: the command computed at a control tick is applied this many ticks later", 0, 64)},
+               {}});
+  s.push_back({"sensors", "[sensors]",
+               "what the controller measures (docs/sweeps.md, realism): ideal θ and ω unless set",
+               {nonneg("encoder_counts_per_rev", "counts/rev", 0.0,
+                       "angle quantization q = 2π/counts, θ_m = q·round(θ/q); 0 = ideal"),
+                integer("encoder_bits", "bits", 0, "alternative to encoder_counts_per_rev: counts = 2^bits; 0 = unused", 0, 40),
+                nonneg("gyro_noise_density_rad_s_rtHz", "rad/s/√Hz", 0.0,
+                       "gyro white-noise density N_d; sample σ = N_d·√(1/control_period_s)"),
+                real("gyro_bias_rad_s", "rad/s", 0.0, "constant gyro bias b"),
+                integer("sample_delay_samples", "control periods", 0,
+                        "the measurement reaches the controller this many control ticks late", 0, 64),
+                choice("rate_source", {"gyro", "encoder"}, "gyro",
+                       "rate the controller sees: the gyro, or the low-pass-filtered difference of the encoder angle"),
+                positive("rate_filter_cutoff_hz", "Hz", 200.0,
+                         "cutoff f_c of the first-order filter on the encoder difference (rate_source = encoder)")},
+               {}});
+  s.push_back({"actuator", "[actuator]",
+               "power amplifier: PWM resolution and saturation |U| <= U_max applied in the plant; ideal unless set",
+               {nonneg("saturation_V", "V", 0.0, "amplifier saturation U_max; 0 = none"),
+                integer("pwm_bits", "bits", 0,
+                        "PWM resolution over ±U_max, step U_max/2^(bits-1); 0 = ideal (needs saturation_V > 0)", 0, 24)},
+               {}});
+  s.push_back({"base_motion", "[base_motion]",
+               "carrier (UAV) pitch rate ω_base(t), coupling through the bearing friction (which opposes ω - ω_base)",
+               {choice("profile", {"none", "sine", "random", "csv"}, "none", "base-rate profile"),
+                real("amplitude_rad_s", "rad/s", 0.0, "sine: A of A sin(ω t + φ)"),
+                nonneg("frequency_rad_s", "rad/s", 0.0, "sine: ω"),
+                real("phase_rad", "rad", 0.0, "sine: φ"),
+                nonneg("rms_rad_s", "rad/s", 0.0, "random: standard deviation σ of the Gauss-Markov rate"),
+                positive("bandwidth_hz", "Hz", 1.0, "random: bandwidth f_b, correlation time 1/(2π f_b)"),
+                positive("sample_period_s", "s", 1e-3, "random: generation period (linear interpolation between)"),
+                string("file", "\"\"", "csv: path (relative to the scenario file) with header t_s,rate_rad_s")},
                {}});
   s.push_back({"metrics", "[metrics]", "how the metrics are computed",
                {real("settling_band", "", 0.02, "settling band as a fraction of the step size", 0.0,

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -87,10 +88,28 @@ class Plant {
   [[nodiscard]] StateVector derivative(double t_s, const StateVector& x, double u_V,
                                        double base_rate_rad_s = 0.0) const noexcept;
 
+  /// The same derivative with the external acceleration external_accel_rad_s2(t)
+  /// already evaluated (the simulator shares it between RK4 stages at equal t;
+  /// the result is bit-identical to derivative()).
+  [[nodiscard]] StateVector derivative_given_accel(const StateVector& x, double u_V, double base_rate_rad_s,
+                                                   double external_accel_rad_s2) const noexcept;
+
   /// Friction torque [N·m] at relative rate w and bristle state z.
   [[nodiscard]] double friction_torque_Nm(double w_rel_rad_s, double z_rad) const noexcept;
   /// Sum of the external disturbances as an acceleration on x2' [rad/s^2].
   [[nodiscard]] double external_accel_rad_s2(double t_s) const noexcept;
+
+  /// Whether the state has the LuGre bristle deflection z. Its dynamics
+  /// z' = w - c(w) z, c = σ0|w|/g(w), are stiff (c ≈ 1e4·|w|/Tc per second, far
+  /// beyond RK4's stability limit 2.8/h at h = 1e-4), so the simulator freezes z
+  /// over each explicit step of (θ, ω) and then advances it with bristle_step().
+  [[nodiscard]] bool has_bristle_state() const noexcept {
+    return friction_.model == FrictionModel::kLuGre;
+  }
+  /// z after h seconds at the relative rate w_rel held: exact solution of
+  /// z' = w - c z,  z(h) = z_ss + (z - z_ss) e^(-c h),  z_ss = w/c = g(w) sgn(w)/σ0.
+  /// Unconditionally stable (semi-implicit in w), exact for constant w.
+  [[nodiscard]] double bristle_step(double z_rad, double w_rel_rad_s, double h_s) const noexcept;
 
   [[nodiscard]] const MotorConstants& actual() const noexcept { return actual_; }
 
@@ -102,5 +121,94 @@ class Plant {
   double b_;
   double inv_j_;
 };
+
+// ---- inline definitions: the plant is evaluated four times per RK4 step, so
+// its derivative is inlined into the simulator's loop (docs/performance.md).
+
+namespace detail {
+// sgn_φ(w): tanh(w/φ) for φ > 0, sign(w) for φ = 0.
+inline double smooth_sign(double w, double phi) noexcept {
+  if (phi > 0.0) return std::tanh(w / phi);
+  return w > 0.0 ? 1.0 : (w < 0.0 ? -1.0 : 0.0);
+}
+// Stribeck curve g(w) = Tc + (Ts - Tc) e^(-(w/ws)^2) [N·m]
+inline double stribeck_curve(const FrictionParams& f, double w) noexcept {
+  const double r = w / f.stribeck_velocity_rad_s;
+  return f.coulomb_Nm + (f.static_Nm - f.coulomb_Nm) * std::exp(-r * r);
+}
+// LuGre bristle dynamics z' = w - σ0 |w| z / g(w)
+inline double lugre_zdot(const FrictionParams& f, double w, double z) noexcept {
+  const double g = detail::stribeck_curve(f, w);
+  return w - f.lugre_stiffness_Nm_per_rad * std::fabs(w) * z / g;
+}
+}  // namespace detail
+
+inline double Plant::friction_torque_Nm(double w, double z) const noexcept {
+  const FrictionParams& f = friction_;
+  switch (f.model) {
+    case FrictionModel::kNone:
+      return 0.0;
+    case FrictionModel::kCoulombViscous:
+      return f.coulomb_Nm * detail::smooth_sign(w, f.smoothing_rad_s) + f.viscous_Nm_s_per_rad * w;
+    case FrictionModel::kStribeck:
+      return detail::stribeck_curve(f, w) * detail::smooth_sign(w, f.smoothing_rad_s) + f.viscous_Nm_s_per_rad * w;
+    case FrictionModel::kLuGre: {
+      // F = σ0 z + σ1 z' + Bv w
+      const double zdot = detail::lugre_zdot(f, w, z);
+      return f.lugre_stiffness_Nm_per_rad * z + f.lugre_damping_Nm_s_per_rad * zdot +
+             f.viscous_Nm_s_per_rad * w;
+    }
+  }
+  return 0.0;
+}
+
+inline double Plant::external_accel_rad_s2(double t) const noexcept {
+  double acc = 0.0;
+  for (const Disturbance& d : disturbances_) {
+    if (t < d.start_time_s) continue;
+    switch (d.kind) {
+      case DisturbanceKind::kAccelSine:
+        acc += d.amplitude * std::sin(d.frequency_rad_s * t + d.phase_rad);
+        break;
+      case DisturbanceKind::kAccelConstant:
+        acc += d.value;
+        break;
+      case DisturbanceKind::kTorqueSine:  // Td enters eq. (1) as -Td/J
+        acc -= d.amplitude * std::sin(d.frequency_rad_s * t + d.phase_rad) * inv_j_;
+        break;
+      case DisturbanceKind::kTorqueConstant:
+        acc -= d.value * inv_j_;
+        break;
+    }
+  }
+  return acc;
+}
+
+inline double Plant::bristle_step(double z, double w, double h) const noexcept {
+  if (w == 0.0 || !(h > 0.0)) return z;  // z' = 0 at w = 0
+  const FrictionParams& f = friction_;
+  const double g = detail::stribeck_curve(f, w);
+  const double c = f.lugre_stiffness_Nm_per_rad * std::fabs(w) / g;  // c = σ0 |w| / g(w)
+  const double z_ss = w / c;                                          // z_ss = g sgn(w) / σ0
+  // z(h) = z_ss + (z - z_ss) e^(-c h)
+  return z_ss + (z - z_ss) * std::exp(-c * h);
+}
+
+inline StateVector Plant::derivative(double t, const StateVector& x, double u, double base_rate) const noexcept {
+  return derivative_given_accel(x, u, base_rate, external_accel_rad_s2(t));
+}
+
+inline StateVector Plant::derivative_given_accel(const StateVector& x, double u, double base_rate,
+                                          double ext) const noexcept {
+  const double w = x[1];
+  const double w_rel = w - base_rate;
+  const double tf = friction_torque_Nm(w_rel, x[2]);
+  // x1' = x2;  x2' = a x2 + b U - Tf/J + D_ext   (eq. 1-2 with the true constants)
+  StateVector dx{};
+  dx[0] = w;
+  dx[1] = a_ * w + b_ * u - tf * inv_j_ + ext;
+  dx[2] = friction_.model == FrictionModel::kLuGre ? detail::lugre_zdot(friction_, w_rel, x[2]) : 0.0;
+  return dx;
+}
 
 }  // namespace eostab

@@ -12,6 +12,9 @@
 #include "eostab/core/controller.hpp"
 #include "eostab/plant.hpp"
 #include "eostab/sim/reference.hpp"
+#include "eostab/sim/actuator.hpp"
+#include "eostab/sim/base_motion.hpp"
+#include "eostab/sim/sensors.hpp"
 
 namespace eostab {
 
@@ -23,6 +26,7 @@ struct SimulationSpec {
   double log_period_s{1e-3};       ///< logging period, a multiple of dt_s [s]
   Integrator integrator{Integrator::kRk4};
   double divergence_bound_rad{1e3};  ///< |θ| beyond this stops the run [rad]
+  int computation_delay_samples{0};  ///< the command of tick k is applied at tick k + d
 };
 
 struct MetricsSpec {
@@ -52,6 +56,10 @@ struct Scenario {
   SimulationSpec simulation;
   MetricsSpec metrics;
   std::vector<ControllerSpec> controllers;
+  std::uint64_t seed{0};            ///< top-level `seed`: all random inputs derive from it
+  SensorSpec sensors;               ///< [sensors]: ideal unless set
+  ActuatorSpec actuator;            ///< [actuator]: ideal unless set
+  BaseMotionSpec base_motion;       ///< [base_motion]: fixed base unless set
 };
 
 /// A configuration error with its location. what() is the one-line message
