@@ -169,6 +169,16 @@ std::string fmt(double v) {
   return buf;
 }
 
+// A Markdown table cell: '|' would end the cell.
+std::string cell(const std::string& text) {
+  std::string out;
+  for (char ch : text) {
+    if (ch == '|') out += '\\';
+    out += ch;
+  }
+  return out;
+}
+
 std::string variant_key(const std::string& scenario, const std::vector<std::string>& overrides) {
   std::string k = scenario;
   for (const std::string& o : overrides) k += " --set " + o;
@@ -312,10 +322,10 @@ PaperSummary run_paper(const PaperOptions& opt) {
   md += "|---|---|---|---|---|---|---|---|---|\n";
   int idx = 0;
   for (const ClaimRow& r : sum.rows) {
-    md += "| " + std::to_string(++idx) + " | " + r.text + " | " + r.source + " | `" + r.scenario + "` | " +
+    md += "| " + std::to_string(++idx) + " | " + cell(r.text) + " | " + cell(r.source) + " | `" + r.scenario + "` | " +
           (r.has_paper ? fmt(r.paper) + " " + r.unit : std::string("-")) + " | " +
           (r.has_ours ? fmt(r.ours) + " " + r.unit : std::string("-")) + " | " + r.difference + " | " +
-          (r.held ? "yes" : "**no**") + " | " + r.reason + " |\n";
+          (r.held ? "yes" : "**no**") + " | " + cell(r.reason) + " |\n";
   }
   md += "\n" + std::to_string(sum.held) + " of " + std::to_string(sum.claims) + " rows hold.\n\n";
   md += "## Metrics of every run\n\n";
