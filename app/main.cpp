@@ -1,28 +1,55 @@
-// eostab command line (temporary minimal version for calibration).
+// eostab: the command line. One file per subcommand (cmd_*.cpp); what they
+// share is in common.hpp. Exit statuses: 0 ok, 2 bad input (scenario, --set,
+// output path, command line), 3 a simulation diverged, 1 an internal error.
 #include <cstdio>
 #include <string>
 #include <vector>
 
-#include "eostab/analysis/run.hpp"
+#include <CLI/CLI.hpp>
+
+#include "common.hpp"
 
 int main(int argc, char** argv) {
-  if (argc < 2) return 2;
-  std::vector<std::string> sets;
-  for (int i = 2; i < argc; ++i) sets.emplace_back(argv[i]);
+  using namespace eostab::cli;
+  CLI::App app{"eostab " EOSTAB_VERSION
+               ": gimbal line-of-sight stabilization control. Simulates a DC torque-motor pitch axis "
+               "under the controllers of a scenario file (TOML) and measures how well each one tracks.",
+               "eostab"};
+  app.set_version_flag("--version", "eostab " EOSTAB_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+  app.footer(
+      "Examples:\n"
+      "  eostab validate scenarios/step.toml\n"
+      "  eostab compare scenarios/step.toml\n"
+      "  eostab compare scenarios/step.toml --set controller.i-nftsmc.k=2.5 --out results/step\n"
+      "  eostab run scenarios/sine-disturbed.toml --out results/sine\n"
+      "  eostab list                 # every scenario key with unit, default and valid range\n"
+      "  eostab paper                # the paper's experiments -> paper-results/\n"
+      "  eostab sweep scenarios/robustness.toml --jobs 2   # Monte Carlo robustness sweep\n"
+      "\n"
+      "Exit status: 0 ok, 2 bad input (nothing is written), 3 a simulation diverged.\n"
+      "Run `eostab COMMAND --help` for a command's options.");
+
+  std::vector<Command> commands{add_run_command(app), add_compare_command(app), add_validate_command(app),
+                                add_list_command(app), add_paper_command(app),
+                                add_sweep_command(app), add_merge_command(app)};
   try {
-    const eostab::Scenario sc = eostab::load_scenario_file(argv[1], sets);
-    const eostab::ScenarioRun run = eostab::run_scenario(sc);
-    for (const auto& r : run.runs) {
-      const auto& m = r.metrics;
-      std::printf("%-14s rise %.4f settle %.4f over %.3f conv %.4f rms %.3e max %.3e obs %.3e chat %.1f div %d %s\n",
-                  r.result.controller.c_str(), m.rise_time_s.value_or(-1), m.settling_time_s.value_or(-1),
-                  m.overshoot_pct.value_or(-1), m.convergence_time_s.value_or(-1), m.rms_error_rad,
-                  m.max_abs_error_rad, m.max_observer_error, m.chattering_V_per_s, r.result.diverged,
-                  r.result.message.c_str());
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "eostab: %s\n", e.what());
-    return 2;
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string hint = "eostab --help";
+    for (const Command& c : commands)
+      if (c.app->parsed()) hint = "eostab " + c.app->get_name() + " --help";
+    print_error(std::string(e.what()) + " (see `" + hint + "`)");
+    return kExitBadInput;
   }
-  return 0;
+  for (const Command& c : commands)
+    if (c.app->parsed()) return guarded(c.run);
+  return kExitBadInput;  // unreachable: require_subcommand(1)
 }

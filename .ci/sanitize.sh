@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer, in
+# its own build directory (-DEOSTAB_SANITIZE=ON), with floating-point
+# exceptions (FE_INVALID, FE_DIVBYZERO) trapped in the simulation tests, in fact
+# in every test but the four about the non-finite path (tests/test_fpe.cpp:
+# EOSTAB_TRAP_FPE names the tests, gtest filter syntax).
+# Installs what it needs (idempotent).
+#
+#   bash .ci/sanitize.sh
+#   EOSTAB_ASAN_BUILD=/tmp/ba EOSTAB_TRAP_FPE="Simulator.*:Fpe*" bash .ci/sanitize.sh
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${EOSTAB_ASAN_BUILD:-$root/build-asan}"
+jobs="${EOSTAB_JOBS:-2}"
+
+need=()
+for pkg in g++ cmake make libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libgtest-dev gnuplot-nox; do
+  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
+done
+if ((${#need[@]})); then
+  echo "sanitize.sh: installing ${need[*]}"
+  sudo_cmd=()
+  [[ $(id -u) -eq 0 ]] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${need[@]}"
+fi
+
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEOSTAB_SANITIZE=ON -DEOSTAB_BUILD_BENCH=OFF
+cmake --build "$build" -j "$jobs"
+
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+# Every test traps, except the four whose subject is the non-finite path
+# itself: they feed NaN parameters to validation, show that std::pow(-8, 1/3)
+# is NaN, or drive the laws with errors so large that intermediate terms
+# overflow, and check that step() drops the result (DESIGN.md habit 6). For
+# them FE_INVALID is the expected path, not a fault. A new test of that kind
+# goes on this list, with its reason.
+nonfinite_tests="CApi.EachInvalidParameterHasItsOwnCode:SignCorrectPowers.NegativeInputsKeepTheSign"
+nonfinite_tests+=":FloatCore.NeverNaNForFiniteInputs:Controller.NeverEmitsNaNForHugeErrors"
+export EOSTAB_TRAP_FPE="${EOSTAB_TRAP_FPE-*-$nonfinite_tests}"
+echo "sanitize.sh: ASan+UBSan, FP traps in: ${EOSTAB_TRAP_FPE:-<none>}"
+ctest --test-dir "$build" --output-on-failure -j "$jobs"

@@ -1,0 +1,130 @@
+// eostab compare SCENARIO [--out DIR] [--format table|json]: run every
+// controller and print their metrics side by side; with --out, also write the
+// run outputs and overlay figures (PNG + SVG) into DIR.
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "eostab/io/output.hpp"
+#include "eostab/io/plot.hpp"
+#include "eostab/sim/scenario.hpp"
+
+namespace eostab::cli {
+
+namespace {
+
+struct CompareOptions {
+  std::string scenario;
+  std::string out;
+  std::string format{"table"};
+  std::vector<std::string> sets;
+  unsigned jobs{0};
+};
+
+/// Aligned columns: the first left-aligned, the others right-aligned.
+std::string render_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+  std::vector<std::size_t> w(header.size(), 0);
+  for (std::size_t c = 0; c < header.size(); ++c) w[c] = header[c].size();
+  for (const auto& r : rows)
+    for (std::size_t c = 0; c < r.size() && c < w.size(); ++c) w[c] = std::max(w[c], r[c].size());
+  const auto line = [&](const std::vector<std::string>& cells) {
+    std::string out;
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      const std::string pad(w[c] - cells[c].size(), ' ');
+      if (c) out += "  ";
+      out += c == 0 || c + 1 == cells.size() ? cells[c] + pad : pad + cells[c];
+    }
+    while (!out.empty() && out.back() == ' ') out.pop_back();
+    return out + "\n";
+  };
+  std::string out = line(header);
+  std::size_t total = 0;
+  for (std::size_t c = 0; c < w.size(); ++c) total += w[c] + (c ? 2 : 0);
+  out += std::string(total, '-') + "\n";
+  for (const auto& r : rows) out += line(r);
+  return out;
+}
+
+std::string metrics_table(const ScenarioRun& run) {
+  const Scenario& sc = run.scenario;
+  const std::vector<std::string> header{
+      "controller",  "rise [s]",       "settling [s]",  "overshoot [%]",     "convergence [s]",
+      "IAE [rad*s]", "RMS e [rad]",    "max |e| [rad]", "max |D-D^| [rad/s^2]", "chattering [V/s]",
+      "u RMS [V]",   "status"};
+  std::vector<std::vector<std::string>> rows;
+  for (const ControllerRun& r : run.runs) {
+    const Metrics& m = r.metrics;
+    rows.push_back({r.result.controller, fixed(m.rise_time_s, 3), fixed(m.settling_time_s, 3),
+                    fixed(m.overshoot_pct, 2), fixed(m.convergence_time_s, 3), general(m.iae, 4),
+                    sci(m.rms_error_rad, 2), sci(m.max_abs_error_rad, 2), sci(m.max_observer_error, 2),
+                    general(m.chattering_V_per_s, 4), general(m.control_rms_V, 4),
+                    r.result.diverged ? "DIVERGED at " + general(r.result.diverged_time_s, 6) + " s" : "ok"});
+  }
+  std::string out = "scenario " + scenario_summary(sc) + "\n";
+  out += "rise 10-90 %, settling band " + general(sc.metrics.settling_band * 100.0, 4) +
+         " % of the step, convergence |e| < " + general(sc.metrics.convergence_threshold_rad, 4) +
+         " rad; RMS e, max |e| and max |D-D^| over t >= " + general(sc.metrics.transient_s, 4) +
+         " s; \"-\" = not defined (not a step, or never reached)\n";
+  if (sc.metrics.transient_s >= sc.duration_s)
+    out += "note: transient_s = " + general(sc.metrics.transient_s, 4) + " s >= duration_s = " +
+           general(sc.duration_s, 4) + " s, so RMS e, max |e| and max |D-D^| have no samples (shown as 0)\n";
+  out += "\n";
+  return out + render_table(header, rows);
+}
+
+int compare_command(const CompareOptions& o) {
+  const Scenario sc = load_scenario_file(o.scenario, o.sets);
+  if (!o.out.empty()) {
+    preflight_output(o.out);
+    if (!have_gnuplot())
+      throw OutputError(o.out + ": the figures need gnuplot, which is not on the PATH "
+                                "(apt-get install gnuplot-nox); nothing was written");
+  }
+  const ScenarioRun run = run_with_progress(sc, o.jobs);
+  if (!o.out.empty()) {
+    write_run_outputs(run, o.out);
+    write_comparison_figures(run, o.out);
+  }
+  if (o.format == "json") {
+    std::printf("%s\n", scenario_json(run).dump(2).c_str());
+  } else {
+    std::printf("%s", metrics_table(run).c_str());
+    if (!o.out.empty())
+      std::printf("\nwrote %s/: metrics.json, <controller>.csv, figures (PNG + SVG)\n", o.out.c_str());
+  }
+  std::fflush(stdout);
+  return report_divergence(run);
+}
+
+}  // namespace
+
+Command add_compare_command(CLI::App& root) {
+  auto o = std::make_shared<CompareOptions>();
+  CLI::App* app = root.add_subcommand(
+      "compare", "run every controller of a scenario and print their metrics side by side");
+  app->add_option("SCENARIO", o->scenario, "scenario file (TOML); `eostab list` shows its keys")
+      ->required()
+      ->type_name("FILE");
+  app->add_option("-o,--out", o->out,
+                  "also write metrics.json, <controller>.csv and overlay figures (tracking, error, control, "
+                  "sliding, observer_error; PNG + SVG) into DIR")
+      ->type_name("DIR");
+  app->add_option("--format", o->format, "table (aligned, units in the header) or json (scenario_json on stdout)")
+      ->check(CLI::IsMember({"table", "json"}))
+      ->type_name("table|json")
+      ->capture_default_str();
+  add_set_option(*app, o->sets);
+  add_jobs_option(*app, o->jobs);
+  app->footer(
+      "Examples:\n"
+      "  eostab compare scenarios/step.toml\n"
+      "  eostab compare scenarios/sine-disturbed.toml --set controller.i-nftsmc.k=2.5 --out results/sine\n"
+      "  eostab compare scenarios/step.toml --format json | jq '.controllers[].settling_time_s'\n"
+      "Exit status: 0 ok, 2 bad input (nothing written), 3 a controller diverged.");
+  return {app, [o] { return compare_command(*o); }};
+}
+
+}  // namespace eostab::cli

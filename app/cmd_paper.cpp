@@ -1,0 +1,95 @@
+// eostab paper [--out DIR] [--scenarios DIR] [--set K=V]...: the paper's
+// experiments (step, step-disturbed, sine-disturbed) from the shipped
+// scenario files, with the figures and report.md (eostab::run_paper).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "eostab/io/output.hpp"
+#include "eostab/sim/scenario.hpp"
+
+#if __has_include("eostab/report/paper.hpp")
+#include "eostab/report/paper.hpp"
+#define EOSTAB_HAVE_PAPER 1
+#else
+#define EOSTAB_HAVE_PAPER 0
+#endif
+
+namespace eostab::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct PaperCliOptions {
+  std::string scenarios{EOSTAB_SOURCE_DIR "/scenarios"};
+  std::string out{"paper-results"};
+  std::vector<std::string> sets;
+  unsigned jobs{0};
+};
+
+/// The scenario folder must exist before anything is created; run_paper
+/// validates paper.toml and every scenario it names (with the overrides)
+/// before it writes anything.
+void preflight_scenarios(const PaperCliOptions& o) {
+  std::error_code ec;
+  if (!fs::is_directory(o.scenarios, ec))
+    throw ScenarioError(o.scenarios, 0, 0, "",
+                        fs::exists(o.scenarios, ec) ? "expected a folder of scenario files (--scenarios), got a file"
+                                                    : "scenario folder not found (--scenarios)");
+}
+
+int paper_command(const PaperCliOptions& o) {
+  preflight_scenarios(o);
+  preflight_output(o.out);
+#if EOSTAB_HAVE_PAPER
+  PaperOptions po;
+  po.scenario_dir = o.scenarios;
+  po.out_dir = o.out;
+  po.overrides = o.sets;
+  po.jobs = o.jobs;
+  // The paper runs several seconds: a bar when stderr is a terminal.
+  auto bar = std::make_shared<ProgressBar>("eostab: paper", 2.0);
+  po.progress = [bar](double fraction) { bar->update(fraction); };
+  bar->update(0.0);
+  const PaperSummary summary = run_paper(po);
+  bar->finish();
+  std::printf("%s\npaper: %d of %d claims held; wrote %s/ (metrics.json, report.md, figures/, one folder per scenario)\n",
+              claims_text_table(summary).c_str(), summary.held, summary.claims, o.out.c_str());
+  std::fflush(stdout);
+  if (summary.any_diverged) {
+    print_error("a simulation of the paper's experiments diverged; see " + o.out + "/metrics.json");
+    return kExitDiverged;
+  }
+  return kExitOk;
+#else
+  throw OutputError("paper: this build has no eostab/report/paper.hpp (the library part of `eostab paper`)");
+#endif
+}
+
+}  // namespace
+
+Command add_paper_command(CLI::App& root) {
+  auto o = std::make_shared<PaperCliOptions>();
+  CLI::App* app = root.add_subcommand(
+      "paper", "reproduce the paper's experiments (step, step-disturbed, sine-disturbed): metrics, traces, "
+               "figures 2-6 and report.md");
+  app->add_option("-o,--out", o->out, "output directory")->type_name("DIR")->capture_default_str();
+  app->add_option("--scenarios", o->scenarios, "folder with paper.toml (the claims) and the scenario files it names")
+      ->type_name("DIR")
+      ->capture_default_str();
+  add_set_option(*app, o->sets);
+  add_jobs_option(*app, o->jobs);
+  app->footer(
+      "--set applies to every scenario of the paper.\n"
+      "Examples:\n"
+      "  eostab paper\n"
+      "  eostab paper --out /tmp/paper --set controller.i-nftsmc.k=2.5\n"
+      "Exit status: 0 ok, 2 bad input (nothing written), 3 a simulation diverged.");
+  return {app, [o] { return paper_command(*o); }};
+}
+
+}  // namespace eostab::cli

@@ -1,0 +1,76 @@
+// eostab run SCENARIO --out DIR: simulate every controller, write
+// DIR/metrics.json and DIR/<controller>.csv, one summary line per controller.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "eostab/io/output.hpp"
+#include "eostab/sim/scenario.hpp"
+
+namespace eostab::cli {
+
+namespace {
+
+struct RunOptions {
+  std::string scenario;
+  std::string out;
+  std::vector<std::string> sets;
+  unsigned jobs{0};
+};
+
+std::string summary_line(const ControllerRun& r, const Scenario& sc, const std::string& csv) {
+  const Metrics& m = r.metrics;
+  std::string line = r.result.controller + ":";
+  if (r.result.diverged) {
+    line += " DIVERGED at t = " + general(r.result.diverged_time_s, 6) + " s (trace kept up to there)";
+  } else {
+    if (m.settling_time_s) line += " settling " + fixed(m.settling_time_s, 3) + " s,";
+    if (m.rise_time_s) line += " rise " + fixed(m.rise_time_s, 3) + " s,";
+    if (m.overshoot_pct) line += " overshoot " + fixed(m.overshoot_pct, 2) + " %,";
+    line += " RMS error " + sci(m.rms_error_rad, 2) + " rad after " + general(sc.metrics.transient_s, 4) +
+            " s, u RMS " + general(m.control_rms_V, 4) + " V";
+  }
+  return line + " -> " + csv;
+}
+
+int run_command(const RunOptions& o) {
+  // Everything about the input is checked before anything is created.
+  const Scenario sc = load_scenario_file(o.scenario, o.sets);
+  preflight_output(o.out);
+  const ScenarioRun run = run_with_progress(sc, o.jobs);
+  write_run_outputs(run, o.out);
+  for (const ControllerRun& r : run.runs)
+    std::printf("%s\n", summary_line(r, sc, (std::filesystem::path(o.out) / (r.result.controller + ".csv")).string())
+                            .c_str());
+  std::printf("wrote %s\n", (std::filesystem::path(o.out) / "metrics.json").string().c_str());
+  std::fflush(stdout);
+  return report_divergence(run);
+}
+
+}  // namespace
+
+Command add_run_command(CLI::App& root) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* app = root.add_subcommand(
+      "run", "simulate every controller of a scenario; write DIR/metrics.json and DIR/<controller>.csv");
+  app->add_option("SCENARIO", o->scenario, "scenario file (TOML); `eostab list` shows its keys")
+      ->required()
+      ->type_name("FILE");
+  app->add_option("-o,--out", o->out, "output directory (created; existing files of the same name are replaced)")
+      ->required()
+      ->type_name("DIR");
+  add_set_option(*app, o->sets);
+  add_jobs_option(*app, o->jobs);
+  app->footer(
+      "CSV columns: t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma (one row per log period).\n"
+      "Example:\n"
+      "  eostab run scenarios/step.toml --out results/step --set plant.inertia_kg_m2=0.7\n"
+      "Exit status: 0 ok, 2 bad input (nothing written), 3 a controller diverged (its trace is kept\n"
+      "up to that time and metrics.json marks it; the other controllers still run).");
+  return {app, [o] { return run_command(*o); }};
+}
+
+}  // namespace eostab::cli

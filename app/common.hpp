@@ -1,0 +1,105 @@
+// eostab command line: what every subcommand shares. Exit codes, the one-line
+// error format, the --set/--jobs options, the output-path preflight, the
+// progress bar, and the divergence report.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "eostab/analysis/run.hpp"
+
+namespace eostab::cli {
+
+/// Exit statuses (docs/cli.md). 1 is left for internal errors (a bug).
+enum Exit : int {
+  kExitOk = 0,
+  kExitInternal = 1,
+  kExitBadInput = 2,  ///< ScenarioError, OutputError, command-line parse errors
+  kExitDiverged = 3,  ///< a simulation diverged; the other controllers still ran
+};
+
+/// A subcommand: its CLI11 node and what to do when it was chosen.
+struct Command {
+  CLI::App* app{nullptr};
+  std::function<int()> run;
+};
+
+Command add_run_command(CLI::App& root);
+Command add_compare_command(CLI::App& root);
+Command add_list_command(CLI::App& root);
+Command add_validate_command(CLI::App& root);
+Command add_paper_command(CLI::App& root);
+Command add_sweep_command(CLI::App& root);  ///< app/cmd_sweep.cpp
+Command add_merge_command(CLI::App& root);  ///< app/cmd_merge.cpp
+
+/// Prints "eostab: MESSAGE" as one line on stderr (newlines folded to "; ").
+void print_error(const std::string& message);
+
+/// Runs `body`, mapping exceptions to exit statuses: ScenarioError and
+/// OutputError -> 2 (their what() is the message), anything else -> 1.
+[[nodiscard]] int guarded(const std::function<int()>& body);
+
+/// `--set KEY=VALUE` (repeatable), the same on run, compare, validate, paper.
+void add_set_option(CLI::App& app, std::vector<std::string>& sets);
+/// `--jobs N` (0 = one thread per core).
+void add_jobs_option(CLI::App& app, unsigned& jobs);
+
+/// Everything that can be said about an output directory before anything is
+/// created: it is not a file, its first existing ancestor is a writable
+/// directory. Throws OutputError.
+void preflight_output(const std::string& dir);
+
+/// A one-line progress bar on stderr. Draws only when stderr is a terminal
+/// (never in tests or CI logs) and the work is expected to take long enough.
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, double expected_s);
+  ~ProgressBar();
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
+  [[nodiscard]] bool enabled() const noexcept { return enabled_; }
+  /// fraction in [0, 1]; redraws at most every 100 ms. Thread-safe.
+  void update(double fraction);
+  /// Clears the bar's line.
+  void finish();
+
+ private:
+  void draw(double fraction);
+  std::mutex mu_;
+  std::string label_;
+  bool enabled_{false};
+  bool drawn_{false};
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_;
+};
+
+/// Whether the progress bar may draw at all (stderr is a terminal, TERM is not "dumb").
+[[nodiscard]] bool progress_allowed();
+
+/// run_scenario with a progress bar when the run is expected to be long. The
+/// expectation comes from the step counts, timed on a short calibration run
+/// of the first controller; the bar shows elapsed time against it.
+[[nodiscard]] ScenarioRun run_with_progress(const Scenario& sc, unsigned jobs);
+
+/// Prints every divergence message on stderr; returns kExitDiverged if any.
+[[nodiscard]] int report_divergence(const ScenarioRun& run);
+
+/// "%.*f" of an optional metric, "-" when undefined.
+[[nodiscard]] std::string fixed(const std::optional<double>& v, int decimals);
+[[nodiscard]] std::string fixed(double v, int decimals);
+/// "%.*e" (for small errors).
+[[nodiscard]] std::string sci(double v, int decimals);
+/// "%.*g".
+[[nodiscard]] std::string general(double v, int digits);
+
+/// A human summary of a scenario: "NAME (3 controllers: a, b, c; 200000 steps of 0.0001 s; reference step)".
+[[nodiscard]] std::string scenario_summary(const Scenario& sc);
+
+}  // namespace eostab::cli

@@ -1,0 +1,20 @@
+# libFuzzer targets (EOSTAB_FUZZ=ON, clang only). .ci/fuzz.sh builds and runs
+# them: cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang -DEOSTAB_FUZZ=ON
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "EOSTAB_FUZZ needs clang (libFuzzer): configure with "
+                      "-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ (got ${CMAKE_CXX_COMPILER_ID})")
+endif()
+
+set(EOSTAB_FUZZ_SANITIZERS address,undefined)
+# The library under test is instrumented for coverage and checked by ASan and
+# UBSan (UBSan findings abort, so the fuzzer reports them as crashes). Every
+# consumer of the library then needs the sanitizer runtimes at link time.
+target_compile_options(eostab PRIVATE -fsanitize=fuzzer-no-link,${EOSTAB_FUZZ_SANITIZERS}
+                       -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+target_link_options(eostab INTERFACE -fsanitize=${EOSTAB_FUZZ_SANITIZERS})
+
+add_executable(fuzz_scenario fuzz_scenario.cpp)
+target_compile_options(fuzz_scenario PRIVATE ${EOSTAB_WARNINGS}
+                       -fsanitize=fuzzer,${EOSTAB_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+target_link_options(fuzz_scenario PRIVATE -fsanitize=fuzzer,${EOSTAB_FUZZ_SANITIZERS})
+target_link_libraries(fuzz_scenario PRIVATE eostab)
