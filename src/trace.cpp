@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "eostab/sim/scenario.hpp"
+
 namespace eostab {
 
 void Trace::reserve(std::size_t n) {
@@ -42,11 +44,11 @@ Trace trace_from_csv(const std::string& text, const std::string& source) {
   Trace tr;
   int lineno = 0;
   if (!std::getline(in, line))
-    throw std::runtime_error(source + ":1: empty file, expected the header " + kTraceCsvHeader);
+    throw ScenarioError(source, 1, 1, "", std::string("empty file, expected the header ") + kTraceCsvHeader);
   ++lineno;
   if (!line.empty() && line.back() == '\r') line.pop_back();
   if (line != kTraceCsvHeader)
-    throw std::runtime_error(source + ":1: header must be " + std::string(kTraceCsvHeader));
+    throw ScenarioError(source, 1, 1, "", "the header must be " + std::string(kTraceCsvHeader));
   std::array<std::vector<double>*, 10> cols{&tr.t_s,  &tr.theta_rad, &tr.theta_ref_rad,
                                             &tr.error_rad, &tr.omega_rad_s, &tr.u_V,
                                             &tr.s,     &tr.d,         &tr.d_hat,
@@ -61,20 +63,30 @@ Trace trace_from_csv(const std::string& text, const std::string& source) {
       double v = 0;
       const auto res = std::from_chars(p, end, v);
       if (res.ec != std::errc{})
-        throw std::runtime_error(source + ":" + std::to_string(lineno) + ": column " +
-                                 std::to_string(c + 1) + " is not a number");
+        throw ScenarioError(source, lineno, static_cast<int>(p - line.data()) + 1, "",
+                            "column " + std::to_string(c + 1) + " is not a number");
       cols[c]->push_back(v);
       p = res.ptr;
       if (c + 1 < cols.size()) {
         if (p == end || *p != ',')
-          throw std::runtime_error(source + ":" + std::to_string(lineno) +
-                                   ": expected 10 comma-separated columns");
+          throw ScenarioError(source, lineno, static_cast<int>(p - line.data()) + 1, "",
+                              "expected 10 comma-separated columns");
         ++p;
       }
     }
     if (p != end)
-      throw std::runtime_error(source + ":" + std::to_string(lineno) + ": trailing characters");
+      throw ScenarioError(source, lineno, static_cast<int>(p - line.data()) + 1, "",
+                          "trailing characters after the 10th column");
+    const std::size_t n = tr.t_s.size();
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+      const double v = (*cols[c])[n - 1];
+      if (!(v == v) || v - v != 0.0)
+        throw ScenarioError(source, lineno, 1, "", "column " + std::to_string(c + 1) + " is not finite");
+    }
+    if (n > 1 && !(tr.t_s[n - 1] > tr.t_s[n - 2]))
+      throw ScenarioError(source, lineno, 1, "", "t_s must increase from row to row");
   }
+  if (tr.size() < 2) throw ScenarioError(source, lineno, 1, "", "expected at least two samples");
   return tr;
 }
 

@@ -31,7 +31,8 @@ inline constexpr const char* kTraceCsvHeader =
 
 /// CSV text of a trace with the header above, full double precision (%.17g).
 [[nodiscard]] std::string trace_to_csv(const Trace& trace);
-/// Parse a trace CSV (same header); throws std::runtime_error naming the line.
+/// Parse a trace CSV (same header, finite values, increasing t_s, >= 2 rows);
+/// throws eostab::ScenarioError naming the file, line and column.
 [[nodiscard]] Trace trace_from_csv(const std::string& text, const std::string& source_name);
 
 }  // namespace eostab
