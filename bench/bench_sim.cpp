@@ -3,7 +3,7 @@
 // (plant, NDOB + controller, RK4), and sweep throughput in runs/s at 1 and 2
 // jobs. Results and the targets: docs/performance.md.
 //
-//   build-sweep/bench/bench_sim --benchmark_min_time=1
+//   build-perf/bench/bench_sim --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 
 #include <array>
@@ -25,9 +25,17 @@ using eostab::StateVector;
 const std::string kSine = std::string(EOSTAB_SOURCE_DIR) + "/scenarios/sine-disturbed.toml";
 const std::string kRobustness = std::string(EOSTAB_SOURCE_DIR) + "/scenarios/robustness.toml";
 
-const Scenario& sine() {
-  static const Scenario sc = eostab::load_scenario_file(kSine);
-  return sc;
+/// The paper's sine scenario with the controller at control_khz (10: as the
+/// file says, every 1e-4 s integration step; 1: a 1 kHz sampled-data loop, the
+/// command held over 10 steps, as in scenarios/robustness.toml).
+const Scenario& sine(std::int64_t control_khz) {
+  static const Scenario sc10 = eostab::load_scenario_file(kSine);
+  static const Scenario sc1 = eostab::load_scenario_file(kSine, {"simulation.control_period_s=1e-3"});
+  return control_khz == 1 ? sc1 : sc10;
+}
+
+std::string label(const eostab::ControllerSpec& spec, std::int64_t control_khz) {
+  return spec.name + " @ " + std::to_string(control_khz) + " kHz control";
 }
 
 /// The hand-written yardstick. It hard-codes what sine-disturbed.toml says:
@@ -61,6 +69,7 @@ HandResult hand_loop(const Scenario& sc, const eostab::ControllerSpec& spec, std
   const auto accel = [&](double w, double ext) { return a * w + b * u - (tc * std::tanh(w / phi) + bv * w) * inv_j + ext; };
   std::size_t logged = 0;
   std::int64_t to_control = 0, to_log = 0;  // steps to the next tick (no division per step)
+  double e_next = amp * std::sin(dw * 0.0 + dph);  // the disturbance at the step's start
   for (std::int64_t i = 0;; ++i) {
     const double t = static_cast<double>(i) * dt;
     const bool control_tick = to_control == 0, log_tick = to_log == 0;
@@ -76,10 +85,12 @@ HandResult hand_loop(const Scenario& sc, const eostab::ControllerSpec& spec, std
       err_log[logged++] = x0 - ra * std::sin(ph);
     }
     if (i >= n) break;
-    // RK4; stages 2 and 3 share t + h/2 and its disturbance value.
-    const double e1 = amp * std::sin(dw * t + dph);
+    // RK4; stages 2 and 3 share t + h/2 and its disturbance value; stage 4 is at
+    // the step's end (i + 1) dt, whose value is the next step's stage 1.
+    const double e1 = e_next;
     const double e2 = amp * std::sin(dw * (t + 0.5 * dt) + dph);
-    const double e4 = amp * std::sin(dw * (t + dt) + dph);
+    const double e4 = amp * std::sin(dw * (static_cast<double>(i + 1) * dt) + dph);
+    e_next = e4;
     const double k1a = x1, k1b = accel(x1, e1);
     const double k2a = x1 + 0.5 * dt * k1b, k2b = accel(k2a, e2);
     const double k3a = x1 + 0.5 * dt * k2b, k3b = accel(k3a, e2);
@@ -91,21 +102,39 @@ HandResult hand_loop(const Scenario& sc, const eostab::ControllerSpec& spec, std
 }
 
 void BM_Simulator(benchmark::State& state) {
-  const Scenario& sc = sine();
+  const Scenario& sc = sine(state.range(1));
   const auto& spec = sc.controllers.at(static_cast<std::size_t>(state.range(0)));
   const std::int64_t steps = eostab::step_count(sc);
   for (auto _ : state) {
     eostab::SimResult r = eostab::simulate(sc, spec);
     benchmark::DoNotOptimize(r.trace.theta_rad.back());
   }
-  state.SetLabel(spec.name);
+  state.SetLabel(label(spec, state.range(1)));
+  state.counters["time_per_step"] = benchmark::Counter(static_cast<double>(steps),
+                                                     benchmark::Counter::kIsIterationInvariantRate |
+                                                         benchmark::Counter::kInvert);
+}
+
+/// The same with the result's storage reused across calls (simulate_into), as
+/// the sweep runner does: without the allocation and the page faults of a fresh
+/// 10-column trace per call, which the hand loop (one buffer) does not pay either.
+void BM_SimulatorReuse(benchmark::State& state) {
+  const Scenario& sc = sine(state.range(1));
+  const auto& spec = sc.controllers.at(static_cast<std::size_t>(state.range(0)));
+  const std::int64_t steps = eostab::step_count(sc);
+  eostab::SimResult r;
+  for (auto _ : state) {
+    eostab::simulate_into(sc, spec, r);
+    benchmark::DoNotOptimize(r.trace.theta_rad.back());
+  }
+  state.SetLabel(label(spec, state.range(1)) + " (storage reused)");
   state.counters["time_per_step"] = benchmark::Counter(static_cast<double>(steps),
                                                      benchmark::Counter::kIsIterationInvariantRate |
                                                          benchmark::Counter::kInvert);
 }
 
 void BM_HandLoop(benchmark::State& state) {
-  const Scenario& sc = sine();
+  const Scenario& sc = sine(state.range(1));
   const auto& spec = sc.controllers.at(static_cast<std::size_t>(state.range(0)));
   const std::int64_t steps = eostab::step_count(sc);
   std::vector<double> err(static_cast<std::size_t>(steps) + 2);
@@ -124,7 +153,7 @@ void BM_HandLoop(benchmark::State& state) {
     const HandResult h = hand_loop(sc, spec, err);
     benchmark::DoNotOptimize(h.theta);
   }
-  state.SetLabel(spec.name + " (bit-identical to the simulator)");
+  state.SetLabel(label(spec, state.range(1)) + " (bit-identical to the simulator)");
   state.counters["time_per_step"] = benchmark::Counter(static_cast<double>(steps),
                                                      benchmark::Counter::kIsIterationInvariantRate |
                                                          benchmark::Counter::kInvert);
@@ -157,8 +186,10 @@ void BM_SweepThroughput(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_Simulator)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_HandLoop)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+// Args: controller index of sine-disturbed.toml, control rate [kHz].
+BENCHMARK(BM_Simulator)->ArgsProduct({{0, 1, 2}, {10, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SimulatorReuse)->ArgsProduct({{0, 1, 2}, {10, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HandLoop)->ArgsProduct({{0, 1, 2}, {10, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SweepThroughput)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
 BENCHMARK_MAIN();

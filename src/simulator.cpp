@@ -1,5 +1,6 @@
 #include "eostab/sim/simulator.hpp"
 
+#include <cfloat>
 #include <cmath>
 #include <cstdio>
 
@@ -14,90 +15,114 @@ std::int64_t ratio_steps(double period_s, double dt_s) {
   const auto n = static_cast<std::int64_t>(std::llround(period_s / dt_s));
   return n < 1 ? 1 : n;
 }
-}  // namespace
 
-SimResult simulate(const Scenario& sc, const ControllerSpec& spec, const SimOptions& options) {
-  SimResult result;
-  result.controller = spec.name;
-  const SimulationSpec& sim = sc.simulation;
-  const double dt = sim.dt_s;
-  const std::int64_t n = step_count(sc);
-  const std::int64_t m = ratio_steps(sim.control_period_s, dt);
-  const std::int64_t r = ratio_steps(sim.log_period_s, dt);
-  const double control_dt = static_cast<double>(m) * dt;
+// How the time-only external acceleration D_ext(t) is evaluated.
+enum class Ext : int {
+  kNone = 0,     ///< no disturbance: 0
+  kOneSine = 1,  ///< exactly one acceleration sine active from t = 0 (the paper's case)
+  kGeneric = 2,  ///< Plant::external_accel_rad_s2 (any list)
+};
 
-  const Plant plant(sc.actual, sc.friction, sc.disturbances);
-  const core::Model<double> nominal = sc.nominal.model();
-  core::Controller<double> ctrl;
-  if (ctrl.init(spec.params) != core::ParamError::kOk) {
-    // Scenarios are validated at load; this is an internal invariant.
-    result.diverged = true;
-    result.message = "controller " + spec.name + ": invalid parameters";
-    return result;
+// Everything the time loop reads, set up once per run by simulate().
+struct Loop {
+  const Scenario& sc;
+  const SimOptions& options;
+  const Plant& plant;
+  core::Model<double> nominal;
+  core::Controller<double>& ctrl;
+  Sensors& sensors;
+  const BaseMotion& base;
+  DelayLine<double>& command_line;
+  bool ideal_sensors;
+  bool ideal_actuator;
+  int comp_delay;
+  double dt;
+  double control_dt;
+  std::int64_t n, m, r;
+  SimResult& result;
+};
+
+// The time loop, specialized at compile time on what the run uses, so that the
+// plain case is a 2-state RK4 with no dead branches (docs/performance.md):
+//   F, S   the friction model (no switch per stage; LuGre carries z) and the
+//          branch of its sgn_φ (tanh for φ > 0, sign for φ = 0);
+//   kBase  a moving base (ω_base(t) evaluated per stage) or a fixed one;
+//   kRk4   RK4 or explicit Euler;
+//   kExt   how D_ext(t) is evaluated.
+// The realism of the control tick (sensors, delay, actuator) stays a runtime
+// branch: it runs once per control period, not per stage. The arithmetic is
+// that of rk4_step/euler_step over Plant::derivative, expression for expression,
+// with RK4's last stage at the integer-step time (i + 1) dt (see e_next below).
+template <FrictionModel F, SmoothSign S, bool kBase, bool kRk4, Ext kExt>
+void time_loop(Loop& L) {
+  constexpr bool kBristle = F == FrictionModel::kLuGre;
+  const Scenario& sc = L.sc;
+  const Plant& plant = L.plant;
+  const double dt = L.dt;
+  const double half_dt = 0.5 * dt;   // the 0.5 * h of the stage points
+  const double sixth_dt = dt / 6.0;  // the h / 6 of the update
+  const std::int64_t n = L.n, m = L.m, r = L.r;
+  const double control_dt = L.control_dt;
+  // |θ| > bound or a non-finite state stops the run; one compare per state.
+  const double theta_bound = std::fmin(sc.simulation.divergence_bound_rad, DBL_MAX);
+
+  double sine_amp = 0.0, sine_w = 0.0, sine_ph = 0.0;
+  if constexpr (kExt == Ext::kOneSine) {
+    const Disturbance& d = plant.disturbances().front();
+    sine_amp = d.amplitude;
+    sine_w = d.frequency_rad_s;
+    sine_ph = d.phase_rad;
   }
-
-  StateVector x{sc.initial_angle_rad, sc.initial_rate_rad_s, 0.0};
-  double u = 0.0;  // the voltage the amplifier applies (after delay, PWM, saturation)
-  core::Status<double> status{};
-  Trace& tr = result.trace;
-  tr.reserve(static_cast<std::size_t>(n / r + 2));
-
-  // Realism (all off by default; then every branch below is the ideal loop).
-  // Each random source has its own stream of the scenario seed, shared by all
-  // controllers (common random numbers: they face the same noise).
-  const bool ideal_sensors = !sc.sensors.enabled();
-  Sensors sensors(sc.sensors, control_dt, derive_seed(sc.seed, kStreamGyro));
-  const BaseMotion base(sc.base_motion, sc.duration_s, derive_seed(sc.seed, kStreamBaseMotion));
-  const bool moving_base = base.active();
-  const int comp_delay = sim.computation_delay_samples;
-  DelayLine<double> command_line(comp_delay);
-  if (comp_delay > 0) command_line.fill(0.0);  // nothing applied before the first command arrives
-  const bool ideal_actuator = !sc.actuator.enabled();
-  const bool bristle = plant.has_bristle_state();
-
-  // x' = f(x) with u held and the time-only inputs given. LuGre: z is frozen
-  // over the explicit step and advanced exactly afterwards (Plant::bristle_step),
-  // because z' is stiff.
-  const auto f = [&](const StateVector& xs, double base_rate, double ext) {
-    StateVector dx = plant.derivative_given_accel(xs, u, base_rate, ext);
-    if (bristle) dx[2] = 0.0;
-    return dx;
-  };
-  // One step. The time-only inputs (disturbances, base rate) are evaluated once
-  // per distinct time before the stages: RK4's stages 2 and 3 share t + h/2, and,
-  // independent of the state, they overlap with the stage chain instead of
-  // sitting inside it (docs/performance.md). The arithmetic is that of
-  // rk4_step/euler_step over Plant::derivative, so the bits are the same.
-  const auto step = [&](double t, const StateVector& xs) {
-    const double h = dt;
-    const double e1 = plant.external_accel_rad_s2(t);
-    const double b1 = moving_base ? base.rate_rad_s(t) : 0.0;
-    StateVector out = xs;
-    if (sim.integrator == Integrator::kEuler) {
-      const StateVector k1 = f(xs, b1, e1);
-      for (std::size_t k = 0; k < xs.size(); ++k) out[k] = xs[k] + h * k1[k];
-      return out;
+  // D_ext(t): the arithmetic of Plant::external_accel_rad_s2 (acc = 0; acc += ...).
+  const auto ext = [&](double t) noexcept -> double {
+    if constexpr (kExt == Ext::kNone) {
+      return 0.0;
+    } else if constexpr (kExt == Ext::kOneSine) {
+      return 0.0 + sine_amp * std::sin(sine_w * t + sine_ph);
+    } else {
+      return plant.external_accel_rad_s2(t);
     }
-    const double tm = t + 0.5 * h;
-    const double te = t + h;
-    const double e2 = plant.external_accel_rad_s2(tm);
-    const double e4 = plant.external_accel_rad_s2(te);
-    const double b2 = moving_base ? base.rate_rad_s(tm) : 0.0;
-    const double b4 = moving_base ? base.rate_rad_s(te) : 0.0;
-    const StateVector k1 = f(xs, b1, e1);
-    StateVector tmp = xs;
-    for (std::size_t k = 0; k < xs.size(); ++k) tmp[k] = xs[k] + 0.5 * h * k1[k];
-    const StateVector k2 = f(tmp, b2, e2);
-    for (std::size_t k = 0; k < xs.size(); ++k) tmp[k] = xs[k] + 0.5 * h * k2[k];
-    const StateVector k3 = f(tmp, b2, e2);
-    for (std::size_t k = 0; k < xs.size(); ++k) tmp[k] = xs[k] + h * k3[k];
-    const StateVector k4 = f(tmp, b4, e4);
-    // x(t+h) = x + h/6 (k1 + 2 k2 + 2 k3 + k4)
-    for (std::size_t k = 0; k < xs.size(); ++k)
-      out[k] = xs[k] + (h / 6.0) * (k1[k] + 2.0 * k2[k] + 2.0 * k3[k] + k4[k]);
-    return out;
+  };
+  const auto base_rate = [&](double t) noexcept -> double {
+    if constexpr (kBase) return L.base.rate_rad_s(t);
+    else return 0.0;
   };
 
+  double x0 = sc.initial_angle_rad;  // θ
+  double x1 = sc.initial_rate_rad_s;  // ω
+  double z = 0.0;                     // LuGre bristle state (frozen over each explicit step)
+  double u = 0.0;  // the voltage the amplifier applies (after delay, PWM, saturation)
+  // x2' with u held. Without a moving base, w - 0 is w exactly.
+  const Plant::RateFunction<F, S> rate = plant.rate_function<F, S>();
+  const auto accel = [&](double w, double b, double e) noexcept {
+    return rate(w, kBase ? w - b : w, z, u, e);
+  };
+
+  core::Status<double> status{};
+  // The trace is written through raw pointers into columns sized for every
+  // sample (no capacity test per value), and cut to the samples taken at the end.
+  Trace& tr = L.result.trace;
+  const std::size_t capacity = static_cast<std::size_t>(n / r + 2);
+  std::vector<double>* const columns[] = {&tr.t_s, &tr.theta_rad, &tr.theta_ref_rad, &tr.error_rad, &tr.omega_rad_s,
+                                          &tr.u_V, &tr.s,         &tr.d,             &tr.d_hat,     &tr.gamma};
+  for (std::vector<double>* c : columns) c->resize(capacity);
+  double* const col_t = tr.t_s.data();
+  double* const col_theta = tr.theta_rad.data();
+  double* const col_ref = tr.theta_ref_rad.data();
+  double* const col_err = tr.error_rad.data();
+  double* const col_omega = tr.omega_rad_s.data();
+  double* const col_u = tr.u_V.data();
+  double* const col_s = tr.s.data();
+  double* const col_d = tr.d.data();
+  double* const col_dhat = tr.d_hat.data();
+  double* const col_gamma = tr.gamma.data();
+  std::size_t logged = 0;
+  // The time-only inputs at the step's start. Every input time is an integer
+  // step count times dt (t + h/2 aside), so the inputs at (i + 1) dt, evaluated
+  // for RK4's last stage, are the next step's first-stage inputs: one D_ext and
+  // one ω_base evaluation per step fewer.
+  double e_next = ext(0.0);
+  double b_next = base_rate(0.0);
   // Steps until the next control / log tick: i % m == 0 without a division per step.
   std::int64_t to_control = 0;
   std::int64_t to_log = 0;
@@ -111,48 +136,183 @@ SimResult simulate(const Scenario& sc, const ControllerSpec& spec, const SimOpti
     if (control_tick || log_tick) ref = sc.reference.at(t);
     if (control_tick) {
       const core::Measurement<double> y =
-          ideal_sensors ? core::Measurement<double>{x[0], x[1]} : sensors.sample(x[0], x[1]);
-      status = ctrl.step(y, ref, control_dt);
+          L.ideal_sensors ? core::Measurement<double>{x0, x1} : L.sensors.sample(x0, x1);
+      status = L.ctrl.step(y, ref, control_dt);
       double cmd = status.u_V;
-      if (comp_delay > 0) cmd = command_line.push(cmd);  // computed at k, applied at k + d
-      u = ideal_actuator ? cmd : sc.actuator.apply(cmd);  // held until the next control tick (ZOH)
-      if (options.ticks != nullptr) options.ticks->push_back({t, y, ref, status});
+      if (L.comp_delay > 0) cmd = L.command_line.push(cmd);  // computed at k, applied at k + d
+      u = L.ideal_actuator ? cmd : sc.actuator.apply(cmd);     // held until the next control tick (ZOH)
+      if (L.options.ticks != nullptr) L.options.ticks->push_back({t, y, ref, status});
     }
+    // The first stage: x' at (t, x) with this period's u, which is also the
+    // logged sample's derivative (for D).
+    const double e1 = e_next;
+    const double b1 = b_next;
+    const double k1 = accel(x1, b1, e1);
     if (log_tick) {
-      const StateVector dx = plant.derivative(t, x, u, moving_base ? base.rate_rad_s(t) : 0.0);
-      tr.t_s.push_back(t);
-      tr.theta_rad.push_back(x[0]);
-      tr.theta_ref_rad.push_back(ref.theta_rad);
-      tr.error_rad.push_back(x[0] - ref.theta_rad);
-      tr.omega_rad_s.push_back(x[1]);
-      tr.u_V.push_back(u);
-      tr.s.push_back(status.s);
+      const std::size_t j = logged++;
+      col_t[j] = t;
+      col_theta[j] = x0;
+      col_ref[j] = ref.theta_rad;
+      col_err[j] = x0 - ref.theta_rad;
+      col_omega[j] = x1;
+      col_u[j] = u;
+      col_s[j] = status.s;
       // D of eq. (2) relative to the nominal model: x2' - a x2 - b U
-      tr.d.push_back(dx[1] - nominal.a_per_s * x[1] - nominal.b_rad_s2_per_V * u);
-      tr.d_hat.push_back(status.d_hat);
-      tr.gamma.push_back(status.gamma);
+      col_d[j] = k1 - L.nominal.a_per_s * x1 - L.nominal.b_rad_s2_per_V * u;
+      col_dhat[j] = status.d_hat;
+      col_gamma[j] = status.gamma;
     }
     if (i >= n) break;
-    x = step(t, x);
-    if (bristle) {
-      const double t1 = static_cast<double>(i + 1) * dt;
-      x[2] = plant.bristle_step(x[2], x[1] - (moving_base ? base.rate_rad_s(t1) : 0.0), dt);
+    const double t1 = static_cast<double>(i + 1) * dt;  // the step's end, t + h
+    e_next = ext(t1);
+    b_next = base_rate(t1);
+    if constexpr (kRk4) {
+      // RK4's stages 2 and 3 share t + h/2 and its inputs; stage 4 is at t1.
+      // θ' = ω, so the θ-slopes are the stage rates.
+      const double tm = t + half_dt;
+      const double e2 = ext(tm);
+      const double b2 = base_rate(tm);
+      const double e4 = e_next;
+      const double b4 = b_next;
+      const double w2 = x1 + half_dt * k1;
+      const double k2 = accel(w2, b2, e2);
+      const double w3 = x1 + half_dt * k2;
+      const double k3 = accel(w3, b2, e2);
+      const double w4 = x1 + dt * k3;
+      const double k4 = accel(w4, b4, e4);
+      // x(t+h) = x + h/6 (k1 + 2 k2 + 2 k3 + k4)
+      x0 = x0 + sixth_dt * (x1 + 2.0 * w2 + 2.0 * w3 + w4);
+      x1 = x1 + sixth_dt * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    } else {
+      x0 = x0 + dt * x1;
+      x1 = x1 + dt * k1;
     }
-    const bool finite = std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2]);
-    if (!finite || std::fabs(x[0]) > sim.divergence_bound_rad) {
+    if constexpr (kBristle) {
+      // LuGre: z' is stiff, so z is advanced exactly after the explicit step.
+      z = plant.bristle_step(z, kBase ? x1 - b_next : x1, dt);
+    }
+    const bool bad = !(std::fabs(x0) <= theta_bound) || !(std::fabs(x1) <= DBL_MAX) ||
+                     (kBristle && !(std::fabs(z) <= DBL_MAX));
+    if (bad) [[unlikely]] {
+      const bool finite = std::isfinite(x0) && std::isfinite(x1) && std::isfinite(z);
+      SimResult& result = L.result;
       result.diverged = true;
       result.diverged_time_s = static_cast<double>(i + 1) * dt;
       char buf[256];
       std::snprintf(buf, sizeof buf,
                     "controller %s diverged at t = %.6g s: %s (|theta| bound %.6g rad)",
-                    spec.name.c_str(), result.diverged_time_s,
+                    result.controller.c_str(), result.diverged_time_s,
                     finite ? "|theta| exceeded the divergence bound" : "non-finite state",
-                    sim.divergence_bound_rad);
+                    sc.simulation.divergence_bound_rad);
       result.message = buf;
       break;
     }
   }
+  for (std::vector<double>* c : columns) c->resize(logged);
+}
+
+// Euler is the comparison integrator: one generic instantiation per model.
+template <FrictionModel F, SmoothSign S, bool kBase>
+void dispatch_integrator(Loop& L, Ext ext) {
+  if (L.sc.simulation.integrator == Integrator::kEuler) {
+    time_loop<F, S, kBase, false, Ext::kGeneric>(L);
+    return;
+  }
+  switch (ext) {
+    case Ext::kNone: time_loop<F, S, kBase, true, Ext::kNone>(L); return;
+    case Ext::kOneSine: time_loop<F, S, kBase, true, Ext::kOneSine>(L); return;
+    case Ext::kGeneric: time_loop<F, S, kBase, true, Ext::kGeneric>(L); return;
+  }
+}
+
+template <FrictionModel F, SmoothSign S>
+void dispatch_base(Loop& L, Ext ext) {
+  if (L.base.active()) dispatch_integrator<F, S, true>(L, ext);
+  else dispatch_integrator<F, S, false>(L, ext);
+}
+
+template <FrictionModel F>
+void dispatch_sign(Loop& L, Ext ext) {
+  if constexpr (F == FrictionModel::kCoulombViscous || F == FrictionModel::kStribeck) {
+    if (L.sc.friction.smoothing_rad_s > 0.0) dispatch_base<F, SmoothSign::kTanh>(L, ext);
+    else dispatch_base<F, SmoothSign::kSign>(L, ext);
+  } else {
+    dispatch_base<F, SmoothSign::kByPhi>(L, ext);  // sgn_φ unused
+  }
+}
+
+}  // namespace
+
+SimResult simulate(const Scenario& sc, const ControllerSpec& spec, const SimOptions& options) {
+  SimResult result;
+  simulate_into(sc, spec, result, options);
   return result;
+}
+
+void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& result, const SimOptions& options) {
+  result.controller = spec.name;
+  result.diverged = false;
+  result.diverged_time_s = 0.0;
+  result.message.clear();
+  for (std::vector<double>* c : {&result.trace.t_s, &result.trace.theta_rad, &result.trace.theta_ref_rad,
+                                 &result.trace.error_rad, &result.trace.omega_rad_s, &result.trace.u_V,
+                                 &result.trace.s, &result.trace.d, &result.trace.d_hat, &result.trace.gamma})
+    c->clear();
+  const SimulationSpec& sim = sc.simulation;
+  const double dt = sim.dt_s;
+  const std::int64_t n = step_count(sc);
+  const std::int64_t m = ratio_steps(sim.control_period_s, dt);
+  const std::int64_t r = ratio_steps(sim.log_period_s, dt);
+  const double control_dt = static_cast<double>(m) * dt;
+
+  const Plant plant(sc.actual, sc.friction, sc.disturbances);
+  core::Controller<double> ctrl;
+  if (ctrl.init(spec.params) != core::ParamError::kOk) {
+    // Scenarios are validated at load; this is an internal invariant.
+    result.diverged = true;
+    result.message = "controller " + spec.name + ": invalid parameters";
+    return;
+  }
+
+  // Realism (all off by default; then every branch is the ideal loop).
+  // Each random source has its own stream of the scenario seed, shared by all
+  // controllers (common random numbers: they face the same noise).
+  Sensors sensors(sc.sensors, control_dt, derive_seed(sc.seed, kStreamGyro));
+  const BaseMotion base(sc.base_motion, sc.duration_s, derive_seed(sc.seed, kStreamBaseMotion));
+  DelayLine<double> command_line(sim.computation_delay_samples);
+  if (sim.computation_delay_samples > 0) command_line.fill(0.0);  // nothing applied before the first command arrives
+
+  Loop loop{sc,
+            options,
+            plant,
+            sc.nominal.model(),
+            ctrl,
+            sensors,
+            base,
+            command_line,
+            !sc.sensors.enabled(),
+            !sc.actuator.enabled(),
+            sim.computation_delay_samples,
+            dt,
+            control_dt,
+            n,
+            m,
+            r,
+            result};
+
+  Ext ext = Ext::kGeneric;
+  const std::vector<Disturbance>& dist = plant.disturbances();
+  if (dist.empty()) {
+    ext = Ext::kNone;
+  } else if (dist.size() == 1 && dist[0].kind == DisturbanceKind::kAccelSine && dist[0].start_time_s <= 0.0) {
+    ext = Ext::kOneSine;  // t >= 0: never before its start
+  }
+  switch (plant.friction_model()) {
+    case FrictionModel::kNone: dispatch_sign<FrictionModel::kNone>(loop, ext); break;
+    case FrictionModel::kCoulombViscous: dispatch_sign<FrictionModel::kCoulombViscous>(loop, ext); break;
+    case FrictionModel::kStribeck: dispatch_sign<FrictionModel::kStribeck>(loop, ext); break;
+    case FrictionModel::kLuGre: dispatch_sign<FrictionModel::kLuGre>(loop, ext); break;
+  }
 }
 
 }  // namespace eostab

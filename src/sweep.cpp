@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <exception>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -471,9 +472,12 @@ json run_record(const SweepSpec& spec, std::uint64_t index) {
   const MetricsOptions mo = metrics_options(sc);
   json ctrls = json::object();
   json env = json::object();
+  // Each worker thread keeps one trace's storage for all its runs: a fresh
+  // 10-column trace per simulation would be allocated, page-faulted in and
+  // returned to the kernel every time (docs/performance.md).
+  thread_local ControllerRun r;
   for (const ControllerSpec& c : sc.controllers) {
-    ControllerRun r;
-    r.result = simulate(sc, c);
+    simulate_into(sc, c, r.result);
     r.metrics = compute_metrics(r.result.trace, mo);
     json m = metrics_json(r);
     m.erase("message");
@@ -844,6 +848,35 @@ std::string param_text(const json& params) {
 
 }  // namespace
 
+namespace {
+// Renders the figures (one gnuplot process each, ~0.15 s) on up to all hardware
+// threads; each figure has its own temporary files, so the order does not matter.
+// The first error is rethrown once every thread has stopped.
+void render_figures(const std::vector<std::pair<Figure, std::string>>& queue) {
+  const unsigned threads = std::min<unsigned>(std::max(1u, std::thread::hardware_concurrency()),
+                                              static_cast<unsigned>(queue.size()));
+  std::atomic<std::size_t> next{0};
+  std::mutex mu;
+  std::exception_ptr error;
+  const auto worker = [&] {
+    for (std::size_t i = next++; i < queue.size(); i = next++) {
+      try {
+        write_figure(queue[i].first, queue[i].second);
+      } catch (...) {
+        const std::lock_guard<std::mutex> lk(mu);
+        if (!error) error = std::current_exception();
+        next = queue.size();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+}  // namespace
+
 json summarize(const json& man, const std::string& out_dir, bool figures) {
   const fs::path dir(out_dir);
   const std::string results = (dir / "results.jsonl").string();
@@ -1014,6 +1047,8 @@ json summarize(const json& man, const std::string& out_dir, bool figures) {
     }
     const fs::path fig = dir / "figures";
     make_output_dir(fig.string());
+    // The figures are built here and rendered by gnuplot afterwards, on all cores.
+    std::vector<std::pair<Figure, std::string>> queue;
     std::vector<std::string> wanted = man["metrics"].get<std::vector<std::string>>();
     if (wanted.empty()) wanted = metric_names;
     for (const std::string& c : ctrl_names) {
@@ -1036,7 +1071,7 @@ json summarize(const json& man, const std::string& out_dir, bool figures) {
         f.xlabel = m;
         f.ylabel = "runs";
         f.series.push_back({c, cx, cy, "boxes fs solid 0.5 lc rgb '#4060a0'"});
-        write_figure(f, (fig / ("hist_" + c + "_" + m)).string());
+        queue.emplace_back(std::move(f), (fig / ("hist_" + c + "_" + m)).string());
       }
     }
     // Envelope: the p5-p95 band and the median of e(t), per controller and together.
@@ -1073,11 +1108,11 @@ json summarize(const json& man, const std::string& out_dir, bool figures) {
       f.xlabel = all.xlabel;
       f.ylabel = all.ylabel;
       f.series = {band, med};
-      write_figure(f, (fig / ("envelope_" + c)).string());
+      queue.emplace_back(std::move(f), (fig / ("envelope_" + c)).string());
       all.series.push_back(band);
       all.series.push_back(med);
     }
-    if (!all.series.empty()) write_figure(all, (fig / "envelope").string());
+    if (!all.series.empty()) queue.emplace_back(all, (fig / "envelope").string());
     // The same band after the transient window, where the steady-state error lives.
     const double t0 = man.value("transient_s", 0.0);
     if (!all.series.empty() && t0 > 0) {
@@ -1092,8 +1127,9 @@ json summarize(const json& man, const std::string& out_dir, bool figures) {
           }
         se = std::move(kept);
       }
-      write_figure(steady, (fig / "envelope_steady").string());
+      queue.emplace_back(std::move(steady), (fig / "envelope_steady").string());
     }
+    render_figures(queue);
   }
   return summary;
 }

@@ -51,6 +51,14 @@ struct FrictionParams {
   double lugre_damping_Nm_s_per_rad{100.0};  ///< σ1
 };
 
+/// Which branch of sgn_φ a friction evaluation takes: chosen by φ at each call,
+/// or fixed ahead (the simulator resolves it once per run).
+enum class SmoothSign : int {
+  kByPhi = 0,  ///< tanh(w/φ) when φ > 0, else sign(w)
+  kTanh = 1,   ///< tanh(w/φ) (φ > 0 known)
+  kSign = 2,   ///< sign(w) (φ = 0 known)
+};
+
 enum class DisturbanceKind : int {
   kAccelSine = 0,       ///< "sine": A sin(ω t + φ), added to x2' [rad/s^2]
   kAccelConstant = 1,   ///< "constant": value added to x2' [rad/s^2]
@@ -96,6 +104,27 @@ class Plant {
 
   /// Friction torque [N·m] at relative rate w and bristle state z.
   [[nodiscard]] double friction_torque_Nm(double w_rel_rad_s, double z_rad) const noexcept;
+  /// The same torque for a friction model known at compile time (the simulator
+  /// specializes its time loop on the model, docs/performance.md); M must be
+  /// friction_model(). friction_torque_Nm() dispatches to it.
+  template <FrictionModel M>
+  [[nodiscard]] double friction_torque_of(double w_rel_rad_s, double z_rad) const noexcept;
+  /// x2' = a x2 + b U - Tf(w_rel, z)/J + D_ext for the friction model M: the
+  /// arithmetic of derivative_given_accel()[1], bit for bit.
+  template <FrictionModel M>
+  [[nodiscard]] double rate_derivative_of(double w_rad_s, double w_rel_rad_s, double z_rad, double u_V,
+                                          double external_accel_rad_s2) const noexcept {
+    return rate_function<M>()(w_rad_s, w_rel_rad_s, z_rad, u_V, external_accel_rad_s2);
+  }
+  /// rate_derivative_of<M> as a small value holding copies of the constants,
+  /// for a time loop to keep in locals (defined below). S fixes the branch of
+  /// sgn_φ (kTanh needs φ > 0, kSign φ = 0; kByPhi decides at each call).
+  template <FrictionModel M, SmoothSign S = SmoothSign::kByPhi>
+  struct RateFunction;
+  template <FrictionModel M, SmoothSign S = SmoothSign::kByPhi>
+  [[nodiscard]] RateFunction<M, S> rate_function() const noexcept;
+  [[nodiscard]] FrictionModel friction_model() const noexcept { return friction_.model; }
+  [[nodiscard]] const std::vector<Disturbance>& disturbances() const noexcept { return disturbances_; }
   /// Sum of the external disturbances as an acceleration on x2' [rad/s^2].
   [[nodiscard]] double external_accel_rad_s2(double t_s) const noexcept;
 
@@ -127,9 +156,16 @@ class Plant {
 
 namespace detail {
 // sgn_φ(w): tanh(w/φ) for φ > 0, sign(w) for φ = 0.
+template <SmoothSign S = SmoothSign::kByPhi>
 inline double smooth_sign(double w, double phi) noexcept {
-  if (phi > 0.0) return std::tanh(w / phi);
-  return w > 0.0 ? 1.0 : (w < 0.0 ? -1.0 : 0.0);
+  if constexpr (S == SmoothSign::kTanh) {
+    return std::tanh(w / phi);
+  } else if constexpr (S == SmoothSign::kSign) {
+    return w > 0.0 ? 1.0 : (w < 0.0 ? -1.0 : 0.0);
+  } else {
+    if (phi > 0.0) return smooth_sign<SmoothSign::kTanh>(w, phi);
+    return smooth_sign<SmoothSign::kSign>(w, phi);
+  }
 }
 // Stribeck curve g(w) = Tc + (Ts - Tc) e^(-(w/ws)^2) [N·m]
 inline double stribeck_curve(const FrictionParams& f, double w) noexcept {
@@ -143,21 +179,57 @@ inline double lugre_zdot(const FrictionParams& f, double w, double z) noexcept {
 }
 }  // namespace detail
 
+namespace detail {
+// Friction torque of model M (the switch of Plant::friction_torque_Nm resolved;
+// S: the branch of sgn_φ, when known).
+template <FrictionModel M, SmoothSign S = SmoothSign::kByPhi>
+inline double friction_torque(const FrictionParams& f, double w, double z) noexcept {
+  if constexpr (M == FrictionModel::kCoulombViscous) {
+    return f.coulomb_Nm * detail::smooth_sign<S>(w, f.smoothing_rad_s) + f.viscous_Nm_s_per_rad * w;
+  } else if constexpr (M == FrictionModel::kStribeck) {
+    return detail::stribeck_curve(f, w) * detail::smooth_sign<S>(w, f.smoothing_rad_s) + f.viscous_Nm_s_per_rad * w;
+  } else if constexpr (M == FrictionModel::kLuGre) {
+    // F = σ0 z + σ1 z' + Bv w
+    const double zdot = detail::lugre_zdot(f, w, z);
+    return f.lugre_stiffness_Nm_per_rad * z + f.lugre_damping_Nm_s_per_rad * zdot + f.viscous_Nm_s_per_rad * w;
+  } else {
+    return 0.0;
+  }
+}
+}  // namespace detail
+
+template <FrictionModel M>
+inline double Plant::friction_torque_of(double w, double z) const noexcept {
+  return detail::friction_torque<M>(friction_, w, z);
+}
+
+/// x2' = a x2 + b U - Tf(w_rel, z)/J + D_ext for friction model M. A value with
+/// its own copies of the constants: a time loop holding it as a local knows the
+/// libm calls between stages cannot change them (no reload through the Plant).
+template <FrictionModel M, SmoothSign S>
+struct Plant::RateFunction {
+  double a, b, inv_j;
+  FrictionParams friction;
+  [[nodiscard]] double operator()(double w, double w_rel, double z, double u, double ext) const noexcept {
+    return a * w + b * u - detail::friction_torque<M, S>(friction, w_rel, z) * inv_j + ext;
+  }
+};
+
+template <FrictionModel M, SmoothSign S>
+inline Plant::RateFunction<M, S> Plant::rate_function() const noexcept {
+  return {a_, b_, inv_j_, friction_};
+}
+
 inline double Plant::friction_torque_Nm(double w, double z) const noexcept {
-  const FrictionParams& f = friction_;
-  switch (f.model) {
+  switch (friction_.model) {
     case FrictionModel::kNone:
-      return 0.0;
+      return friction_torque_of<FrictionModel::kNone>(w, z);
     case FrictionModel::kCoulombViscous:
-      return f.coulomb_Nm * detail::smooth_sign(w, f.smoothing_rad_s) + f.viscous_Nm_s_per_rad * w;
+      return friction_torque_of<FrictionModel::kCoulombViscous>(w, z);
     case FrictionModel::kStribeck:
-      return detail::stribeck_curve(f, w) * detail::smooth_sign(w, f.smoothing_rad_s) + f.viscous_Nm_s_per_rad * w;
-    case FrictionModel::kLuGre: {
-      // F = σ0 z + σ1 z' + Bv w
-      const double zdot = detail::lugre_zdot(f, w, z);
-      return f.lugre_stiffness_Nm_per_rad * z + f.lugre_damping_Nm_s_per_rad * zdot +
-             f.viscous_Nm_s_per_rad * w;
-    }
+      return friction_torque_of<FrictionModel::kStribeck>(w, z);
+    case FrictionModel::kLuGre:
+      return friction_torque_of<FrictionModel::kLuGre>(w, z);
   }
   return 0.0;
 }

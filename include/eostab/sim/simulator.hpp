@@ -38,6 +38,13 @@ struct SimResult {
 [[nodiscard]] SimResult simulate(const Scenario& scenario, const ControllerSpec& controller,
                                  const SimOptions& options = {});
 
+/// The same run written into `out`, reusing the storage of out.trace (its
+/// columns keep their capacity): a caller running many simulations, like the
+/// sweep runner, then allocates and page-faults the trace memory only once.
+/// The result is identical to simulate()'s.
+void simulate_into(const Scenario& scenario, const ControllerSpec& controller, SimResult& out,
+                   const SimOptions& options = {});
+
 /// One RK4 step of x' = f(t, x) over h (classic 4-stage). f is any callable.
 template <class F, class X>
 [[nodiscard]] X rk4_step(const F& f, double t, const X& x, double h) {
