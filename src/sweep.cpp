@@ -639,8 +639,8 @@ SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
   if (fp == nullptr) throw OutputError(results + ": cannot open for writing");
 
   unsigned jobs = opt.jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : opt.jobs;
-  const std::uint64_t todo = end - start;
-  if (todo < jobs) jobs = static_cast<unsigned>(std::max<std::uint64_t>(1, todo));
+  const std::uint64_t remaining = end - start;
+  if (remaining < jobs) jobs = static_cast<unsigned>(std::max<std::uint64_t>(1, remaining));
   const bool tty = opt.progress && ::isatty(STDERR_FILENO) == 1;
   const std::uint64_t window = 4ULL * jobs + 4;  // reorder window: memory stays flat
 
@@ -679,7 +679,7 @@ SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
     }
   };
   std::vector<std::thread> pool;
-  for (unsigned t = 0; t < jobs && todo > 0; ++t) pool.emplace_back(worker);
+  for (unsigned t = 0; t < jobs && remaining > 0; ++t) pool.emplace_back(worker);
   {
     std::unique_lock<std::mutex> lk(mu);
     while (written < end && !stop) {
