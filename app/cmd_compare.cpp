@@ -50,10 +50,9 @@ std::string render_table(const std::vector<std::string>& header, const std::vect
 
 std::string metrics_table(const ScenarioRun& run) {
   const Scenario& sc = run.scenario;
-  const std::vector<std::string> header{
-      "controller",  "rise [s]",       "settling [s]",  "overshoot [%]",     "convergence [s]",
-      "IAE [rad*s]", "RMS e [rad]",    "max |e| [rad]", "max |D-D^| [rad/s^2]", "chattering [V/s]",
-      "u RMS [V]",   "status"};
+  const std::vector<std::string> header{"controller",           "rise [s]",         "settling [s]", "overshoot [%]",
+                                        "convergence [s]",      "IAE [rad*s]",      "RMS e [rad]",  "max |e| [rad]",
+                                        "max |D-D^| [rad/s^2]", "chattering [V/s]", "u RMS [V]",    "status"};
   std::vector<std::vector<std::string>> rows;
   for (const ControllerRun& r : run.runs) {
     const Metrics& m = r.metrics;
@@ -69,8 +68,9 @@ std::string metrics_table(const ScenarioRun& run) {
          " rad; RMS e, max |e| and max |D-D^| over t >= " + general(sc.metrics.transient_s, 4) +
          " s; \"-\" = not defined (not a step, or never reached)\n";
   if (sc.metrics.transient_s >= sc.duration_s)
-    out += "note: transient_s = " + general(sc.metrics.transient_s, 4) + " s >= duration_s = " +
-           general(sc.duration_s, 4) + " s, so RMS e, max |e| and max |D-D^| have no samples (shown as 0)\n";
+    out += "note: transient_s = " + general(sc.metrics.transient_s, 4) +
+           " s >= duration_s = " + general(sc.duration_s, 4) +
+           " s, so RMS e, max |e| and max |D-D^| have no samples (shown as 0)\n";
   out += "\n";
   return out + render_table(header, rows);
 }
@@ -80,8 +80,9 @@ int compare_command(const CompareOptions& o) {
   if (!o.out.empty()) {
     preflight_output(o.out);
     if (!have_gnuplot())
-      throw OutputError(o.out + ": the figures need gnuplot, which is not on the PATH "
-                                "(apt-get install gnuplot-nox); nothing was written");
+      throw OutputError(o.out +
+                        ": the figures need gnuplot, which is not on the PATH "
+                        "(apt-get install gnuplot-nox); nothing was written");
   }
   const ScenarioRun run = run_with_progress(sc, o.jobs);
   if (!o.out.empty()) {
@@ -103,8 +104,8 @@ int compare_command(const CompareOptions& o) {
 
 Command add_compare_command(CLI::App& root) {
   auto o = std::make_shared<CompareOptions>();
-  CLI::App* app = root.add_subcommand(
-      "compare", "run every controller of a scenario and print their metrics side by side");
+  CLI::App* app =
+      root.add_subcommand("compare", "run every controller of a scenario and print their metrics side by side");
   app->add_option("SCENARIO", o->scenario, "scenario file (TOML); `eostab list` shows its keys")
       ->required()
       ->type_name("FILE");

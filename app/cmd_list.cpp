@@ -63,7 +63,7 @@ std::string overview() {
 
 bool matches(const schema::Section& s, const std::string& want) {
   if (want == s.path || (want == "top" && s.path.empty())) return true;
-  if (s.path.rfind(want + ".", 0) == 0) return true;                  // "controller" -> controller.*
+  if (s.path.rfind(want + ".", 0) == 0) return true;  // "controller" -> controller.*
   const std::size_t dot = s.path.find('.');
   return dot != std::string::npos && s.path.substr(dot + 1) == want;  // "i-nftsmc"
 }
@@ -91,9 +91,9 @@ int list_command(const ListOptions& o) {
         }
       }
       const std::string hint = schema::suggest(want, names);
-      throw ScenarioError("list", 0, 0, "",
-                          "unknown section \"" + want + "\"" +
-                              (hint.empty() ? std::string() : "; did you mean \"" + hint + "\"?"));
+      throw ScenarioError(
+          "list", 0, 0, "",
+          "unknown section \"" + want + "\"" + (hint.empty() ? std::string() : "; did you mean \"" + hint + "\"?"));
     }
   }
   std::string out;
@@ -110,9 +110,10 @@ int list_command(const ListOptions& o) {
 
 Command add_list_command(CLI::App& root) {
   auto o = std::make_shared<ListOptions>();
-  CLI::App* app = root.add_subcommand(
-      "list", "every controller, observer, disturbance, friction and reference type with each key's unit, "
-              "default and valid range");
+  CLI::App* app =
+      root.add_subcommand("list",
+                          "every controller, observer, disturbance, friction and reference type with each key's unit, "
+                          "default and valid range");
   app->add_option("SECTION", o->sections,
                   "only these sections: a path (plant, controller.smc), a family (controller) or a type (i-nftsmc)");
   app->add_flag("--markdown", o->markdown, "print the Markdown of docs/scenario-format.md instead");

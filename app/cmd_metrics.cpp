@@ -63,7 +63,8 @@ std::string opt_text(const std::optional<double>& v) {
 
 int metrics_command(const MetricsCmdOptions& o) {
   if (!(o.settling_band > 0.0 && o.settling_band < 1.0))
-    throw ScenarioError("--settling-band", 0, 0, "", "expected a fraction in (0, 1) (got " + std::to_string(o.settling_band) + ")");
+    throw ScenarioError("--settling-band", 0, 0, "",
+                        "expected a fraction in (0, 1) (got " + std::to_string(o.settling_band) + ")");
   if (!(o.threshold_rad > 0.0) || !std::isfinite(o.threshold_rad))
     throw ScenarioError("--threshold", 0, 0, "", "expected > 0 [rad] (got " + std::to_string(o.threshold_rad) + ")");
   if (!(o.transient_s >= 0.0) || !std::isfinite(o.transient_s))
@@ -73,7 +74,8 @@ int metrics_command(const MetricsCmdOptions& o) {
   for (const std::string& f : o.traces) traces.push_back(trace_from_csv(slurp(f), f));
   nlohmann::json all = nlohmann::json::object();
   std::string table =
-      "trace                          rise [s]  settling [s]  overshoot [%]  convergence [s]  IAE [rad*s]  RMS e [rad]  max |e| [rad]  max |D-D^|  chattering [V/s]\n";
+      "trace                          rise [s]  settling [s]  overshoot [%]  convergence [s]  IAE [rad*s]  RMS e [rad] "
+      " max |e| [rad]  max |D-D^|  chattering [V/s]\n";
   for (std::size_t i = 0; i < traces.size(); ++i) {
     MetricsOptions mo;
     mo.step_response = o.step == "on" || (o.step == "auto" && looks_like_step(traces[i]));
@@ -91,12 +93,12 @@ int metrics_command(const MetricsCmdOptions& o) {
     all[o.traces[i]] = j;
     const Metrics& m = run.metrics;
     char line[400];
-    std::snprintf(line, sizeof line, "%-30s %8s  %12s  %13s  %15s  %11.4g  %11.3e  %13.3e  %10.3e  %16.4g\n",
-                  o.traces[i].size() > 30 ? ("..." + o.traces[i].substr(o.traces[i].size() - 27)).c_str()
-                                           : o.traces[i].c_str(),
-                  opt_text(m.rise_time_s).c_str(), opt_text(m.settling_time_s).c_str(),
-                  opt_text(m.overshoot_pct).c_str(), opt_text(m.convergence_time_s).c_str(), m.iae,
-                  m.rms_error_rad, m.max_abs_error_rad, m.max_observer_error, m.chattering_V_per_s);
+    std::snprintf(
+        line, sizeof line, "%-30s %8s  %12s  %13s  %15s  %11.4g  %11.3e  %13.3e  %10.3e  %16.4g\n",
+        o.traces[i].size() > 30 ? ("..." + o.traces[i].substr(o.traces[i].size() - 27)).c_str() : o.traces[i].c_str(),
+        opt_text(m.rise_time_s).c_str(), opt_text(m.settling_time_s).c_str(), opt_text(m.overshoot_pct).c_str(),
+        opt_text(m.convergence_time_s).c_str(), m.iae, m.rms_error_rad, m.max_abs_error_rad, m.max_observer_error,
+        m.chattering_V_per_s);
     table += line;
   }
   if (o.format == "json") std::printf("%s\n", all.dump(2).c_str());
@@ -110,16 +112,22 @@ Command add_metrics_command(CLI::App& root) {
   auto o = std::make_shared<MetricsCmdOptions>();
   CLI::App* app = root.add_subcommand(
       "metrics", "metrics of recorded traces (CSV with the columns `eostab run` writes), e.g. from a real gimbal");
-  app->add_option("TRACE", o->traces, "trace CSV files: t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma")
+  app->add_option("TRACE", o->traces,
+                  "trace CSV files: t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma")
       ->required()
       ->type_name("CSV...");
   app->add_option("--step", o->step, "step-response metrics: auto (when the reference is a single step), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}))
       ->capture_default_str();
-  app->add_option("--settling-band", o->settling_band, "settling band as a fraction of the step size")->capture_default_str();
-  app->add_option("--threshold", o->threshold_rad, "|e| threshold of the convergence time [rad]")->capture_default_str();
-  app->add_option("--transient", o->transient_s, "window excluded from the steady-state metrics [s]")->capture_default_str();
-  app->add_option("--format", o->format, "table or json")->check(CLI::IsMember({"table", "json"}))->capture_default_str();
+  app->add_option("--settling-band", o->settling_band, "settling band as a fraction of the step size")
+      ->capture_default_str();
+  app->add_option("--threshold", o->threshold_rad, "|e| threshold of the convergence time [rad]")
+      ->capture_default_str();
+  app->add_option("--transient", o->transient_s, "window excluded from the steady-state metrics [s]")
+      ->capture_default_str();
+  app->add_option("--format", o->format, "table or json")
+      ->check(CLI::IsMember({"table", "json"}))
+      ->capture_default_str();
   app->footer(
       "Columns you do not have (s, d, d_hat, gamma) may be written as 0.\n"
       "Example:\n"

@@ -57,8 +57,9 @@ int paper_command(const PaperCliOptions& o) {
   bar->update(0.0);
   const PaperSummary summary = run_paper(po);
   bar->finish();
-  std::printf("%s\npaper: %d of %d claims held; wrote %s/ (metrics.json, report.md, figures/, one folder per scenario)\n",
-              claims_text_table(summary).c_str(), summary.held, summary.claims, o.out.c_str());
+  std::printf(
+      "%s\npaper: %d of %d claims held; wrote %s/ (metrics.json, report.md, figures/, one folder per scenario)\n",
+      claims_text_table(summary).c_str(), summary.held, summary.claims, o.out.c_str());
   std::fflush(stdout);
   if (summary.any_diverged) {
     print_error("a simulation of the paper's experiments diverged; see " + o.out + "/metrics.json");
@@ -74,9 +75,10 @@ int paper_command(const PaperCliOptions& o) {
 
 Command add_paper_command(CLI::App& root) {
   auto o = std::make_shared<PaperCliOptions>();
-  CLI::App* app = root.add_subcommand(
-      "paper", "reproduce the paper's experiments (step, step-disturbed, sine-disturbed): metrics, traces, "
-               "figures 2-6 and report.md");
+  CLI::App* app =
+      root.add_subcommand("paper",
+                          "reproduce the paper's experiments (step, step-disturbed, sine-disturbed): metrics, traces, "
+                          "figures 2-6 and report.md");
   app->add_option("-o,--out", o->out, "output directory")->type_name("DIR")->capture_default_str();
   app->add_option("--scenarios", o->scenarios, "folder with paper.toml (the claims) and the scenario files it names")
       ->type_name("DIR")

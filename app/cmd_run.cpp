@@ -43,8 +43,8 @@ int run_command(const RunOptions& o) {
   const ScenarioRun run = run_with_progress(sc, o.jobs);
   write_run_outputs(run, o.out);
   for (const ControllerRun& r : run.runs)
-    std::printf("%s\n", summary_line(r, sc, (std::filesystem::path(o.out) / (r.result.controller + ".csv")).string())
-                            .c_str());
+    std::printf("%s\n",
+                summary_line(r, sc, (std::filesystem::path(o.out) / (r.result.controller + ".csv")).string()).c_str());
   std::printf("wrote %s\n", (std::filesystem::path(o.out) / "metrics.json").string().c_str());
   std::fflush(stdout);
   return report_divergence(run);

@@ -33,10 +33,10 @@ int sweep_command(const SweepCliOptions& o) {
     const sweep::SweepOutcome r = sweep::run_sweep(spec, so);
     const double n = static_cast<double>(r.computed);
     std::printf("sweep %s: runs %llu..%llu of %llu (%llu resumed, %llu computed in %.1f s, %.2f runs/s) -> %s\n",
-                spec.name.c_str(), static_cast<unsigned long long>(r.begin),
-                static_cast<unsigned long long>(r.end), static_cast<unsigned long long>(spec.runs),
-                static_cast<unsigned long long>(r.resumed), static_cast<unsigned long long>(r.computed),
-                r.seconds, r.seconds > 0 ? n / r.seconds : 0.0, r.out_dir.c_str());
+                spec.name.c_str(), static_cast<unsigned long long>(r.begin), static_cast<unsigned long long>(r.end),
+                static_cast<unsigned long long>(spec.runs), static_cast<unsigned long long>(r.resumed),
+                static_cast<unsigned long long>(r.computed), r.seconds, r.seconds > 0 ? n / r.seconds : 0.0,
+                r.out_dir.c_str());
     std::printf("summary: %s/summary.md\n", r.out_dir.c_str());
   } catch (const sweep::SweepError& e) {
     print_error(e.what());

@@ -67,15 +67,17 @@ void add_set_option(CLI::App& app, std::vector<std::string>& sets) {
                  "override a scenario key, validated like the file; repeatable. "
                  "KEY is SECTION.KEY (plant.inertia_kg_m2=0.7), controller.NAME.KEY "
                  "(controller.i-nftsmc.k=2.5), disturbance.INDEX.KEY (disturbance.0.amplitude_rad_s2=0.2) "
-                 "or a top-level key (duration_s=5). Sections:" + sections + "; `eostab list SECTION` shows their keys")
+                 "or a top-level key (duration_s=5). Sections:" +
+                     sections + "; `eostab list SECTION` shows their keys")
       ->type_name("KEY=VALUE")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 }
 
 void add_jobs_option(CLI::App& app, unsigned& jobs) {
-  app.add_option("-j,--jobs", jobs, "simulate controllers on up to N threads (0 = one per core); "
-                                    "results do not depend on N")
+  app.add_option("-j,--jobs", jobs,
+                 "simulate controllers on up to N threads (0 = one per core); "
+                 "results do not depend on N")
       ->type_name("N")
       ->check(CLI::Range(0u, 1024u));
 }
@@ -124,10 +126,9 @@ void ProgressBar::draw(double fraction) {
   const int filled = static_cast<int>(fraction * kWidth);
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar += std::string(static_cast<std::size_t>(kWidth - filled), '.');
-  const double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  std::fprintf(stderr, "\r\033[K%s [%s] %3d%% %.1f s", label_.c_str(), bar.c_str(),
-               static_cast<int>(fraction * 100.0), elapsed);
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  std::fprintf(stderr, "\r\033[K%s [%s] %3d%% %.1f s", label_.c_str(), bar.c_str(), static_cast<int>(fraction * 100.0),
+               elapsed);
   std::fflush(stderr);
   drawn_ = true;
 }
@@ -155,9 +156,8 @@ ScenarioRun run_with_progress(const Scenario& sc, unsigned jobs) {
   probe.duration_s = static_cast<double>(probe_steps) * sc.simulation.dt_s;
   const auto t0 = std::chrono::steady_clock::now();
   (void)simulate(probe, probe.controllers.front());
-  const double per_step =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
-      static_cast<double>(std::max<std::int64_t>(probe_steps, 1));
+  const double per_step = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+                          static_cast<double>(std::max<std::int64_t>(probe_steps, 1));
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
   const double threads = static_cast<double>(std::min<std::size_t>(jobs == 0 ? hw : jobs, n));
   const double expected_s = per_step * total_steps / threads;
@@ -203,10 +203,9 @@ int report_divergence(const ScenarioRun& run) {
   int rc = kExitOk;
   for (const ControllerRun& r : run.runs) {
     if (!r.result.diverged) continue;
-    print_error(r.result.message.empty()
-                    ? "controller " + r.result.controller + " diverged at t = " +
-                          general(r.result.diverged_time_s, 6) + " s"
-                    : r.result.message);
+    print_error(r.result.message.empty() ? "controller " + r.result.controller +
+                                               " diverged at t = " + general(r.result.diverged_time_s, 6) + " s"
+                                         : r.result.message);
     rc = kExitDiverged;
   }
   return rc;
@@ -219,9 +218,7 @@ std::string fixed(double v, int decimals) {
   return buf;
 }
 
-std::string fixed(const std::optional<double>& v, int decimals) {
-  return v ? fixed(*v, decimals) : std::string("-");
-}
+std::string fixed(const std::optional<double>& v, int decimals) { return v ? fixed(*v, decimals) : std::string("-"); }
 
 std::string sci(double v, int decimals) {
   if (!std::isfinite(v)) return fixed(v, 0);
@@ -244,10 +241,9 @@ std::string scenario_summary(const Scenario& sc) {
                     : sc.reference.kind == ReferenceKind::kSine ? "sine"
                                                                 : "ramp";
   return sc.name + " (" + std::to_string(sc.controllers.size()) +
-         (sc.controllers.size() == 1 ? " controller: " : " controllers: ") + names + "; " +
-         general(sc.duration_s, 6) + " s = " + std::to_string(step_count(sc)) + " steps of " +
-         general(sc.simulation.dt_s, 6) + " s; reference " + ref + "; " +
-         std::to_string(sc.disturbances.size()) +
+         (sc.controllers.size() == 1 ? " controller: " : " controllers: ") + names + "; " + general(sc.duration_s, 6) +
+         " s = " + std::to_string(step_count(sc)) + " steps of " + general(sc.simulation.dt_s, 6) + " s; reference " +
+         ref + "; " + std::to_string(sc.disturbances.size()) +
          (sc.disturbances.size() == 1 ? " disturbance" : " disturbances") + ")";
 }
 

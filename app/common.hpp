@@ -36,8 +36,8 @@ Command add_compare_command(CLI::App& root);
 Command add_list_command(CLI::App& root);
 Command add_validate_command(CLI::App& root);
 Command add_paper_command(CLI::App& root);
-Command add_sweep_command(CLI::App& root);  ///< app/cmd_sweep.cpp
-Command add_merge_command(CLI::App& root);  ///< app/cmd_merge.cpp
+Command add_sweep_command(CLI::App& root);    ///< app/cmd_sweep.cpp
+Command add_merge_command(CLI::App& root);    ///< app/cmd_merge.cpp
 Command add_metrics_command(CLI::App& root);  ///< app/cmd_metrics.cpp
 
 /// Prints "eostab: MESSAGE" as one line on stderr (newlines folded to "; ").

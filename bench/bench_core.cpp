@@ -53,7 +53,7 @@ void BM_Step(benchmark::State& state) {
     benchmark::DoNotOptimize(st);
     k = (k + 1) & 4095u;
   }
-  state.SetLabel(p.kind == core::ControllerKind::kINftsmc      ? "i-nftsmc"
+  state.SetLabel(p.kind == core::ControllerKind::kINftsmc       ? "i-nftsmc"
                  : p.kind == core::ControllerKind::kNftsmcFixed ? "nftsmc-fixed"
                  : p.kind == core::ControllerKind::kSmc         ? "smc"
                                                                 : "pid");
@@ -70,8 +70,8 @@ void BM_CApiStep(benchmark::State& state) {
   const Inputs<float> in = make_inputs<float>();
   std::size_t k = 0;
   for (auto _ : state) {
-    const float u = eostab_ctrl_step(&ctrl, in.y[k].theta_rad, in.y[k].omega_rad_s,
-                                     in.r[k].theta_rad, in.r[k].omega_rad_s, in.r[k].alpha_rad_s2);
+    const float u = eostab_ctrl_step(&ctrl, in.y[k].theta_rad, in.y[k].omega_rad_s, in.r[k].theta_rad,
+                                     in.r[k].omega_rad_s, in.r[k].alpha_rad_s2);
     benchmark::DoNotOptimize(u);
     k = (k + 1) & 4095u;
   }

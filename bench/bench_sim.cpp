@@ -6,12 +6,12 @@
 //   build-perf/bench/bench_sim --benchmark_min_time=1
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 
 #include "eostab/analysis/sweep.hpp"
 #include "eostab/core/controller.hpp"
@@ -66,9 +66,11 @@ HandResult hand_loop(const Scenario& sc, const eostab::ControllerSpec& spec, std
   if (ctrl.init(spec.params) != eostab::core::ParamError::kOk) return {};
   double x0 = sc.initial_angle_rad, x1 = sc.initial_rate_rad_s, u = 0.0;
   // x2' = a x2 + b U - (Tc tanh(x2/φ) + Bv x2)/J + A sin(ω t + φ_d)
-  const auto accel = [&](double w, double ext) { return a * w + b * u - (tc * std::tanh(w / phi) + bv * w) * inv_j + ext; };
+  const auto accel = [&](double w, double ext) {
+    return a * w + b * u - (tc * std::tanh(w / phi) + bv * w) * inv_j + ext;
+  };
   std::size_t logged = 0;
-  std::int64_t to_control = 0, to_log = 0;  // steps to the next tick (no division per step)
+  std::int64_t to_control = 0, to_log = 0;         // steps to the next tick (no division per step)
   double e_next = amp * std::sin(dw * 0.0 + dph);  // the disturbance at the step's start
   for (std::int64_t i = 0;; ++i) {
     const double t = static_cast<double>(i) * dt;
@@ -77,7 +79,8 @@ HandResult hand_loop(const Scenario& sc, const eostab::ControllerSpec& spec, std
     to_log = log_tick ? r - 1 : to_log - 1;
     if (control_tick) {
       const double ph = rw * t + rph;
-      const eostab::core::Reference<double> ref{ra * std::sin(ph), ra * rw * std::cos(ph), -ra * rw * rw * std::sin(ph)};
+      const eostab::core::Reference<double> ref{ra * std::sin(ph), ra * rw * std::cos(ph),
+                                                -ra * rw * rw * std::sin(ph)};
       u = ctrl.step({x0, x1}, ref, cdt).u_V;
     }
     if (log_tick) {
@@ -110,9 +113,8 @@ void BM_Simulator(benchmark::State& state) {
     benchmark::DoNotOptimize(r.trace.theta_rad.back());
   }
   state.SetLabel(label(spec, state.range(1)));
-  state.counters["time_per_step"] = benchmark::Counter(static_cast<double>(steps),
-                                                     benchmark::Counter::kIsIterationInvariantRate |
-                                                         benchmark::Counter::kInvert);
+  state.counters["time_per_step"] = benchmark::Counter(
+      static_cast<double>(steps), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 /// The same with the result's storage reused across calls (simulate_into), as
@@ -128,9 +130,8 @@ void BM_SimulatorReuse(benchmark::State& state) {
     benchmark::DoNotOptimize(r.trace.theta_rad.back());
   }
   state.SetLabel(label(spec, state.range(1)) + " (storage reused)");
-  state.counters["time_per_step"] = benchmark::Counter(static_cast<double>(steps),
-                                                     benchmark::Counter::kIsIterationInvariantRate |
-                                                         benchmark::Counter::kInvert);
+  state.counters["time_per_step"] = benchmark::Counter(
+      static_cast<double>(steps), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 void BM_HandLoop(benchmark::State& state) {
@@ -154,9 +155,8 @@ void BM_HandLoop(benchmark::State& state) {
     benchmark::DoNotOptimize(h.theta);
   }
   state.SetLabel(label(spec, state.range(1)) + " (bit-identical to the simulator)");
-  state.counters["time_per_step"] = benchmark::Counter(static_cast<double>(steps),
-                                                     benchmark::Counter::kIsIterationInvariantRate |
-                                                         benchmark::Counter::kInvert);
+  state.counters["time_per_step"] = benchmark::Counter(
+      static_cast<double>(steps), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
 /// runs/s of scenarios/robustness.toml (20 s sine scenario, 10 kHz RK4, 1 kHz

@@ -21,8 +21,6 @@ static inline void eostab_cycles_start(void) {
 static inline uint32_t eostab_cycles_now(void) { return EOSTAB_SYST_CVR; }
 
 /* Elapsed counts between two readings (down counter, 24 bits). */
-static inline uint32_t eostab_cycles_elapsed(uint32_t before, uint32_t after) {
-  return (before - after) & 0x00FFFFFFu;
-}
+static inline uint32_t eostab_cycles_elapsed(uint32_t before, uint32_t after) { return (before - after) & 0x00FFFFFFu; }
 
 #endif

@@ -88,8 +88,8 @@ int main(void) {
     for (uint32_t k = 0; k < rc->n_ticks; ++k) {
       const eostab_replay_tick* t = &rc->ticks[k];
       const uint32_t t0 = eostab_cycles_now();
-      const float u = eostab_ctrl_step(&ctrl, t->theta_rad, t->omega_rad_s, t->ref_rad,
-                                       t->ref_dot_rad_s, t->ref_ddot_rad_s2);
+      const float u =
+          eostab_ctrl_step(&ctrl, t->theta_rad, t->omega_rad_s, t->ref_rad, t->ref_dot_rad_s, t->ref_ddot_rad_s2);
       const uint32_t t1 = eostab_cycles_now();
       const uint32_t dc = eostab_cycles_elapsed(t0, t1);
       counts += dc;

@@ -24,8 +24,8 @@ typedef struct eostab_replay_tick {
 } eostab_replay_tick;
 
 typedef struct eostab_replay_case {
-  const char* name;           /* controller name in the scenario */
-  eostab_ctrl_params params;  /* as given to eostab_ctrl_init() on the host */
+  const char* name;          /* controller name in the scenario */
+  eostab_ctrl_params params; /* as given to eostab_ctrl_init() on the host */
   uint32_t n_ticks;
   const eostab_replay_tick* ticks;
 } eostab_replay_case;

@@ -48,22 +48,46 @@ void eostab_fw_put_hex(uint32_t v) {
 }
 
 void eostab_fw_put_f32(float v) {
-  if (v != v) { eostab_fw_puts("nan"); return; }
-  if (v < 0.0f) { eostab_fw_puts("-"); v = -v; }
-  if (v - v != 0.0f) { eostab_fw_puts("inf"); return; }
-  if (v == 0.0f) { eostab_fw_puts("0.000000e+00"); return; }
+  if (v != v) {
+    eostab_fw_puts("nan");
+    return;
+  }
+  if (v < 0.0f) {
+    eostab_fw_puts("-");
+    v = -v;
+  }
+  if (v - v != 0.0f) {
+    eostab_fw_puts("inf");
+    return;
+  }
+  if (v == 0.0f) {
+    eostab_fw_puts("0.000000e+00");
+    return;
+  }
   /* Decimal scaling in double (software on this FPU; printing only). */
   double d = (double)v;
   int exp10 = 0;
-  while (d >= 10.0) { d /= 10.0; ++exp10; }
-  while (d < 1.0) { d *= 10.0; --exp10; }
+  while (d >= 10.0) {
+    d /= 10.0;
+    ++exp10;
+  }
+  while (d < 1.0) {
+    d *= 10.0;
+    --exp10;
+  }
   uint32_t digits = (uint32_t)(d * 1000000.0 + 0.5);
-  if (digits >= 10000000u) { digits /= 10u; ++exp10; }
+  if (digits >= 10000000u) {
+    digits /= 10u;
+    ++exp10;
+  }
   char buf[16];
   buf[0] = (char)('0' + digits / 1000000u);
   buf[1] = '.';
   uint32_t rest = digits % 1000000u;
-  for (int i = 7; i >= 2; --i) { buf[i] = (char)('0' + rest % 10u); rest /= 10u; }
+  for (int i = 7; i >= 2; --i) {
+    buf[i] = (char)('0' + rest % 10u);
+    rest /= 10u;
+  }
   buf[8] = 'e';
   buf[9] = exp10 < 0 ? '-' : '+';
   int ae = exp10 < 0 ? -exp10 : exp10;

@@ -117,7 +117,8 @@ void check_invariants(const eostab::Scenario& sc) {
       REQUIRE(static_cast<std::int64_t>(q.g) * q.q > static_cast<std::int64_t>(q.p) * q.h, c.name);
       REQUIRE(finite(q.alpha) && q.alpha > 0 && finite(q.beta) && q.beta > 0, c.name);
       REQUIRE(finite(q.epsilon) && q.epsilon > 0, c.name);
-      if (p.kind == K::kINftsmc) REQUIRE(finite(q.k_per_s) && q.k_per_s > 0 && q.n_rad_s3 >= 0 && q.f_rad_s2 >= 0, c.name);
+      if (p.kind == K::kINftsmc)
+        REQUIRE(finite(q.k_per_s) && q.k_per_s > 0 && q.n_rad_s3 >= 0 && q.f_rad_s2 >= 0, c.name);
     } else if (p.kind == K::kSmc) {
       REQUIRE(c.type == "smc", c.type);
       REQUIRE(finite(p.smc.c_per_s) && p.smc.c_per_s > 0 && finite(p.smc.switching_gain) && p.smc.switching_gain > 0,

@@ -22,8 +22,8 @@ BaseProfile parse_base_profile_csv(const std::string& text, const std::string& s
     if (line.empty() || line[0] == '#') continue;
     if (!header) {
       if (line != "t_s,rate_rad_s")
-        throw std::runtime_error(source + ":" + std::to_string(lineno) +
-                                 ": header must be t_s,rate_rad_s (got \"" + line + "\")");
+        throw std::runtime_error(source + ":" + std::to_string(lineno) + ": header must be t_s,rate_rad_s (got \"" +
+                                 line + "\")");
       header = true;
       continue;
     }
@@ -71,10 +71,8 @@ BaseMotion::BaseMotion(const BaseMotionSpec& spec, double duration_s, std::uint6
 
 double BaseMotion::eval(double t) const noexcept {
   switch (kind_) {
-    case BaseMotionKind::kNone:
-      return 0.0;
-    case BaseMotionKind::kSine:
-      return amplitude_ * std::sin(frequency_ * t + phase_);
+    case BaseMotionKind::kNone: return 0.0;
+    case BaseMotionKind::kSine: return amplitude_ * std::sin(frequency_ * t + phase_);
     case BaseMotionKind::kRandom: {
       const double pos = (t - t0_) / period_;
       if (!(pos > 0.0)) return uniform_.front();

@@ -4,8 +4,7 @@
 
 namespace eostab {
 
-Plant::Plant(const MotorConstants& actual, const FrictionParams& friction,
-             std::vector<Disturbance> disturbances)
+Plant::Plant(const MotorConstants& actual, const FrictionParams& friction, std::vector<Disturbance> disturbances)
     : actual_(actual),
       friction_(friction),
       disturbances_(std::move(disturbances)),

@@ -8,9 +8,7 @@ core::Reference<double> ReferenceSpec::at(double t) const noexcept {
   core::Reference<double> r{};
   const double tau = t - start_time_s;
   switch (kind) {
-    case ReferenceKind::kStep:
-      r.theta_rad = offset_rad + (tau >= 0.0 ? amplitude_rad : 0.0);
-      break;
+    case ReferenceKind::kStep: r.theta_rad = offset_rad + (tau >= 0.0 ? amplitude_rad : 0.0); break;
     case ReferenceKind::kSine: {
       if (tau < 0.0) {
         r.theta_rad = offset_rad + amplitude_rad * std::sin(phase_rad);

@@ -16,8 +16,7 @@
 
 namespace eostab {
 
-ScenarioError::ScenarioError(std::string file, int line, int column, std::string key,
-                             const std::string& message)
+ScenarioError::ScenarioError(std::string file, int line, int column, std::string key, const std::string& message)
     : std::runtime_error([&] {
         std::string where = file;
         if (line > 0) where += ":" + std::to_string(line) + ":" + std::to_string(column);
@@ -51,8 +50,7 @@ std::string describe(const toml::node& n) {
     std::string t = num(*n.value<double>());
     if (t.find_first_of(".eEn") == std::string::npos) t += ".0";  // 7.0 is not the integer 7
     os << t;
-  }
-  else if (n.is_integer()) os << *n.value<std::int64_t>();
+  } else if (n.is_integer()) os << *n.value<std::int64_t>();
   else if (n.is_boolean()) os << (*n.value<bool>() ? "true" : "false");
   else if (n.is_table()) os << "a table";
   else if (n.is_array()) os << "an array";
@@ -113,8 +111,7 @@ class Reader {
     else if (n->is_integer()) v = static_cast<double>(*n->value<std::int64_t>());
     else fail(key, "expected a number [" + p.unit + "], " + schema::range_text(p) + " (got " + describe(*n) + ")");
     if (!std::isfinite(v)) fail(key, "expected a finite number (got " + describe(*n) + ")");
-    if (!schema::in_range(p, v))
-      fail(key, "expected " + schema::range_text(p) + " (got " + num(v) + ")");
+    if (!schema::in_range(p, v)) fail(key, "expected " + schema::range_text(p) + " (got " + num(v) + ")");
     return v;
   }
   int odd(const std::string& key) const {
@@ -131,8 +128,7 @@ class Reader {
     const Param& p = param(key);
     const toml::node* n = t_.get(key);
     if (n == nullptr) return static_cast<std::int64_t>(missing(p).default_value);
-    if (!n->is_integer())
-      fail(key, "expected an integer, " + schema::range_text(p) + " (got " + describe(*n) + ")");
+    if (!n->is_integer()) fail(key, "expected an integer, " + schema::range_text(p) + " (got " + describe(*n) + ")");
     const std::int64_t v = *n->value<std::int64_t>();
     if (!schema::in_range(p, static_cast<double>(v)))
       fail(key, "expected an integer " + schema::range_text(p) + " (got " + std::to_string(v) + ")");
@@ -152,8 +148,7 @@ class Reader {
     const Param& p = param(key);
     const toml::node* n = t_.get(key);
     if (n == nullptr) return missing(p).default_text;
-    if (!n->is_string())
-      fail(key, "expected " + schema::range_text(p) + " (got " + describe(*n) + ")");
+    if (!n->is_string()) fail(key, "expected " + schema::range_text(p) + " (got " + describe(*n) + ")");
     const std::string v = *n->value<std::string>();
     for (const std::string& c : p.choices)
       if (c == v) return v;
@@ -179,8 +174,8 @@ class Reader {
   const Param& missing(const Param& p) const {
     if (p.required)
       fail_at(&t_, file_, key_path(p.key),
-              "missing required key (expected " + schema::range_text(p) +
-                  (p.unit.empty() ? "" : " [" + p.unit + "]") + ")");
+              "missing required key (expected " + schema::range_text(p) + (p.unit.empty() ? "" : " [" + p.unit + "]") +
+                  ")");
     return p;
   }
   void check_unknown() const {
@@ -297,7 +292,7 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
   const Reader r(t, schema::section("controller." + type), "controller." + name, file);
   if (r.has("name")) {
     name = r.str("name");
-    if (name.empty() || name.find_first_of("/\\.,\n\r\t ") != std::string::npos || name == ".." )
+    if (name.empty() || name.find_first_of("/\\.,\n\r\t ") != std::string::npos || name == "..")
       r.fail("name", "expected a non-empty name without spaces, dots, commas or slashes (got \"" + name + "\")");
   }
   ControllerSpec c;
@@ -436,10 +431,10 @@ void read_realism(const toml::table& root, const std::string& file, Scenario& sc
     const Reader r(*t, schema::section("base_motion"), "base_motion", file);
     BaseMotionSpec& b = sc.base_motion;
     const std::string prof = r.choice("profile");
-    b.kind = prof == "sine" ? BaseMotionKind::kSine
+    b.kind = prof == "sine"     ? BaseMotionKind::kSine
              : prof == "random" ? BaseMotionKind::kRandom
-             : prof == "csv" ? BaseMotionKind::kCsv
-                             : BaseMotionKind::kNone;
+             : prof == "csv"    ? BaseMotionKind::kCsv
+                                : BaseMotionKind::kNone;
     b.amplitude_rad_s = r.real("amplitude_rad_s");
     b.frequency_rad_s = r.real("frequency_rad_s");
     b.phase_rad = r.real("phase_rad");
@@ -450,8 +445,7 @@ void read_realism(const toml::table& root, const std::string& file, Scenario& sc
       b.file = r.has("file") ? r.str("file") : "";
       if (b.file.empty()) r.fail("profile", "profile = \"csv\" needs file = \"PATH\" (columns t_s,rate_rad_s)");
       std::filesystem::path path(b.file);
-      if (path.is_relative() && file != "<string>")
-        path = std::filesystem::path(file).parent_path() / path;
+      if (path.is_relative() && file != "<string>") path = std::filesystem::path(file).parent_path() / path;
       std::error_code fs_ec;
       if (std::filesystem::exists(path, fs_ec) && !std::filesystem::is_regular_file(path, fs_ec))
         r.fail("file", "the base-rate profile " + path.string() + " is not a regular file");
@@ -473,8 +467,7 @@ Scenario build(const toml::table& root, const std::string& file) {
   sc.source = file;
   const Reader top(root, schema::section(""), "", file);
   sc.name = top.str("name");
-  if (sc.name.empty() || sc.name.find_first_of("/\\\n\r\t") != std::string::npos || sc.name == "." ||
-      sc.name == "..")
+  if (sc.name.empty() || sc.name.find_first_of("/\\\n\r\t") != std::string::npos || sc.name == "." || sc.name == "..")
     top.fail("name", "expected a non-empty name without slashes (got \"" + sc.name + "\")");
   sc.description = top.has("description") ? top.str("description") : "";
   sc.duration_s = top.real("duration_s");
@@ -511,8 +504,7 @@ Scenario build(const toml::table& root, const std::string& file) {
     f.smoothing_rad_s = r.real("smoothing_rad_s");
     f.lugre_stiffness_Nm_per_rad = r.real("lugre_stiffness_Nm_per_rad");
     f.lugre_damping_Nm_s_per_rad = r.real("lugre_damping_Nm_s_per_rad");
-    if ((f.model == FrictionModel::kStribeck || f.model == FrictionModel::kLuGre) &&
-        f.static_Nm < f.coulomb_Nm)
+    if ((f.model == FrictionModel::kStribeck || f.model == FrictionModel::kLuGre) && f.static_Nm < f.coulomb_Nm)
       r.fail("static_Nm", "expected >= coulomb_Nm = " + num(f.coulomb_Nm) + " (got " + num(f.static_Nm) + ")");
     if (f.model == FrictionModel::kLuGre && !(f.coulomb_Nm > 0.0))
       r.fail("coulomb_Nm", "expected > 0 for the LuGre model (got " + num(f.coulomb_Nm) + ")");
@@ -551,7 +543,9 @@ Scenario build(const toml::table& root, const std::string& file) {
     SimulationSpec& s = sc.simulation;
     s.dt_s = r.real("dt_s");
     s.control_period_s = r.has("control_period_s") ? r.real("control_period_s") : s.dt_s;
-    s.log_period_s = r.has("log_period_s") ? r.real("log_period_s") : s.dt_s * std::max(1.0, std::round(1e-3 / s.dt_s));  // ~1 ms, a multiple of dt_s
+    s.log_period_s = r.has("log_period_s")
+                         ? r.real("log_period_s")
+                         : s.dt_s * std::max(1.0, std::round(1e-3 / s.dt_s));  // ~1 ms, a multiple of dt_s
     s.integrator = r.choice("integrator") == "euler" ? Integrator::kEuler : Integrator::kRk4;
     s.divergence_bound_rad = r.real("divergence_bound_rad");
     s.computation_delay_samples = static_cast<int>(r.integer("computation_delay_samples"));
@@ -565,9 +559,11 @@ Scenario build(const toml::table& root, const std::string& file) {
       r.fail("log_period_s", "expected at most 5e7 logged samples (got " + num(sc.duration_s / s.log_period_s) + ")");
   } else {
     if (sc.duration_s < sc.simulation.dt_s)
-      top.fail("duration_s", "expected at least dt_s = " + num(sc.simulation.dt_s) + " (got " + num(sc.duration_s) + ")");
+      top.fail("duration_s",
+               "expected at least dt_s = " + num(sc.simulation.dt_s) + " (got " + num(sc.duration_s) + ")");
     if (sc.duration_s / sc.simulation.dt_s > 2e9)
-      top.fail("duration_s", "expected at most 2e9 steps of dt_s (got " + num(sc.duration_s / sc.simulation.dt_s) + ")");
+      top.fail("duration_s",
+               "expected at most 2e9 steps of dt_s (got " + num(sc.duration_s / sc.simulation.dt_s) + ")");
   }
 
   read_realism(root, file, sc);
@@ -605,7 +601,10 @@ std::string toml_quote(const std::string& v) {
   std::string out = "\"";
   for (char ch : v) {
     if (ch == '"' || ch == '\\') out += '\\';
-    if (ch == '\n') { out += "\\n"; continue; }
+    if (ch == '\n') {
+      out += "\\n";
+      continue;
+    }
     out += ch;
   }
   return out + "\"";
@@ -675,8 +674,7 @@ void apply_override(toml::table& root, const std::string& arg) {
   const Section* sec = nullptr;
   std::string leaf;
   if (seg[0] == "controller" || seg[0] == "disturbance") {
-    if (seg.size() != 3)
-      bad_set(arg, "expected " + seg[0] + (seg[0] == "controller" ? ".NAME.KEY" : ".INDEX.KEY"));
+    if (seg.size() != 3) bad_set(arg, "expected " + seg[0] + (seg[0] == "controller" ? ".NAME.KEY" : ".INDEX.KEY"));
     toml::node* an = root.get(seg[0]);
     toml::array* arr = an != nullptr ? an->as_array() : nullptr;
     if (arr == nullptr) bad_set(arg, "the scenario has no [[" + seg[0] + "]]");
@@ -685,15 +683,17 @@ void apply_override(toml::table& root, const std::string& arg) {
     for (std::size_t i = 0; i < arr->size(); ++i) {
       toml::table* t = arr->get(i)->as_table();
       if (t == nullptr) continue;
-      const std::string type = t->get("type") && t->get("type")->is_string() ? *t->get("type")->value<std::string>() : "";
-      const std::string name = t->get("name") && t->get("name")->is_string() ? *t->get("name")->value<std::string>() : type;
+      const std::string type =
+          t->get("type") && t->get("type")->is_string() ? *t->get("type")->value<std::string>() : "";
+      const std::string name =
+          t->get("name") && t->get("name")->is_string() ? *t->get("name")->value<std::string>() : type;
       const std::string id = seg[0] == "controller" ? name : std::to_string(i);
       have += (have.empty() ? "" : ", ") + id;
       if (id == seg[1] && found == nullptr) found = t;
     }
-    if (found == nullptr)
-      bad_set(arg, "no " + seg[0] + " \"" + seg[1] + "\" in the scenario (have: " + have + ")");
-    const std::string type = found->get("type") && found->get("type")->is_string() ? *found->get("type")->value<std::string>() : "";
+    if (found == nullptr) bad_set(arg, "no " + seg[0] + " \"" + seg[1] + "\" in the scenario (have: " + have + ")");
+    const std::string type =
+        found->get("type") && found->get("type")->is_string() ? *found->get("type")->value<std::string>() : "";
     bool known_type = false;
     for (const auto& ty : schema::types_of(seg[0])) known_type = known_type || ty == type;
     if (known_type) sec = &schema::section(seg[0] + "." + type);

@@ -17,8 +17,8 @@ std::string fmt_num(double v) {
   return buf;
 }
 
-Param real(std::string key, std::string unit, double def, std::string desc, double lo = -kInf,
-           bool lo_open = false, double hi = kInf, bool hi_open = false) {
+Param real(std::string key, std::string unit, double def, std::string desc, double lo = -kInf, bool lo_open = false,
+           double hi = kInf, bool hi_open = false) {
   Param p;
   p.key = std::move(key);
   p.type = Type::kReal;
@@ -92,8 +92,7 @@ Param integer(std::string key, std::string unit, double def, std::string desc, d
   return p;
 }
 Param type_key(const std::string& family, const std::string& value) {
-  Param p = choice("type", types_of(family), value,
-                   "selects this " + family + " type (required)");
+  Param p = choice("type", types_of(family), value, "selects this " + family + " type (required)");
   p.required = true;
   p.default_text = "required";
   return p;
@@ -115,8 +114,7 @@ std::vector<Param> motor_keys(bool actual) {
 
 std::vector<Param> observer_keys() {
   return {
-      choice("observer", {"ndob", "none"}, "ndob",
-             "disturbance observer: the NDOB of eq. (3), or none (D̂ = 0)"),
+      choice("observer", {"ndob", "none"}, "ndob", "disturbance observer: the NDOB of eq. (3), or none (D̂ = 0)"),
       positive("observer_gain", "1/s", 100.0, "NDOB gain l of eq. (3)"),
       choice("observer_discretization", {"exact-zoh", "euler"}, "exact-zoh",
              "exact-zoh: exact for eq. (2) with u held and D constant over a period; euler: forward Euler of eq. (3)"),
@@ -153,8 +151,7 @@ std::vector<Param> nftsmc_keys(bool time_varying) {
     v.push_back(positive("k", "1/s", 2.0, "decay rate k of γ' = -kγ + N, eq. (9)"));
     v.push_back(nonneg("N", "rad/s³", 0.0, "input N of γ' = -kγ + N, eq. (9)"));
     v.push_back(nonneg("F", "rad/s²", 1.0, "initial gain γ(0) = F, eq. (9)"));
-    v.push_back(nonneg("sigma_threshold", "rad/s²", 1e-3,
-                       "σ(D̂) of eq. (10) is 1 when |D̂| > threshold, else 0"));
+    v.push_back(nonneg("sigma_threshold", "rad/s²", 1e-3, "σ(D̂) of eq. (10) is 1 when |D̂| > threshold, else 0"));
   }
   return v;
 }
@@ -168,33 +165,38 @@ std::vector<Param> cat(Vs... vs) {
 
 std::vector<Section> build() {
   std::vector<Section> s;
-  s.push_back({"", "top level", "scenario identity and length",
-               {required(string("name", "", "scenario name (used for output folders)")),
-                string("description", "\"\"", "free text"),
-                required(positive("duration_s", "s", 20.0, "simulated time")),
-                integer("seed", "", 0, "seed of every random input (gyro noise, random base motion); same seed, bit-identical output",
-                        0, 9007199254740992.0)},
-               {"plant", "friction", "reference", "disturbance", "simulation", "metrics", "controller",
-                "sensors", "actuator", "base_motion"}});
-  s.push_back({"plant", "[plant]",
-               "nominal motor constants (eq. 1-2): what the controller and observer use, and the true plant unless [plant.actual] says otherwise",
-               cat(motor_keys(false),
-                   std::vector<Param>{real("initial_angle_rad", "rad", 0.0, "θ(0)"),
-                                      real("initial_rate_rad_s", "rad/s", 0.0, "θ'(0)")}),
+  s.push_back(
+      {"",
+       "top level",
+       "scenario identity and length",
+       {required(string("name", "", "scenario name (used for output folders)")),
+        string("description", "\"\"", "free text"), required(positive("duration_s", "s", 20.0, "simulated time")),
+        integer("seed", "", 0,
+                "seed of every random input (gyro noise, random base motion); same seed, bit-identical output", 0,
+                9007199254740992.0)},
+       {"plant", "friction", "reference", "disturbance", "simulation", "metrics", "controller", "sensors", "actuator",
+        "base_motion"}});
+  s.push_back({"plant",
+               "[plant]",
+               "nominal motor constants (eq. 1-2): what the controller and observer use, and the true plant unless "
+               "[plant.actual] says otherwise",
+               cat(motor_keys(false), std::vector<Param>{real("initial_angle_rad", "rad", 0.0, "θ(0)"),
+                                                         real("initial_rate_rad_s", "rad/s", 0.0, "θ'(0)")}),
                {"actual"}});
-  s.push_back({"plant.actual", "[plant.actual]",
+  s.push_back({"plant.actual",
+               "[plant.actual]",
                "true motor constants, for internal parameter variation (the controller keeps the nominal a, b)",
-               motor_keys(true), {}});
-  s.push_back({"friction", "[friction]",
+               motor_keys(true),
+               {}});
+  s.push_back({"friction",
+               "[friction]",
                "bearing/brush friction torque opposing the pitch rate; part of the lumped D",
-               {choice("model", {"none", "coulomb-viscous", "stribeck", "lugre"}, "none",
-                       "friction model"),
+               {choice("model", {"none", "coulomb-viscous", "stribeck", "lugre"}, "none", "friction model"),
                 nonneg("coulomb_Nm", "N·m", 0.0, "Coulomb level Tc"),
                 nonneg("static_Nm", "N·m", 0.0, "static (breakaway) level Ts, Stribeck and LuGre"),
                 positive("stribeck_velocity_rad_s", "rad/s", 0.01, "Stribeck velocity ωs"),
                 nonneg("viscous_Nm_s_per_rad", "N·m·s/rad", 0.0, "viscous coefficient Bv"),
-                nonneg("smoothing_rad_s", "rad/s", 1e-3,
-                       "φ of tanh(ω/φ) replacing sgn(ω); 0 = discontinuous sign"),
+                nonneg("smoothing_rad_s", "rad/s", 1e-3, "φ of tanh(ω/φ) replacing sgn(ω); 0 = discontinuous sign"),
                 positive("lugre_stiffness_Nm_per_rad", "N·m/rad", 1e4, "LuGre bristle stiffness σ0"),
                 nonneg("lugre_damping_Nm_s_per_rad", "N·m·s/rad", 100.0, "LuGre bristle damping σ1")},
                {}});
@@ -203,134 +205,143 @@ std::vector<Section> build() {
                               real("offset_rad", "rad", 0.0, "constant added to the reference"),
                               nonneg("start_time_s", "s", 0.0, "the reference starts moving here")};
   };
-  s.push_back({"reference.step", "[reference] type = \"step\"", "x_d = offset + amplitude for t >= start",
-               cat(ref_common("step"),
-                   std::vector<Param>{real("amplitude_rad", "rad", 1.0, "step height")}),
+  s.push_back({"reference.step",
+               "[reference] type = \"step\"",
+               "x_d = offset + amplitude for t >= start",
+               cat(ref_common("step"), std::vector<Param>{real("amplitude_rad", "rad", 1.0, "step height")}),
                {}});
-  s.push_back({"reference.sine", "[reference] type = \"sine\"",
+  s.push_back({"reference.sine",
+               "[reference] type = \"sine\"",
                "x_d = offset + amplitude sin(ω (t - start) + phase)",
-               cat(ref_common("sine"),
-                   std::vector<Param>{real("amplitude_rad", "rad", 1.0, "amplitude"),
-                                      required(positive("frequency_rad_s", "rad/s", 0.5, "ω")),
-                                      real("phase_rad", "rad", 0.0, "phase")}),
+               cat(ref_common("sine"), std::vector<Param>{real("amplitude_rad", "rad", 1.0, "amplitude"),
+                                                          required(positive("frequency_rad_s", "rad/s", 0.5, "ω")),
+                                                          real("phase_rad", "rad", 0.0, "phase")}),
                {}});
-  s.push_back({"reference.ramp", "[reference] type = \"ramp\"", "x_d = offset + slope (t - start) for t >= start",
-               cat(ref_common("ramp"),
-                   std::vector<Param>{required(real("slope_rad_s", "rad/s", 0.1, "slope"))}),
+  s.push_back({"reference.ramp",
+               "[reference] type = \"ramp\"",
+               "x_d = offset + slope (t - start) for t >= start",
+               cat(ref_common("ramp"), std::vector<Param>{required(real("slope_rad_s", "rad/s", 0.1, "slope"))}),
                {}});
   const auto dist_common = [](const std::string& type) {
-    return std::vector<Param>{type_key("disturbance", type),
-                              nonneg("start_time_s", "s", 0.0, "zero before this time")};
+    return std::vector<Param>{type_key("disturbance", type), nonneg("start_time_s", "s", 0.0, "zero before this time")};
   };
-  s.push_back({"disturbance.sine", "[[disturbance]] type = \"sine\"",
+  s.push_back({"disturbance.sine",
+               "[[disturbance]] type = \"sine\"",
                "acceleration A sin(ω t + φ) added to x2' [rad/s²]",
-               cat(dist_common("sine"),
-                   std::vector<Param>{required(real("amplitude_rad_s2", "rad/s²", 0.1, "A")),
-                                      required(nonneg("frequency_rad_s", "rad/s", 3.14159, "ω")),
-                                      real("phase_rad", "rad", 0.0, "φ")}),
+               cat(dist_common("sine"), std::vector<Param>{required(real("amplitude_rad_s2", "rad/s²", 0.1, "A")),
+                                                           required(nonneg("frequency_rad_s", "rad/s", 3.14159, "ω")),
+                                                           real("phase_rad", "rad", 0.0, "φ")}),
                {}});
-  s.push_back({"disturbance.constant", "[[disturbance]] type = \"constant\"",
+  s.push_back({"disturbance.constant",
+               "[[disturbance]] type = \"constant\"",
                "constant acceleration added to x2' [rad/s²]",
-               cat(dist_common("constant"),
-                   std::vector<Param>{required(real("value_rad_s2", "rad/s²", 0.0, "value"))}),
+               cat(dist_common("constant"), std::vector<Param>{required(real("value_rad_s2", "rad/s²", 0.0, "value"))}),
                {}});
-  s.push_back({"disturbance.torque-sine", "[[disturbance]] type = \"torque-sine\"",
-               "torque Td = A sin(ω t + φ), entering eq. (1) as -Td/J",
-               cat(dist_common("torque-sine"),
-                   std::vector<Param>{required(real("amplitude_Nm", "N·m", 0.0, "A")),
-                                      required(nonneg("frequency_rad_s", "rad/s", 0.0, "ω")),
-                                      real("phase_rad", "rad", 0.0, "φ")}),
-               {}});
-  s.push_back({"disturbance.torque-constant", "[[disturbance]] type = \"torque-constant\"",
+  s.push_back(
+      {"disturbance.torque-sine",
+       "[[disturbance]] type = \"torque-sine\"",
+       "torque Td = A sin(ω t + φ), entering eq. (1) as -Td/J",
+       cat(dist_common("torque-sine"), std::vector<Param>{required(real("amplitude_Nm", "N·m", 0.0, "A")),
+                                                          required(nonneg("frequency_rad_s", "rad/s", 0.0, "ω")),
+                                                          real("phase_rad", "rad", 0.0, "φ")}),
+       {}});
+  s.push_back({"disturbance.torque-constant",
+               "[[disturbance]] type = \"torque-constant\"",
                "constant torque Td, entering eq. (1) as -Td/J",
-               cat(dist_common("torque-constant"),
-                   std::vector<Param>{required(real("value_Nm", "N·m", 0.0, "Td"))}),
+               cat(dist_common("torque-constant"), std::vector<Param>{required(real("value_Nm", "N·m", 0.0, "Td"))}),
                {}});
-  s.push_back({"simulation", "[simulation]", "solver and sampling",
-               {positive("dt_s", "s", 1e-4, "fixed integration step"),
-                positive("control_period_s", "s", 1e-4,
-                         "controller period (command held between ticks, ZOH); a multiple of dt_s"),
-                positive("log_period_s", "s", 1e-3, "trace sample period; a multiple of dt_s"),
-                choice("integrator", {"rk4", "euler"}, "rk4", "fixed-step integrator"),
-                positive("divergence_bound_rad", "rad", 1e3,
-                         "|θ| beyond this (or a non-finite state) stops the run as diverged"),
-                integer("computation_delay_samples", "control periods", 0,
-                        "computation delay: the command computed at a control tick is applied this many ticks later", 0, 64)},
-               {}});
-  s.push_back({"sensors", "[sensors]",
-               "what the controller measures (docs/sweeps.md, realism): ideal θ and ω unless set",
-               {nonneg("encoder_counts_per_rev", "counts/rev", 0.0,
-                       "angle quantization q = 2π/counts, θ_m = q·round(θ/q); 0 = ideal"),
-                integer("encoder_bits", "bits", 0, "alternative to encoder_counts_per_rev: counts = 2^bits; 0 = unused", 0, 40),
-                nonneg("gyro_noise_density_rad_s_rtHz", "rad/s/√Hz", 0.0,
-                       "gyro white-noise density N_d; sample σ = N_d·√(1/control_period_s)"),
-                real("gyro_bias_rad_s", "rad/s", 0.0, "constant gyro bias b"),
-                integer("sample_delay_samples", "control periods", 0,
-                        "the measurement reaches the controller this many control ticks late", 0, 64),
-                choice("rate_source", {"gyro", "encoder"}, "gyro",
-                       "rate the controller sees: the gyro, or the low-pass-filtered difference of the encoder angle"),
-                positive("rate_filter_cutoff_hz", "Hz", 200.0,
-                         "cutoff f_c of the first-order filter on the encoder difference (rate_source = encoder)")},
-               {}});
-  s.push_back({"actuator", "[actuator]",
-               "power amplifier: PWM resolution and saturation |U| <= U_max applied in the plant; ideal unless set",
-               {nonneg("saturation_V", "V", 0.0, "amplifier saturation U_max; 0 = none"),
-                integer("pwm_bits", "bits", 0,
-                        "PWM resolution over ±U_max, step U_max/2^(bits-1); 0 = ideal (needs saturation_V > 0)", 0, 24)},
-               {}});
-  s.push_back({"base_motion", "[base_motion]",
+  s.push_back(
+      {"simulation",
+       "[simulation]",
+       "solver and sampling",
+       {positive("dt_s", "s", 1e-4, "fixed integration step"),
+        positive("control_period_s", "s", 1e-4,
+                 "controller period (command held between ticks, ZOH); a multiple of dt_s"),
+        positive("log_period_s", "s", 1e-3, "trace sample period; a multiple of dt_s"),
+        choice("integrator", {"rk4", "euler"}, "rk4", "fixed-step integrator"),
+        positive("divergence_bound_rad", "rad", 1e3,
+                 "|θ| beyond this (or a non-finite state) stops the run as diverged"),
+        integer("computation_delay_samples", "control periods", 0,
+                "computation delay: the command computed at a control tick is applied this many ticks later", 0, 64)},
+       {}});
+  s.push_back(
+      {"sensors",
+       "[sensors]",
+       "what the controller measures (docs/sweeps.md, realism): ideal θ and ω unless set",
+       {nonneg("encoder_counts_per_rev", "counts/rev", 0.0,
+               "angle quantization q = 2π/counts, θ_m = q·round(θ/q); 0 = ideal"),
+        integer("encoder_bits", "bits", 0, "alternative to encoder_counts_per_rev: counts = 2^bits; 0 = unused", 0, 40),
+        nonneg("gyro_noise_density_rad_s_rtHz", "rad/s/√Hz", 0.0,
+               "gyro white-noise density N_d; sample σ = N_d·√(1/control_period_s)"),
+        real("gyro_bias_rad_s", "rad/s", 0.0, "constant gyro bias b"),
+        integer("sample_delay_samples", "control periods", 0,
+                "the measurement reaches the controller this many control ticks late", 0, 64),
+        choice("rate_source", {"gyro", "encoder"}, "gyro",
+               "rate the controller sees: the gyro, or the low-pass-filtered difference of the encoder angle"),
+        positive("rate_filter_cutoff_hz", "Hz", 200.0,
+                 "cutoff f_c of the first-order filter on the encoder difference (rate_source = encoder)")},
+       {}});
+  s.push_back(
+      {"actuator",
+       "[actuator]",
+       "power amplifier: PWM resolution and saturation |U| <= U_max applied in the plant; ideal unless set",
+       {nonneg("saturation_V", "V", 0.0, "amplifier saturation U_max; 0 = none"),
+        integer("pwm_bits", "bits", 0,
+                "PWM resolution over ±U_max, step U_max/2^(bits-1); 0 = ideal (needs saturation_V > 0)", 0, 24)},
+       {}});
+  s.push_back({"base_motion",
+               "[base_motion]",
                "carrier (UAV) pitch rate ω_base(t), coupling through the bearing friction (which opposes ω - ω_base)",
                {choice("profile", {"none", "sine", "random", "csv"}, "none", "base-rate profile"),
                 real("amplitude_rad_s", "rad/s", 0.0, "sine: A of A sin(ω t + φ)"),
-                nonneg("frequency_rad_s", "rad/s", 0.0, "sine: ω"),
-                real("phase_rad", "rad", 0.0, "sine: φ"),
+                nonneg("frequency_rad_s", "rad/s", 0.0, "sine: ω"), real("phase_rad", "rad", 0.0, "sine: φ"),
                 nonneg("rms_rad_s", "rad/s", 0.0, "random: standard deviation σ of the Gauss-Markov rate"),
                 positive("bandwidth_hz", "Hz", 1.0, "random: bandwidth f_b, correlation time 1/(2π f_b)"),
                 positive("sample_period_s", "s", 1e-3, "random: generation period (linear interpolation between)"),
                 string("file", "\"\"", "csv: path (relative to the scenario file) with header t_s,rate_rad_s")},
                {}});
-  s.push_back({"metrics", "[metrics]", "how the metrics are computed",
-               {real("settling_band", "", 0.02, "settling band as a fraction of the step size", 0.0,
-                     true, 1.0, true),
-                positive("convergence_threshold_rad", "rad", 1e-3,
-                         "|e| threshold of convergence_time_s"),
+  s.push_back({"metrics",
+               "[metrics]",
+               "how the metrics are computed",
+               {real("settling_band", "", 0.02, "settling band as a fraction of the step size", 0.0, true, 1.0, true),
+                positive("convergence_threshold_rad", "rad", 1e-3, "|e| threshold of convergence_time_s"),
                 nonneg("transient_s", "s", 5.0,
                        "window excluded from the steady-state metrics (rms/max error, observer error)")},
                {}});
-  s.push_back({"controller.i-nftsmc", "[[controller]] type = \"i-nftsmc\"",
+  s.push_back({"controller.i-nftsmc",
+               "[[controller]] type = \"i-nftsmc\"",
                "the paper's I-NFTSMC: surface (7), law (9) with γ' = -kγ + N, σ(D̂) (10), with the NDOB (3)",
                cat(controller_common("i-nftsmc"), nftsmc_keys(true), switching_keys(), observer_keys()),
                {}});
-  s.push_back({"controller.nftsmc-fixed", "[[controller]] type = \"nftsmc-fixed\"",
+  s.push_back({"controller.nftsmc-fixed",
+               "[[controller]] type = \"nftsmc-fixed\"",
                "law (9) with the fixed switching gain ε (no γ): the paper's fixed-gain comparison",
-               cat(controller_common("nftsmc-fixed"), nftsmc_keys(false), switching_keys(),
-                   observer_keys()),
+               cat(controller_common("nftsmc-fixed"), nftsmc_keys(false), switching_keys(), observer_keys()),
                {}});
-  s.push_back({"controller.smc", "[[controller]] type = \"smc\"",
+  s.push_back({"controller.smc",
+               "[[controller]] type = \"smc\"",
                "traditional SMC: s = c e + ė, U = (1/b)(-c ė + ẍd - a x2 - D̂ - K sw(s) - λ s)",
                cat(controller_common("smc"),
                    std::vector<Param>{positive("c", "1/s", 1.0, "surface slope c"),
                                       positive("switching_gain", "rad/s²", 1.0, "switching gain K"),
-                                      nonneg("reaching_rate", "1/s", 0.0,
-                                             "λ of the exponential reaching term -λ s")},
+                                      nonneg("reaching_rate", "1/s", 0.0, "λ of the exponential reaching term -λ s")},
                    switching_keys(), observer_keys()),
                {}});
   {
-    Section pid{"controller.pid", "[[controller]] type = \"pid\"",
-                "cascaded angle/rate PID of gimbal firmware, derivative on measurement, clamping anti-windup",
-                cat(controller_common("pid"),
-                    std::vector<Param>{positive("angle_kp", "1/s", 20.0, "angle-loop proportional gain"),
-                                       nonneg("angle_ki", "1/s²", 0.0, "angle-loop integral gain"),
-                                       positive("rate_kp", "V·s/rad", 2.0, "rate-loop proportional gain"),
-                                       nonneg("rate_ki", "V/rad", 10.0, "rate-loop integral gain"),
-                                       nonneg("rate_kd", "V·s²/rad", 0.0, "rate-loop derivative gain"),
-                                       nonneg("rate_limit_rad_s", "rad/s", 0.0,
-                                              "|rate command| limit, 0 = none"),
-                                       nonneg("derivative_filter_s", "s", 1e-3,
-                                              "time constant of the derivative filter"),
-                                       boolean("rate_feedforward", true,
-                                               "add the reference rate to the rate command")}),
-                {}};
+    Section pid{
+        "controller.pid",
+        "[[controller]] type = \"pid\"",
+        "cascaded angle/rate PID of gimbal firmware, derivative on measurement, clamping anti-windup",
+        cat(controller_common("pid"),
+            std::vector<Param>{positive("angle_kp", "1/s", 20.0, "angle-loop proportional gain"),
+                               nonneg("angle_ki", "1/s²", 0.0, "angle-loop integral gain"),
+                               positive("rate_kp", "V·s/rad", 2.0, "rate-loop proportional gain"),
+                               nonneg("rate_ki", "V/rad", 10.0, "rate-loop integral gain"),
+                               nonneg("rate_kd", "V·s²/rad", 0.0, "rate-loop derivative gain"),
+                               nonneg("rate_limit_rad_s", "rad/s", 0.0, "|rate command| limit, 0 = none"),
+                               nonneg("derivative_filter_s", "s", 1e-3, "time constant of the derivative filter"),
+                               boolean("rate_feedforward", true, "add the reference rate to the rate command")}),
+        {}};
     s.push_back(std::move(pid));
   }
   return s;
@@ -387,8 +398,7 @@ std::string range_text(const Param& p) {
   if (!lo && !hi) return "any finite " + kind;
   if (lo && !hi) return std::string(p.min_open ? "> " : ">= ") + fmt_num(p.min);
   if (!lo && hi) return std::string(p.max_open ? "< " : "<= ") + fmt_num(p.max);
-  return std::string(p.min_open ? "(" : "[") + fmt_num(p.min) + ", " + fmt_num(p.max) +
-         (p.max_open ? ")" : "]");
+  return std::string(p.min_open ? "(" : "[") + fmt_num(p.min) + ", " + fmt_num(p.max) + (p.max_open ? ")" : "]");
 }
 
 std::string markdown() {
@@ -416,8 +426,8 @@ std::string markdown() {
         case Type::kChoice: ty = "string"; break;
         case Type::kBool: ty = "boolean"; break;
       }
-      out += "| `" + p.key + "` | " + ty + " | " + (p.unit.empty() ? "-" : p.unit) + " | " +
-             p.default_text + " | " + range_text(p) + " | " + p.description + " |\n";
+      out += "| `" + p.key + "` | " + ty + " | " + (p.unit.empty() ? "-" : p.unit) + " | " + p.default_text + " | " +
+             range_text(p) + " | " + p.description + " |\n";
     }
     out += "\n";
   }
@@ -436,11 +446,11 @@ std::string text_table(const Section& s) {
     return v + std::string(w > v.size() ? w - v.size() : 0, ' ');
   };
   std::string out = (s.path.empty() ? std::string("top level") : s.title) + ": " + s.description + "\n";
-  out += "  " + pad("key", wk) + "  " + pad("unit", wu) + "  " + pad("default", wd) + "  " +
-         pad("valid", wr) + "  description\n";
+  out += "  " + pad("key", wk) + "  " + pad("unit", wu) + "  " + pad("default", wd) + "  " + pad("valid", wr) +
+         "  description\n";
   for (const Param& p : s.params)
-    out += "  " + pad(p.key, wk) + "  " + pad(p.unit.empty() ? "-" : p.unit, wu) + "  " +
-           pad(p.default_text, wd) + "  " + pad(range_text(p), wr) + "  " + p.description + "\n";
+    out += "  " + pad(p.key, wk) + "  " + pad(p.unit.empty() ? "-" : p.unit, wu) + "  " + pad(p.default_text, wd) +
+           "  " + pad(range_text(p), wr) + "  " + p.description + "\n";
   return out;
 }
 

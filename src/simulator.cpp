@@ -88,23 +88,22 @@ void time_loop(Loop& L) {
     else return 0.0;
   };
 
-  double x0 = sc.initial_angle_rad;  // θ
+  double x0 = sc.initial_angle_rad;   // θ
   double x1 = sc.initial_rate_rad_s;  // ω
   double z = 0.0;                     // LuGre bristle state (frozen over each explicit step)
-  double u = 0.0;  // the voltage the amplifier applies (after delay, PWM, saturation)
+  double u = 0.0;                     // the voltage the amplifier applies (after delay, PWM, saturation)
   // x2' with u held. Without a moving base, w - 0 is w exactly.
   const Plant::RateFunction<F, S> rate = plant.rate_function<F, S>();
-  const auto accel = [&](double w, double b, double e) noexcept {
-    return rate(w, kBase ? w - b : w, z, u, e);
-  };
+  const auto accel = [&](double w, double b, double e) noexcept { return rate(w, kBase ? w - b : w, z, u, e); };
 
   core::Status<double> status{};
   // The trace is written through raw pointers into columns sized for every
   // sample (no capacity test per value), and cut to the samples taken at the end.
   Trace& tr = L.result.trace;
   const std::size_t capacity = static_cast<std::size_t>(n / r + 2);
-  std::vector<double>* const columns[] = {&tr.t_s, &tr.theta_rad, &tr.theta_ref_rad, &tr.error_rad, &tr.omega_rad_s,
-                                          &tr.u_V, &tr.s,         &tr.d,             &tr.d_hat,     &tr.gamma};
+  std::vector<double>* const columns[] = {
+      &tr.t_s, &tr.theta_rad, &tr.theta_ref_rad, &tr.error_rad, &tr.omega_rad_s, &tr.u_V,
+      &tr.s,   &tr.d,         &tr.d_hat,         &tr.gamma};
   for (std::vector<double>* c : columns) c->resize(capacity);
   double* const col_t = tr.t_s.data();
   double* const col_theta = tr.theta_rad.data();
@@ -140,7 +139,7 @@ void time_loop(Loop& L) {
       status = L.ctrl.step(y, ref, control_dt);
       double cmd = status.u_V;
       if (L.comp_delay > 0) cmd = L.command_line.push(cmd);  // computed at k, applied at k + d
-      u = L.ideal_actuator ? cmd : sc.actuator.apply(cmd);     // held until the next control tick (ZOH)
+      u = L.ideal_actuator ? cmd : sc.actuator.apply(cmd);   // held until the next control tick (ZOH)
       if (L.options.ticks != nullptr) L.options.ticks->push_back({t, y, ref, status});
     }
     // The first stage: x' at (t, x) with this period's u, which is also the
@@ -191,16 +190,15 @@ void time_loop(Loop& L) {
       // LuGre: z' is stiff, so z is advanced exactly after the explicit step.
       z = plant.bristle_step(z, kBase ? x1 - b_next : x1, dt);
     }
-    const bool bad = !(std::fabs(x0) <= theta_bound) || !(std::fabs(x1) <= DBL_MAX) ||
-                     (kBristle && !(std::fabs(z) <= DBL_MAX));
+    const bool bad =
+        !(std::fabs(x0) <= theta_bound) || !(std::fabs(x1) <= DBL_MAX) || (kBristle && !(std::fabs(z) <= DBL_MAX));
     if (bad) [[unlikely]] {
       const bool finite = std::isfinite(x0) && std::isfinite(x1) && std::isfinite(z);
       SimResult& result = L.result;
       result.diverged = true;
       result.diverged_time_s = static_cast<double>(i + 1) * dt;
       char buf[256];
-      std::snprintf(buf, sizeof buf,
-                    "controller %s diverged at t = %.6g s: %s (|theta| bound %.6g rad)",
+      std::snprintf(buf, sizeof buf, "controller %s diverged at t = %.6g s: %s (|theta| bound %.6g rad)",
                     result.controller.c_str(), result.diverged_time_s,
                     finite ? "|theta| exceeded the divergence bound" : "non-finite state",
                     sc.simulation.divergence_bound_rad);
@@ -255,8 +253,8 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
   result.diverged_time_s = 0.0;
   result.message.clear();
   for (std::vector<double>* c : {&result.trace.t_s, &result.trace.theta_rad, &result.trace.theta_ref_rad,
-                                 &result.trace.error_rad, &result.trace.omega_rad_s, &result.trace.u_V,
-                                 &result.trace.s, &result.trace.d, &result.trace.d_hat, &result.trace.gamma})
+                                 &result.trace.error_rad, &result.trace.omega_rad_s, &result.trace.u_V, &result.trace.s,
+                                 &result.trace.d, &result.trace.d_hat, &result.trace.gamma})
     c->clear();
   const SimulationSpec& sim = sc.simulation;
   const double dt = sim.dt_s;

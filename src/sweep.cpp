@@ -8,13 +8,13 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <exception>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <optional>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -60,8 +60,7 @@ std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603U
   return h;
 }
 
-[[noreturn]] void fail(const std::string& file, const toml::node* n, const std::string& key,
-                       const std::string& msg) {
+[[noreturn]] void fail(const std::string& file, const toml::node* n, const std::string& key, const std::string& msg) {
   std::string where = file;
   if (n != nullptr) {
     where += ":" + std::to_string(n->source().begin.line) + ":" + std::to_string(n->source().begin.column);
@@ -148,8 +147,10 @@ std::optional<double> base_value(const toml::table& root, const std::vector<std:
       for (std::size_t i = 0; i < arr->size(); ++i) {
         const toml::table* t = arr->get(i)->as_table();
         if (t == nullptr) continue;
-        const std::string type = t->get("type") && t->get("type")->is_string() ? *t->get("type")->value<std::string>() : "";
-        const std::string name = t->get("name") && t->get("name")->is_string() ? *t->get("name")->value<std::string>() : type;
+        const std::string type =
+            t->get("type") && t->get("type")->is_string() ? *t->get("type")->value<std::string>() : "";
+        const std::string name =
+            t->get("name") && t->get("name")->is_string() ? *t->get("name")->value<std::string>() : type;
         const std::string id = seg[0] == "controller" ? name : std::to_string(i);
         if (id != seg[1]) continue;
         n = t->get(seg[2]);
@@ -174,8 +175,7 @@ std::optional<double> base_value(const toml::table& root, const std::vector<std:
   for (const schema::Section& s : schema::sections()) {
     if (s.path != section_path) continue;
     if (const schema::Param* p = schema::find(s, seg.back())) {
-      if (p->type == schema::Type::kReal || p->type == schema::Type::kInteger ||
-          p->type == schema::Type::kOddInteger)
+      if (p->type == schema::Type::kReal || p->type == schema::Type::kInteger || p->type == schema::Type::kOddInteger)
         return p->default_value;
     }
   }
@@ -186,8 +186,7 @@ Variation read_variation(const toml::table& t, std::size_t i, const toml::table&
                          const std::vector<std::string>& fixed, Mode mode, const std::string& file,
                          const std::string& scen_text, const std::string& scen_path) {
   const std::string prefix = "vary." + std::to_string(i) + ".";
-  check_keys(t, {"key", "distribution", "values", "min", "max", "relative", "absolute", "mean", "std",
-                 "relative_std"},
+  check_keys(t, {"key", "distribution", "values", "min", "max", "relative", "absolute", "mean", "std", "relative_std"},
              file, "[[vary]]");
   Variation v;
   const toml::node* kn = t.get("key");
@@ -210,7 +209,8 @@ Variation read_variation(const toml::table& t, std::size_t i, const toml::table&
     return v;
   }
   if (mode == Mode::kGrid)
-    fail(file, &t, prefix + "distribution", "a grid sweep takes values = [...] for every [[vary]] (got \"" + dist + "\")");
+    fail(file, &t, prefix + "distribution",
+         "a grid sweep takes values = [...] for every [[vary]] (got \"" + dist + "\")");
   if (dist != "uniform" && dist != "normal")
     fail(file, t.get("distribution"), prefix + "distribution",
          "expected \"uniform\", \"normal\" or \"values\" (got \"" + dist + "\")");
@@ -277,14 +277,12 @@ SweepSpec load_sweep_string(const std::string& text, const std::string& source) 
     root = toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     throw SweepError(source + ":" + std::to_string(e.source().begin.line) + ":" +
-                             std::to_string(e.source().begin.column) + ": malformed TOML: " +
-                             std::string(e.description()));
+                     std::to_string(e.source().begin.column) + ": malformed TOML: " + std::string(e.description()));
   }
   check_keys(root, {"sweep", "vary"}, source, "the top level of a sweep file");
   const toml::table* st = root.get("sweep") ? root.get("sweep")->as_table() : nullptr;
   if (st == nullptr) fail(source, nullptr, "sweep", "expected a [sweep] table");
-  check_keys(*st, {"name", "scenario", "mode", "runs", "seed", "set", "envelope_points", "metrics"}, source,
-             "[sweep]");
+  check_keys(*st, {"name", "scenario", "mode", "runs", "seed", "set", "envelope_points", "metrics"}, source, "[sweep]");
   SweepSpec s;
   s.source = source;
   const auto str = [&](const char* key, bool required) -> std::string {
@@ -352,13 +350,14 @@ SweepSpec load_sweep_string(const std::string& text, const std::string& source) 
     const toml::array* a = n->as_array();
     if (a == nullptr || !a->is_array_of_tables()) fail(source, n, "vary", "expected [[vary]] tables");
     for (std::size_t i = 0; i < a->size(); ++i)
-      s.vary.push_back(read_variation(*a->get(i)->as_table(), i, scen_root, s.fixed, s.mode, source,
-                                      s.scenario_text, s.scenario_path));
+      s.vary.push_back(read_variation(*a->get(i)->as_table(), i, scen_root, s.fixed, s.mode, source, s.scenario_text,
+                                      s.scenario_path));
   }
   if (s.mode == Mode::kGrid) {
     s.runs = 1;
     for (const Variation& v : s.vary) s.runs *= v.values.size();
-    if (st->get("runs")) fail(source, st->get("runs"), "sweep.runs", "a grid's run count is the product of the value counts; remove runs");
+    if (st->get("runs"))
+      fail(source, st->get("runs"), "sweep.runs", "a grid's run count is the product of the value counts; remove runs");
   } else {
     const toml::node* n = st->get("runs");
     if (n == nullptr || !n->is_integer() || *n->value<std::int64_t>() < 1)
@@ -417,7 +416,8 @@ std::vector<std::pair<std::string, std::string>> sample_run(const SweepSpec& spe
       digit[k] = static_cast<std::size_t>(rest % n);
       rest /= n;
     }
-    for (std::size_t k = 0; k < spec.vary.size(); ++k) out.emplace_back(spec.vary[k].key, spec.vary[k].values[digit[k]]);
+    for (std::size_t k = 0; k < spec.vary.size(); ++k)
+      out.emplace_back(spec.vary[k].key, spec.vary[k].values[digit[k]]);
     return out;
   }
   // Monte Carlo: one generator per run, seeded from the run seed (stream 3),
@@ -431,9 +431,7 @@ std::vector<std::pair<std::string, std::string>> sample_run(const SweepSpec& spe
         out.emplace_back(v.key, v.values[k]);
         break;
       }
-      case Distribution::kUniform:
-        out.emplace_back(v.key, num17(rng.uniform(v.min, v.max)));
-        break;
+      case Distribution::kUniform: out.emplace_back(v.key, num17(rng.uniform(v.min, v.max))); break;
       case Distribution::kNormal: {
         // Truncated normal by rejection (bounded), clamped after 1000 tries.
         double x = v.mean + v.std * rng.normal();
@@ -578,7 +576,8 @@ std::string fmt_duration(double s) {
   char buf[32];
   if (!std::isfinite(s) || s < 0) return "?";
   if (s < 60) std::snprintf(buf, sizeof buf, "%.0f s", s);
-  else if (s < 3600) std::snprintf(buf, sizeof buf, "%d min %02d s", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
+  else if (s < 3600)
+    std::snprintf(buf, sizeof buf, "%d min %02d s", static_cast<int>(s) / 60, static_cast<int>(s) % 60);
   else std::snprintf(buf, sizeof buf, "%d h %02d min", static_cast<int>(s) / 3600, (static_cast<int>(s) % 3600) / 60);
   return buf;
 }
@@ -737,20 +736,20 @@ void merge(const std::vector<std::string>& dirs, const std::string& out_dir, boo
   const json& first = parts.front().man;
   for (const Part& p : parts)
     if (p.man["hash"] != first["hash"])
-      throw SweepError("merge: " + p.dir + " is a different sweep (hash " + p.man["hash"].get<std::string>() +
-                               ", " + parts.front().dir + " has " + first["hash"].get<std::string>() + ")");
+      throw SweepError("merge: " + p.dir + " is a different sweep (hash " + p.man["hash"].get<std::string>() + ", " +
+                       parts.front().dir + " has " + first["hash"].get<std::string>() + ")");
   std::sort(parts.begin(), parts.end(), [](const Part& a, const Part& b) { return a.begin < b.begin; });
   const std::uint64_t runs = first["runs"].get<std::uint64_t>();
   std::uint64_t expect = 0;
   for (const Part& p : parts) {
     if (p.begin != expect)
       throw SweepError("merge: runs " + std::to_string(expect) + ".." + std::to_string(p.begin) +
-                               " are missing or overlap (next folder " + p.dir + " starts at " + std::to_string(p.begin) + ")");
+                       " are missing or overlap (next folder " + p.dir + " starts at " + std::to_string(p.begin) + ")");
     const auto [count, bytes] = scan_results((fs::path(p.dir) / "results.jsonl").string(), p.begin);
     (void)bytes;
     if (p.begin + count != p.end)
       throw SweepError("merge: " + p.dir + " is incomplete (" + std::to_string(count) + " of " +
-                               std::to_string(p.end - p.begin) + " runs; finish it with --resume)");
+                       std::to_string(p.end - p.begin) + " runs; finish it with --resume)");
     expect = p.end;
   }
   if (expect != runs)
@@ -853,8 +852,8 @@ namespace {
 // threads; each figure has its own temporary files, so the order does not matter.
 // The first error is rethrown once every thread has stopped.
 void render_figures(const std::vector<std::pair<Figure, std::string>>& queue) {
-  const unsigned threads = std::min<unsigned>(std::max(1u, std::thread::hardware_concurrency()),
-                                              static_cast<unsigned>(queue.size()));
+  const unsigned threads =
+      std::min<unsigned>(std::max(1u, std::thread::hardware_concurrency()), static_cast<unsigned>(queue.size()));
   std::atomic<std::size_t> next{0};
   std::mutex mu;
   std::exception_ptr error;
@@ -892,7 +891,7 @@ json summarize(const json& man, const std::string& out_dir, bool figures) {
   std::map<std::string, std::map<std::string, std::vector<std::pair<double, std::uint64_t>>>> vals;
   std::map<std::string, std::vector<std::uint64_t>> diverged;
   std::map<std::string, std::vector<std::vector<float>>> env;  // controller -> per time point values
-  std::map<std::uint64_t, json> params_of;  // only for runs that end up worst (filled in a 2nd pass)
+  std::map<std::uint64_t, json> params_of;                     // only for runs that end up worst (filled in a 2nd pass)
   std::vector<std::pair<std::uint64_t, std::string>> failed;
   double env_t1 = 0;
   std::uint64_t count = 0;
@@ -991,9 +990,16 @@ json summarize(const json& man, const std::string& out_dir, bool figures) {
     for (const std::string& m : metric_names) {
       const Stat& s = stats[c][m];
       if (s.n == 0) continue;
-      cm[m] = {{"n", s.n},       {"mean", s.mean}, {"std", s.std},         {"p5", s.p5},
-               {"p50", s.p50},   {"p95", s.p95},   {"min", s.min},         {"worst", s.worst},
-               {"worst_run", s.worst_run},          {"worst_params", params_of[s.worst_run]}};
+      cm[m] = {{"n", s.n},
+               {"mean", s.mean},
+               {"std", s.std},
+               {"p5", s.p5},
+               {"p50", s.p50},
+               {"p95", s.p95},
+               {"min", s.min},
+               {"worst", s.worst},
+               {"worst_run", s.worst_run},
+               {"worst_params", params_of[s.worst_run]}};
     }
     json dj = json::array();
     for (std::uint64_t r : diverged[c]) dj.push_back(r);
@@ -1033,9 +1039,9 @@ json summarize(const json& man, const std::string& out_dir, bool figures) {
     for (const std::string& m : metric_names) {
       const Stat& s = stats[c][m];
       if (s.n == 0) continue;
-      md << "| `" << m << "` | " << g4(s.mean) << " | " << g4(s.std) << " | " << g4(s.p5) << " | " << g4(s.p50)
-         << " | " << g4(s.p95) << " | " << g4(s.worst) << " | " << s.worst_run << ": "
-         << param_text(params_of[s.worst_run]) << " |\n";
+      md << "| `" << m << "` | " << g4(s.mean) << " | " << g4(s.std) << " | " << g4(s.p5) << " | " << g4(s.p50) << " | "
+         << g4(s.p95) << " | " << g4(s.worst) << " | " << s.worst_run << ": " << param_text(params_of[s.worst_run])
+         << " |\n";
     }
   }
   write_file_atomic((dir / "summary.md").string(), md.str());

@@ -11,8 +11,7 @@
 namespace eostab {
 
 void Trace::reserve(std::size_t n) {
-  for (auto* v : {&t_s, &theta_rad, &theta_ref_rad, &error_rad, &omega_rad_s, &u_V, &s, &d, &d_hat,
-                  &gamma})
+  for (auto* v : {&t_s, &theta_rad, &theta_ref_rad, &error_rad, &omega_rad_s, &u_V, &s, &d, &d_hat, &gamma})
     v->reserve(n);
 }
 
@@ -21,10 +20,9 @@ std::string trace_to_csv(const Trace& tr) {
   out.reserve(tr.size() * 160 + 80);
   out += kTraceCsvHeader;
   out += '\n';
-  const std::array<const std::vector<double>*, 10> cols{&tr.t_s,  &tr.theta_rad, &tr.theta_ref_rad,
-                                                        &tr.error_rad, &tr.omega_rad_s, &tr.u_V,
-                                                        &tr.s,     &tr.d,         &tr.d_hat,
-                                                        &tr.gamma};
+  const std::array<const std::vector<double>*, 10> cols{
+      &tr.t_s, &tr.theta_rad, &tr.theta_ref_rad, &tr.error_rad, &tr.omega_rad_s, &tr.u_V,
+      &tr.s,   &tr.d,         &tr.d_hat,         &tr.gamma};
   char buf[40];
   for (std::size_t i = 0; i < tr.size(); ++i) {
     for (std::size_t c = 0; c < cols.size(); ++c) {
@@ -49,10 +47,9 @@ Trace trace_from_csv(const std::string& text, const std::string& source) {
   if (!line.empty() && line.back() == '\r') line.pop_back();
   if (line != kTraceCsvHeader)
     throw ScenarioError(source, 1, 1, "", "the header must be " + std::string(kTraceCsvHeader));
-  std::array<std::vector<double>*, 10> cols{&tr.t_s,  &tr.theta_rad, &tr.theta_ref_rad,
-                                            &tr.error_rad, &tr.omega_rad_s, &tr.u_V,
-                                            &tr.s,     &tr.d,         &tr.d_hat,
-                                            &tr.gamma};
+  std::array<std::vector<double>*, 10> cols{
+      &tr.t_s, &tr.theta_rad, &tr.theta_ref_rad, &tr.error_rad, &tr.omega_rad_s, &tr.u_V,
+      &tr.s,   &tr.d,         &tr.d_hat,         &tr.gamma};
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();

@@ -50,8 +50,7 @@ std::vector<BadCase> bad_cases() {
       {"k 0", I, [](P& p) { p.k_per_s = 0.0f; }, EOSTAB_CTRL_ERR_K},
       {"N < 0", I, [](P& p) { p.n_rad_s3 = -1.0f; }, EOSTAB_CTRL_ERR_N},
       {"F < 0", I, [](P& p) { p.f_rad_s2 = -0.5f; }, EOSTAB_CTRL_ERR_F},
-      {"threshold < 0", I, [](P& p) { p.sigma_threshold = -1e-3f; },
-       EOSTAB_CTRL_ERR_SIGMA_THRESHOLD},
+      {"threshold < 0", I, [](P& p) { p.sigma_threshold = -1e-3f; }, EOSTAB_CTRL_ERR_SIGMA_THRESHOLD},
       {"tanh with phi 0", I,
        [](P& p) {
          p.nftsmc_switching = EOSTAB_CTRL_SWITCH_TANH;
@@ -61,22 +60,17 @@ std::vector<BadCase> bad_cases() {
       {"switching 9", I, [](P& p) { p.nftsmc_switching = 9; }, EOSTAB_CTRL_ERR_SWITCHING},
       {"smc c 0", S, [](P& p) { p.smc_c_per_s = 0.0f; }, EOSTAB_CTRL_ERR_SMC_C},
       {"smc K < 0", S, [](P& p) { p.smc_switching_gain = -1.0f; }, EOSTAB_CTRL_ERR_SMC_GAIN},
-      {"smc lambda < 0", S, [](P& p) { p.smc_reaching_rate_per_s = -2.0f; },
-       EOSTAB_CTRL_ERR_SMC_REACHING_RATE},
+      {"smc lambda < 0", S, [](P& p) { p.smc_reaching_rate_per_s = -2.0f; }, EOSTAB_CTRL_ERR_SMC_REACHING_RATE},
       {"pid angle kp 0", D, [](P& p) { p.pid_angle_kp = 0.0f; }, EOSTAB_CTRL_ERR_PID_ANGLE_KP},
       {"pid angle ki < 0", D, [](P& p) { p.pid_angle_ki = -1.0f; }, EOSTAB_CTRL_ERR_PID_ANGLE_KI},
       {"pid rate kp inf", D, [](P& p) { p.pid_rate_kp = kInf; }, EOSTAB_CTRL_ERR_PID_RATE_KP},
       {"pid rate ki < 0", D, [](P& p) { p.pid_rate_ki = -10.0f; }, EOSTAB_CTRL_ERR_PID_RATE_KI},
       {"pid rate kd NaN", D, [](P& p) { p.pid_rate_kd = kNaN; }, EOSTAB_CTRL_ERR_PID_RATE_KD},
-      {"pid rate limit < 0", D, [](P& p) { p.pid_rate_limit_rad_s = -1.0f; },
-       EOSTAB_CTRL_ERR_PID_RATE_LIMIT},
-      {"pid tau_d < 0", D, [](P& p) { p.pid_derivative_filter_s = -1e-3f; },
-       EOSTAB_CTRL_ERR_PID_DERIVATIVE_FILTER},
-      {"output limit < 0", I, [](P& p) { p.output_limit_V = -24.0f; },
-       EOSTAB_CTRL_ERR_OUTPUT_LIMIT},
+      {"pid rate limit < 0", D, [](P& p) { p.pid_rate_limit_rad_s = -1.0f; }, EOSTAB_CTRL_ERR_PID_RATE_LIMIT},
+      {"pid tau_d < 0", D, [](P& p) { p.pid_derivative_filter_s = -1e-3f; }, EOSTAB_CTRL_ERR_PID_DERIVATIVE_FILTER},
+      {"output limit < 0", I, [](P& p) { p.output_limit_V = -24.0f; }, EOSTAB_CTRL_ERR_OUTPUT_LIMIT},
       {"kind 4", I, [](P& p) { p.kind = 4; }, EOSTAB_CTRL_ERR_KIND},
-      {"observer discretisation 2", S, [](P& p) { p.observer_discretization = 2; },
-       EOSTAB_CTRL_ERR_OBSERVER_KIND},
+      {"observer discretisation 2", S, [](P& p) { p.observer_discretization = 2; }, EOSTAB_CTRL_ERR_OBSERVER_KIND},
       {"period 0", I, [](P& p) { p.control_period_s = 0.0f; }, EOSTAB_CTRL_ERR_CONTROL_PERIOD},
       {"period NaN", D, [](P& p) { p.control_period_s = kNaN; }, EOSTAB_CTRL_ERR_CONTROL_PERIOD},
   };
@@ -179,10 +173,8 @@ TEST(CApi, StepEqualsTheFloatCoreBitForBit) {
       const float theta = ref + 0.2f * std::cos(3.0f * t) * std::exp(-t);
       const float omega = 0.5f * std::cos(0.5f * t) - 0.6f * std::sin(3.0f * t) * std::exp(-t);
       eostab_ctrl_status st;
-      const float u = eostab_ctrl_step_status(&ctrl, theta, omega, ref, 0.5f * std::cos(0.5f * t),
-                                              -0.25f * ref, &st);
-      const auto cs = core.step({theta, omega}, {ref, 0.5f * std::cos(0.5f * t), -0.25f * ref},
-                                1e-3f);
+      const float u = eostab_ctrl_step_status(&ctrl, theta, omega, ref, 0.5f * std::cos(0.5f * t), -0.25f * ref, &st);
+      const auto cs = core.step({theta, omega}, {ref, 0.5f * std::cos(0.5f * t), -0.25f * ref}, 1e-3f);
       ASSERT_EQ(std::memcmp(&u, &cs.u_V, sizeof u), 0) << "kind " << kind << " tick " << k;
       ASSERT_EQ(st.u_V, u);
       ASSERT_EQ(std::memcmp(&st.d_hat, &cs.d_hat, sizeof u), 0);

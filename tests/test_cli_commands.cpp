@@ -168,7 +168,8 @@ TEST(CliRun, WritesMetricsAndTracesThatMatchTheLibrary) {
 TEST(CliRun, SetOverridesChangeTheResultExactlyAsTheLibraryDoes) {
   const Workspace ws;
   const std::vector<std::string> sets{"controller.smc.c=8", "plant.inertia_kg_m2=0.7"};
-  const CliResult r = run_cli(ws.dir.path(), {"run", "scenario.toml", "--out", "o", "--set", sets[0], "--set", sets[1]});
+  const CliResult r =
+      run_cli(ws.dir.path(), {"run", "scenario.toml", "--out", "o", "--set", sets[0], "--set", sets[1]});
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json cli = nlohmann::json::parse(read_text(ws.dir / "o/metrics.json"));
   const eostab::ScenarioRun with = ws.in_process("scenario.toml", sets);
@@ -291,7 +292,8 @@ TEST(CliCompare, TablePrintsOneAlignedRowPerControllerWithUnits) {
 
 TEST(CliCompare, JsonIsTheScenarioJson) {
   const Workspace ws;
-  const CliResult r = run_cli(ws.dir.path(), {"compare", "scenario.toml", "--format", "json", "--set", "controller.smc.c=6"});
+  const CliResult r =
+      run_cli(ws.dir.path(), {"compare", "scenario.toml", "--format", "json", "--set", "controller.smc.c=6"});
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json cli = nlohmann::json::parse(r.out);
   const eostab::ScenarioRun lib = ws.in_process("scenario.toml", {"controller.smc.c=6"});

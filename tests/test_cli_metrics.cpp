@@ -35,7 +35,8 @@ TEST(CliMetrics, FirstOrderStepFromARecordedCsv) {
 
 TEST(CliMetrics, RecordedTraceGivesTheSimulationsOwnMetrics) {
   const TempDir dir;
-  const auto run = run_cli(dir.path(), {"run", std::string(EOSTAB_SCENARIO_DIR) + "/step-disturbed.toml", "--out", "o"});
+  const auto run =
+      run_cli(dir.path(), {"run", std::string(EOSTAB_SCENARIO_DIR) + "/step-disturbed.toml", "--out", "o"});
   ASSERT_EQ(run.status, 0) << run.err;
   const nlohmann::json sim = nlohmann::json::parse(read_text(dir / "o/metrics.json"))["controllers"]["i-nftsmc"];
   const auto r = run_cli(dir.path(), {"metrics", "o/i-nftsmc.csv", "--format", "json"});

@@ -116,10 +116,10 @@ TEST(Nftsmc, GainFollowsClosedForm) {
 TEST(Nftsmc, SigmaIsZeroBelowThresholdSoGammaIsOff) {
   NftsmcParams<double> c = paper_params();
   c.sigma_threshold = 1e-3;
-  EXPECT_EQ(sigma_of(0.0, c.sigma_threshold), 0.0);      // eq. (10): D̂ = 0 -> 0
+  EXPECT_EQ(sigma_of(0.0, c.sigma_threshold), 0.0);  // eq. (10): D̂ = 0 -> 0
   EXPECT_EQ(sigma_of(5e-4, c.sigma_threshold), 0.0);
   EXPECT_EQ(sigma_of(-2e-3, c.sigma_threshold), 1.0);
-  EXPECT_EQ(sigma_of(1e-12, 0.0), 1.0);                 // threshold 0 is the literal D̂ != 0
+  EXPECT_EQ(sigma_of(1e-12, 0.0), 1.0);  // threshold 0 is the literal D̂ != 0
 }
 
 TEST(Smc, LawByHand) {

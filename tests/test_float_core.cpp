@@ -39,8 +39,8 @@ core::ControllerParams<T> cast_params(const core::ControllerParams<double>& d) {
   p.nftsmc.sigma_threshold = T(d.nftsmc.sigma_threshold);
   p.nftsmc.switching = d.nftsmc.switching;
   p.nftsmc.boundary_layer = T(d.nftsmc.boundary_layer);
-  p.smc = {T(d.smc.c_per_s), T(d.smc.switching_gain), T(d.smc.reaching_rate_per_s),
-           d.smc.switching, T(d.smc.boundary_layer)};
+  p.smc = {T(d.smc.c_per_s), T(d.smc.switching_gain), T(d.smc.reaching_rate_per_s), d.smc.switching,
+           T(d.smc.boundary_layer)};
   p.pid.angle_kp = T(d.pid.angle_kp);
   p.pid.angle_ki = T(d.pid.angle_ki);
   p.pid.rate_kp = T(d.pid.rate_kp);
@@ -74,8 +74,8 @@ std::vector<double> closed_loop_theta(const eostab::Scenario& sc, const eostab::
     const double t = static_cast<double>(i) * dt;
     if (i % m == 0) {
       const core::Reference<double> r = sc.reference.at(t);
-      const auto st = ctrl.step({T(x[0]), T(x[1])}, {T(r.theta_rad), T(r.omega_rad_s), T(r.alpha_rad_s2)},
-                                T(control_dt));
+      const auto st =
+          ctrl.step({T(x[0]), T(x[1])}, {T(r.theta_rad), T(r.omega_rad_s), T(r.alpha_rad_s2)}, T(control_dt));
       u = static_cast<double>(st.u_V);
       theta.push_back(x[0]);
     }
@@ -113,9 +113,10 @@ TEST(FloatCore, FloatAndDoubleAgreeInClosedLoopOnPaperScenarios) {
         max_theta = std::max(max_theta, std::fabs(th_d[k]));
       }
       RecordProperty(std::string(file) + ":" + spec.name + ":max_dtheta_rad", std::to_string(max_diff));
-      std::printf("[float-vs-double] %-22s %-14s closed loop: max |theta_f - theta_d| = %.3e rad "
-                  "(|theta| up to %.3f rad, %zu ticks)\n",
-                  file, spec.name.c_str(), max_diff, max_theta, th_d.size());
+      std::printf(
+          "[float-vs-double] %-22s %-14s closed loop: max |theta_f - theta_d| = %.3e rad "
+          "(|theta| up to %.3f rad, %zu ticks)\n",
+          file, spec.name.c_str(), max_diff, max_theta, th_d.size());
       EXPECT_LT(max_diff, kTolTheta_rad) << file << " " << spec.name;
       EXPECT_GT(max_theta, 0.5) << "the run actually tracked something";
     }
@@ -151,8 +152,8 @@ TEST(FloatCore, ClosedLoopHelperMatchesTheSimulator) {
 // (the state carries over, so a NaN could not hide in it either).
 TEST(FloatCore, NeverNaNForFiniteInputs) {
   std::mt19937 rng(20240607u);  // fixed seed: reproducible
-  const float magnitudes[] = {0.0f, 1e-38f, 1e-20f, 1e-6f, 1e-3f, 0.1f, 1.0f, 10.0f,
-                              1e3f, 1e10f, 1e30f, std::numeric_limits<float>::max()};
+  const float magnitudes[] = {0.0f, 1e-38f, 1e-20f, 1e-6f, 1e-3f, 0.1f,
+                              1.0f, 10.0f,  1e3f,   1e10f, 1e30f, std::numeric_limits<float>::max()};
   std::uniform_int_distribution<int> pick_mag(0, 11);
   std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
   std::bernoulli_distribution zero(0.1);
@@ -161,11 +162,9 @@ TEST(FloatCore, NeverNaNForFiniteInputs) {
     const float v = unit(rng) * magnitudes[pick_mag(rng)];
     return std::isfinite(v) ? v : 0.0f;
   };
-  const core::ControllerKind kinds[] = {core::ControllerKind::kINftsmc,
-                                        core::ControllerKind::kNftsmcFixed,
+  const core::ControllerKind kinds[] = {core::ControllerKind::kINftsmc, core::ControllerKind::kNftsmcFixed,
                                         core::ControllerKind::kSmc, core::ControllerKind::kPid};
-  const core::SwitchingFunction sws[] = {core::SwitchingFunction::kSign,
-                                         core::SwitchingFunction::kSaturation,
+  const core::SwitchingFunction sws[] = {core::SwitchingFunction::kSign, core::SwitchingFunction::kSaturation,
                                          core::SwitchingFunction::kTanh};
   const float periods[] = {1e-4f, 1e-3f};
   std::size_t steps = 0;
@@ -188,9 +187,8 @@ TEST(FloatCore, NeverNaNForFiniteInputs) {
             for (int k = 0; k < 4000; ++k, ++steps) {
               const float th = draw(), w = draw(), r = draw(), rd = draw(), rdd = draw();
               const auto st = c.step({th, w}, {r, rd, rdd}, T);
-              ASSERT_TRUE(core::is_finite(st.u_V))
-                  << "kind " << int(kind) << " sw " << int(sw) << " k " << k << " in " << th << " "
-                  << w << " " << r << " " << rd << " " << rdd;
+              ASSERT_TRUE(core::is_finite(st.u_V)) << "kind " << int(kind) << " sw " << int(sw) << " k " << k << " in "
+                                                   << th << " " << w << " " << r << " " << rd << " " << rdd;
               ASSERT_TRUE(core::is_finite(st.d_hat)) << k;
               ASSERT_TRUE(core::is_finite(st.gamma)) << k;
               ASSERT_FALSE(std::isnan(st.sigma)) << k;

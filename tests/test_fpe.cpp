@@ -115,11 +115,13 @@ inertia_kg_m2 = 0.6
 inertia_kg_m2 = 0.7
 resistance_ohm = 8.0
 [friction]
-model = ")" + friction + R"("
+model = ")" +
+         friction + R"("
 coulomb_Nm = 0.05
 static_Nm = 0.08
 viscous_Nm_s_per_rad = 0.01
-)" + reference + R"(
+)" + reference +
+         R"(
 [[disturbance]]
 type = "sine"
 amplitude_rad_s2 = 0.1

@@ -49,9 +49,9 @@ TEST(LuGre, BristleStepIsTheExactSolutionForHeldRate) {
   const double c = 5e4, zss = 1e-5;
   const double h = 1e-5;
   EXPECT_NEAR(p.bristle_step(0.0, w, h), zss * (1 - std::exp(-c * h)), 1e-18);
-  EXPECT_NEAR(p.bristle_step(0.0, w, 1.0), zss, 1e-18);       // fully relaxed, no overshoot
+  EXPECT_NEAR(p.bristle_step(0.0, w, 1.0), zss, 1e-18);  // fully relaxed, no overshoot
   EXPECT_NEAR(p.bristle_step(0.0, -w, 1.0), -zss, 1e-18);
-  EXPECT_EQ(p.bristle_step(3e-6, 0.0, 1e-4), 3e-6);           // z' = 0 at w = 0
+  EXPECT_EQ(p.bristle_step(3e-6, 0.0, 1e-4), 3e-6);  // z' = 0 at w = 0
   // Along the way z never leaves [0, z_ss] (unconditionally stable: c·h = 5 here).
   double z = 0.0;
   for (int i = 0; i < 100; ++i) {
@@ -94,8 +94,8 @@ TEST(LuGre, SplitSchemeMatchesAFineReference) {
     x[2] = p.bristle_step(x[2], x[1], 1e-4);
   }
   ASSERT_TRUE(std::isfinite(x[0]) && std::isfinite(x[1]));
-  EXPECT_GT(ref[1], 0.1);                        // it slides
-  EXPECT_NEAR(x[1], ref[1], 1e-3 * ref[1]);      // rate within 0.1 %
+  EXPECT_GT(ref[1], 0.1);                    // it slides
+  EXPECT_NEAR(x[1], ref[1], 1e-3 * ref[1]);  // rate within 0.1 %
   EXPECT_NEAR(x[0], ref[0], 1e-3 * ref[0]);
   EXPECT_NEAR(x[2], ref[2], 1e-2 * std::fabs(ref[2]));
 }
@@ -150,6 +150,7 @@ F = 4.0
     worst = std::max(worst, std::fabs(coarse.trace.error_rad[k] - fine.trace.error_rad[k]));
   EXPECT_LT(worst, 1e-4);
   double max_err = 0;
-  for (std::size_t k = 1000; k < coarse.trace.size(); ++k) max_err = std::max(max_err, std::fabs(coarse.trace.error_rad[k]));
+  for (std::size_t k = 1000; k < coarse.trace.size(); ++k)
+    max_err = std::max(max_err, std::fabs(coarse.trace.error_rad[k]));
   EXPECT_LT(max_err, 0.01);
 }

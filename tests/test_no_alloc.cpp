@@ -99,10 +99,7 @@ struct Counts {
   long news;
   long mallocs;
 };
-Counts now() {
-  return {g_new_calls.load(std::memory_order_relaxed),
-          g_malloc_calls.load(std::memory_order_relaxed)};
-}
+Counts now() { return {g_new_calls.load(std::memory_order_relaxed), g_malloc_calls.load(std::memory_order_relaxed)}; }
 
 // Inputs for the steps, made before counting starts: ordinary values, exact
 // zeros and huge errors, so that every branch of the laws is taken.
@@ -134,8 +131,8 @@ ControllerParams<T> params_for(ControllerKind kind) {
   return p;
 }
 
-constexpr ControllerKind kKinds[] = {ControllerKind::kINftsmc, ControllerKind::kNftsmcFixed,
-                                     ControllerKind::kSmc, ControllerKind::kPid};
+constexpr ControllerKind kKinds[] = {ControllerKind::kINftsmc, ControllerKind::kNftsmcFixed, ControllerKind::kSmc,
+                                     ControllerKind::kPid};
 
 TEST(NoAlloc, CountersSeeAllocations) {
   // The hooks are live: a new (and, when hooked, a malloc) is counted.
@@ -192,8 +189,7 @@ TEST(NoAlloc, CApiInitAndStepAllocateNothing) {
     ASSERT_EQ(eostab_ctrl_default_params(&p, kind), EOSTAB_CTRL_OK);
     ASSERT_EQ(eostab_ctrl_init(&ctrl, &p), EOSTAB_CTRL_OK);
     for (const Input& in : inputs) {
-      sink += eostab_ctrl_step_status(&ctrl, in.theta, in.omega, in.ref, in.ref_dot, in.ref_ddot,
-                                      &st);
+      sink += eostab_ctrl_step_status(&ctrl, in.theta, in.omega, in.ref, in.ref_dot, in.ref_ddot, &st);
     }
     eostab_ctrl_reset(&ctrl);
     const Counts after = now();

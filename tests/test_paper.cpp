@@ -72,8 +72,8 @@ TEST(PaperReproduction, WritesEveryOutput) {
   for (const char* f : {"metrics.json", "report.md", "step/i-nftsmc.csv", "step/smc.csv", "step/nftsmc-fixed.csv",
                         "step-disturbed/i-nftsmc.csv", "sine-disturbed/smc.csv"})
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
-  for (const char* fig : {"fig2_step_tracking", "fig3_step_error", "fig4_sine_tracking", "fig5_sine_error",
-                          "fig6_observer_error"}) {
+  for (const char* fig :
+       {"fig2_step_tracking", "fig3_step_error", "fig4_sine_tracking", "fig5_sine_error", "fig6_observer_error"}) {
     EXPECT_GT(fs::file_size(out / "figures" / (std::string(fig) + ".png")), 1000u) << fig;
     EXPECT_GT(fs::file_size(out / "figures" / (std::string(fig) + ".svg")), 1000u) << fig;
   }

@@ -47,10 +47,10 @@ TEST(Encoder, QuantizationStepIsExact) {
   // 12 bits: q = 2π/4096 = 1.5339807878856412e-3 rad.
   const double q = kTwoPi / 4096.0;
   EXPECT_EQ(quantize_angle(0.0, 4096), 0.0);
-  EXPECT_EQ(quantize_angle(5.4 * q, 4096), 5.0 * q);   // rounds down below the mid-point
-  EXPECT_EQ(quantize_angle(5.6 * q, 4096), 6.0 * q);   // and up above it
-  EXPECT_EQ(quantize_angle(-5.6 * q, 4096), -6.0 * q); // symmetric (mid-tread)
-  EXPECT_EQ(quantize_angle(0.3, 0), 0.3);              // 0 counts = ideal
+  EXPECT_EQ(quantize_angle(5.4 * q, 4096), 5.0 * q);    // rounds down below the mid-point
+  EXPECT_EQ(quantize_angle(5.6 * q, 4096), 6.0 * q);    // and up above it
+  EXPECT_EQ(quantize_angle(-5.6 * q, 4096), -6.0 * q);  // symmetric (mid-tread)
+  EXPECT_EQ(quantize_angle(0.3, 0), 0.3);               // 0 counts = ideal
   for (double th = -3.0; th < 3.0; th += 0.0137) {
     const double m = quantize_angle(th, 4096);
     EXPECT_LE(std::fabs(m - th), 0.5 * q + 1e-15);
@@ -61,9 +61,8 @@ TEST(Encoder, QuantizationStepIsExact) {
 TEST(Encoder, BitsKeyMeansTwoToTheBits) {
   const Scenario sc = load_scenario_string(std::string(kBase) + "[sensors]\nencoder_bits = 14\n", "<test>");
   EXPECT_EQ(sc.sensors.encoder_counts_per_rev, 16384.0);
-  EXPECT_THROW((void)load_scenario_string(std::string(kBase) +
-                                              "[sensors]\nencoder_bits = 14\nencoder_counts_per_rev = 100\n",
-                                          "<test>"),
+  EXPECT_THROW((void)load_scenario_string(
+                   std::string(kBase) + "[sensors]\nencoder_bits = 14\nencoder_counts_per_rev = 100\n", "<test>"),
                ScenarioError);
 }
 
@@ -163,10 +162,10 @@ TEST(Actuator, SaturationAndPwmResolution) {
 
 TEST(Realism, AllOffByDefaultIsBitIdentical) {
   const SimResult plain = sim("");
-  const SimResult explicit_off = sim(
-      "[sensors]\nencoder_counts_per_rev = 0\ngyro_noise_density_rad_s_rtHz = 0\n"
-      "[actuator]\nsaturation_V = 0\n[base_motion]\nprofile = \"none\"\n",
-      {"seed=99"});
+  const SimResult explicit_off =
+      sim("[sensors]\nencoder_counts_per_rev = 0\ngyro_noise_density_rad_s_rtHz = 0\n"
+          "[actuator]\nsaturation_V = 0\n[base_motion]\nprofile = \"none\"\n",
+          {"seed=99"});
   ASSERT_EQ(plain.trace.size(), explicit_off.trace.size());
   EXPECT_EQ(plain.trace.theta_rad, explicit_off.trace.theta_rad);
   EXPECT_EQ(plain.trace.u_V, explicit_off.trace.u_V);
@@ -186,8 +185,8 @@ TEST(Realism, SeedDeterminism) {
 
 TEST(Realism, ComputationDelayAppliesTheCommandLater) {
   // Log period = control period: trace u at tick k+1 is the command computed at tick k.
-  const Scenario sc = load_scenario_string(std::string(kBase) + "", "<test>",
-                                           {"simulation.computation_delay_samples=1"});
+  const Scenario sc =
+      load_scenario_string(std::string(kBase) + "", "<test>", {"simulation.computation_delay_samples=1"});
   std::vector<ControlTick> ticks;
   SimOptions o;
   o.ticks = &ticks;
@@ -199,8 +198,7 @@ TEST(Realism, ComputationDelayAppliesTheCommandLater) {
 TEST(BaseMotion, CsvInterpolationAndHold) {
   BaseMotionSpec s;
   s.kind = BaseMotionKind::kCsv;
-  s.profile = std::make_shared<const BaseProfile>(
-      parse_base_profile_csv("t_s,rate_rad_s\n0,0\n1,2\n3,-2\n", "<csv>"));
+  s.profile = std::make_shared<const BaseProfile>(parse_base_profile_csv("t_s,rate_rad_s\n0,0\n1,2\n3,-2\n", "<csv>"));
   const BaseMotion b(s, 5.0, 0);
   EXPECT_EQ(b.rate_rad_s(-1.0), 0.0);
   EXPECT_EQ(b.rate_rad_s(0.25), 0.5);

@@ -25,9 +25,7 @@ control_period_s = 1e-4
 log_period_s = 1e-4
 )";
 
-Scenario scenario(const std::string& extra) {
-  return load_scenario_string(std::string(kBase) + extra, "<test>");
-}
+Scenario scenario(const std::string& extra) { return load_scenario_string(std::string(kBase) + extra, "<test>"); }
 }  // namespace
 
 TEST(Rk4, FourthOrderOnHarmonicOscillator) {
@@ -122,7 +120,8 @@ dt_s = 1e-3
 control_period_s = 1e-3
 [[controller]]
 type = "i-nftsmc"
-)", "<test>");
+)",
+                                     "<test>");
   std::vector<ControlTick> ticks;
   SimOptions opt;
   opt.ticks = &ticks;
@@ -190,7 +189,8 @@ type = "i-nftsmc"
 type = "smc"
 [[controller]]
 type = "pid"
-)", "<test>");
+)",
+                                           "<test>");
   const ScenarioRun a = run_scenario(sc, 1);
   const ScenarioRun b = run_scenario(sc, 2);
   ASSERT_EQ(a.runs.size(), 3u);
@@ -215,7 +215,8 @@ divergence_bound_rad = 100.0
 type = "pid"
 name = "hot"
 rate_kp = 200.0
-)", "<test>");
+)",
+                                           "<test>");
   const SimResult r = simulate(sc, sc.controllers[0]);
   ASSERT_TRUE(r.diverged);
   EXPECT_GT(r.diverged_time_s, 0.0);

@@ -2,12 +2,12 @@
 // equivalence, shard + merge == one run.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include "eostab/analysis/sweep.hpp"
 
@@ -93,8 +93,8 @@ relative = 0.1
 TEST(Percentile, HandComputedValues) {
   const std::vector<double> x{1, 2, 3, 4, 5};
   EXPECT_DOUBLE_EQ(percentile(x, 50), 3.0);
-  EXPECT_DOUBLE_EQ(percentile(x, 5), 1.2);    // h = 4 · 0.05 = 0.2: 1 + 0.2 (2 - 1)
-  EXPECT_DOUBLE_EQ(percentile(x, 95), 4.8);   // h = 3.8: 4 + 0.8 (5 - 4)
+  EXPECT_DOUBLE_EQ(percentile(x, 5), 1.2);   // h = 4 · 0.05 = 0.2: 1 + 0.2 (2 - 1)
+  EXPECT_DOUBLE_EQ(percentile(x, 95), 4.8);  // h = 3.8: 4 + 0.8 (5 - 4)
   EXPECT_DOUBLE_EQ(percentile(x, 0), 1.0);
   EXPECT_DOUBLE_EQ(percentile(x, 100), 5.0);
   EXPECT_DOUBLE_EQ(percentile({10, 20}, 25), 12.5);
@@ -177,7 +177,9 @@ TEST(SweepFile, ErrorsNameTheKey) {
   } catch (const SweepError& e) {
     EXPECT_NE(std::string(e.what()).find("did you mean \"runs\""), std::string::npos) << e.what();
   }
-  Fixture bad("err2", "[sweep]\nname = \"e\"\nscenario = \"base.toml\"\nruns = 3\n[[vary]]\nkey = \"plant.inertia\"\nvalues = [1]\n");
+  Fixture bad(
+      "err2",
+      "[sweep]\nname = \"e\"\nscenario = \"base.toml\"\nruns = 3\n[[vary]]\nkey = \"plant.inertia\"\nvalues = [1]\n");
   EXPECT_THROW((void)bad.spec(), std::exception);  // unknown scenario key, caught at load
 }
 
@@ -224,8 +226,8 @@ TEST(Sweep, ShardsMergedEqualOneRun) {
   // Incomplete set: refused.
   EXPECT_THROW(merge({(fx.dir / "s0").string(), (fx.dir / "s2").string()}, (fx.dir / "bad").string(), false),
                SweepError);
-  merge({(fx.dir / "s2").string(), (fx.dir / "s0").string(), (fx.dir / "s1").string()},
-        (fx.dir / "merged").string(), false);
+  merge({(fx.dir / "s2").string(), (fx.dir / "s0").string(), (fx.dir / "s1").string()}, (fx.dir / "merged").string(),
+        false);
   EXPECT_EQ(slurp(fx.dir / "merged" / "results.jsonl"), slurp(fx.dir / "full" / "results.jsonl"));
   EXPECT_EQ(slurp(fx.dir / "merged" / "summary.json"), slurp(fx.dir / "full" / "summary.json"));
   EXPECT_EQ(slurp(fx.dir / "merged" / "sweep.json"), slurp(fx.dir / "full" / "sweep.json"));

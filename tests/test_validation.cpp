@@ -11,9 +11,9 @@ using namespace eostab;
 namespace {
 struct Bad {
   const char* type;
-  const char* line;     ///< the offending key = value, on line 6 of the file
-  const char* key;      ///< the key the message must name
-  const char* expect;   ///< a fragment of the message
+  const char* line;    ///< the offending key = value, on line 6 of the file
+  const char* key;     ///< the key the message must name
+  const char* expect;  ///< a fragment of the message
 };
 
 std::string file_with(const Bad& b) {
@@ -44,30 +44,23 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         Bad{"i-nftsmc", "alpha = -3.0", "alpha", "expected > 0 (got -3)"},
         Bad{"i-nftsmc", "beta = 0.0", "beta", "expected > 0 (got 0)"},
-        Bad{"i-nftsmc", "g = 4", "g", "positive odd integer"},
-        Bad{"i-nftsmc", "h = -3", "h", "positive odd integer"},
-        Bad{"i-nftsmc", "p = 6", "p", "positive odd integer"},
-        Bad{"i-nftsmc", "q = 2", "q", "positive odd integer"},
+        Bad{"i-nftsmc", "g = 4", "g", "positive odd integer"}, Bad{"i-nftsmc", "h = -3", "h", "positive odd integer"},
+        Bad{"i-nftsmc", "p = 6", "p", "positive odd integer"}, Bad{"i-nftsmc", "q = 2", "q", "positive odd integer"},
         Bad{"i-nftsmc", "q = 1.5", "q", "positive odd integer (got 1.5)"},
         Bad{"i-nftsmc", "p = 11", "p", "p/q must lie in (1, 2) (got p/q = 11/5)"},
         Bad{"i-nftsmc", "p = 5", "p", "p/q must lie in (1, 2) (got p/q = 5/5)"},
         Bad{"i-nftsmc", "g = 7\nh = 5", "g", "g/h must be greater than p/q"},
-        Bad{"i-nftsmc", "epsilon = 0.0", "epsilon", "expected > 0"},
-        Bad{"i-nftsmc", "k = 0.0", "k", "expected > 0"},
-        Bad{"i-nftsmc", "N = -1.0", "N", "expected >= 0 (got -1)"},
-        Bad{"i-nftsmc", "F = -0.5", "F", "expected >= 0"},
+        Bad{"i-nftsmc", "epsilon = 0.0", "epsilon", "expected > 0"}, Bad{"i-nftsmc", "k = 0.0", "k", "expected > 0"},
+        Bad{"i-nftsmc", "N = -1.0", "N", "expected >= 0 (got -1)"}, Bad{"i-nftsmc", "F = -0.5", "F", "expected >= 0"},
         Bad{"i-nftsmc", "sigma_threshold = -1e-3", "sigma_threshold", "expected >= 0"},
         Bad{"i-nftsmc", "observer_gain = 0", "observer_gain", "expected > 0 (got 0)"},
         Bad{"i-nftsmc", "switching = \"sgn\"", "switching", "did you mean \"sign\"?"},
         Bad{"i-nftsmc", "boundary_layer = 0.0", "boundary_layer", "expected > 0"},
-        Bad{"nftsmc-fixed", "alpha = 0", "alpha", "expected > 0"},
-        Bad{"nftsmc-fixed", "k = 1.0", "k", "unknown key"},
-        Bad{"smc", "c = 0.0", "c", "expected > 0"},
-        Bad{"smc", "switching_gain = -1", "switching_gain", "expected > 0"},
+        Bad{"nftsmc-fixed", "alpha = 0", "alpha", "expected > 0"}, Bad{"nftsmc-fixed", "k = 1.0", "k", "unknown key"},
+        Bad{"smc", "c = 0.0", "c", "expected > 0"}, Bad{"smc", "switching_gain = -1", "switching_gain", "expected > 0"},
         Bad{"smc", "reaching_rate = -0.1", "reaching_rate", "expected >= 0"},
         Bad{"smc", "observer = \"yes\"", "observer", "expected one of: ndob, none"},
-        Bad{"pid", "angle_kp = 0", "angle_kp", "expected > 0"},
-        Bad{"pid", "rate_kp = -2", "rate_kp", "expected > 0"},
+        Bad{"pid", "angle_kp = 0", "angle_kp", "expected > 0"}, Bad{"pid", "rate_kp = -2", "rate_kp", "expected > 0"},
         Bad{"pid", "rate_ki = -1", "rate_ki", "expected >= 0"},
         Bad{"pid", "output_limit_V = -12", "output_limit_V", "expected >= 0"},
         Bad{"pid", "rate_feedforward = 1", "rate_feedforward", "expected true or false"},

@@ -32,9 +32,9 @@ void SysTick_Handler(void) {
   const uint32_t k = g_tick;
   /* Time as an integer tick count times T, never accumulated. */
   const float t_s = (float)k * (1.0f / (float)CONTROL_RATE_HZ);
-  const float ref = sinf(0.5f * t_s);               /* xd   */
-  const float ref_dot = 0.5f * cosf(0.5f * t_s);    /* xd'  */
-  const float ref_ddot = -0.25f * ref;              /* xd'' */
+  const float ref = sinf(0.5f * t_s);            /* xd   */
+  const float ref_dot = 0.5f * cosf(0.5f * t_s); /* xd'  */
+  const float ref_ddot = -0.25f * ref;           /* xd'' */
 
   const float theta = board_read_encoder_rad();
   const float omega = board_read_gyro_rad_s();
@@ -53,7 +53,7 @@ static void start_control_timer(void) {
   SYST_RVR = EOSTAB_CORE_CLOCK_HZ / CONTROL_RATE_HZ - 1u;
   SYST_CVR = 0u;
   SCB_SHPR3 = (SCB_SHPR3 & 0x00FFFFFFu) | (0x40u << 24); /* SysTick priority */
-  SYST_CSR = 0x7u; /* ENABLE | TICKINT | CLKSOURCE = core clock */
+  SYST_CSR = 0x7u;                                       /* ENABLE | TICKINT | CLKSOURCE = core clock */
 }
 
 int main(void) {

@@ -57,85 +57,85 @@ typedef enum eostab_ctrl_observer {
  * match eostab::core::ParamError; 33 is the C API's own control period. */
 typedef enum eostab_ctrl_error {
   EOSTAB_CTRL_OK = 0,
-  EOSTAB_CTRL_ERR_MODEL_A = 1,              /* model_a_per_s not finite */
-  EOSTAB_CTRL_ERR_MODEL_B = 2,              /* model_b_rad_s2_per_V not finite or 0 */
-  EOSTAB_CTRL_ERR_OBSERVER_GAIN = 3,        /* observer_gain_per_s <= 0 or not finite */
-  EOSTAB_CTRL_ERR_ALPHA = 4,                /* alpha <= 0 */
-  EOSTAB_CTRL_ERR_BETA = 5,                 /* beta <= 0 */
-  EOSTAB_CTRL_ERR_G = 6,                    /* g not a positive odd integer */
-  EOSTAB_CTRL_ERR_H = 7,                    /* h not a positive odd integer */
-  EOSTAB_CTRL_ERR_P = 8,                    /* p not a positive odd integer */
-  EOSTAB_CTRL_ERR_Q = 9,                    /* q not a positive odd integer */
-  EOSTAB_CTRL_ERR_P_OVER_Q = 10,            /* p/q outside (1, 2) */
-  EOSTAB_CTRL_ERR_G_OVER_H = 11,            /* g/h <= p/q */
-  EOSTAB_CTRL_ERR_EPSILON = 12,             /* epsilon <= 0 */
-  EOSTAB_CTRL_ERR_K = 13,                   /* k_per_s <= 0 */
-  EOSTAB_CTRL_ERR_N = 14,                   /* n_rad_s3 < 0 */
-  EOSTAB_CTRL_ERR_F = 15,                   /* f_rad_s2 < 0 */
-  EOSTAB_CTRL_ERR_SIGMA_THRESHOLD = 16,     /* sigma_threshold < 0 */
-  EOSTAB_CTRL_ERR_BOUNDARY_LAYER = 17,      /* boundary_layer <= 0 with sat/tanh */
-  EOSTAB_CTRL_ERR_SWITCHING = 18,           /* unknown switching function */
-  EOSTAB_CTRL_ERR_SMC_C = 19,               /* smc_c_per_s <= 0 */
-  EOSTAB_CTRL_ERR_SMC_GAIN = 20,            /* smc_switching_gain <= 0 */
-  EOSTAB_CTRL_ERR_SMC_REACHING_RATE = 21,   /* smc_reaching_rate_per_s < 0 */
-  EOSTAB_CTRL_ERR_PID_ANGLE_KP = 22,        /* pid_angle_kp <= 0 */
-  EOSTAB_CTRL_ERR_PID_ANGLE_KI = 23,        /* pid_angle_ki < 0 */
-  EOSTAB_CTRL_ERR_PID_RATE_KP = 24,         /* pid_rate_kp <= 0 */
-  EOSTAB_CTRL_ERR_PID_RATE_KI = 25,         /* pid_rate_ki < 0 */
-  EOSTAB_CTRL_ERR_PID_RATE_KD = 26,         /* pid_rate_kd < 0 */
-  EOSTAB_CTRL_ERR_PID_RATE_LIMIT = 27,      /* pid_rate_limit_rad_s < 0 */
+  EOSTAB_CTRL_ERR_MODEL_A = 1,                /* model_a_per_s not finite */
+  EOSTAB_CTRL_ERR_MODEL_B = 2,                /* model_b_rad_s2_per_V not finite or 0 */
+  EOSTAB_CTRL_ERR_OBSERVER_GAIN = 3,          /* observer_gain_per_s <= 0 or not finite */
+  EOSTAB_CTRL_ERR_ALPHA = 4,                  /* alpha <= 0 */
+  EOSTAB_CTRL_ERR_BETA = 5,                   /* beta <= 0 */
+  EOSTAB_CTRL_ERR_G = 6,                      /* g not a positive odd integer */
+  EOSTAB_CTRL_ERR_H = 7,                      /* h not a positive odd integer */
+  EOSTAB_CTRL_ERR_P = 8,                      /* p not a positive odd integer */
+  EOSTAB_CTRL_ERR_Q = 9,                      /* q not a positive odd integer */
+  EOSTAB_CTRL_ERR_P_OVER_Q = 10,              /* p/q outside (1, 2) */
+  EOSTAB_CTRL_ERR_G_OVER_H = 11,              /* g/h <= p/q */
+  EOSTAB_CTRL_ERR_EPSILON = 12,               /* epsilon <= 0 */
+  EOSTAB_CTRL_ERR_K = 13,                     /* k_per_s <= 0 */
+  EOSTAB_CTRL_ERR_N = 14,                     /* n_rad_s3 < 0 */
+  EOSTAB_CTRL_ERR_F = 15,                     /* f_rad_s2 < 0 */
+  EOSTAB_CTRL_ERR_SIGMA_THRESHOLD = 16,       /* sigma_threshold < 0 */
+  EOSTAB_CTRL_ERR_BOUNDARY_LAYER = 17,        /* boundary_layer <= 0 with sat/tanh */
+  EOSTAB_CTRL_ERR_SWITCHING = 18,             /* unknown switching function */
+  EOSTAB_CTRL_ERR_SMC_C = 19,                 /* smc_c_per_s <= 0 */
+  EOSTAB_CTRL_ERR_SMC_GAIN = 20,              /* smc_switching_gain <= 0 */
+  EOSTAB_CTRL_ERR_SMC_REACHING_RATE = 21,     /* smc_reaching_rate_per_s < 0 */
+  EOSTAB_CTRL_ERR_PID_ANGLE_KP = 22,          /* pid_angle_kp <= 0 */
+  EOSTAB_CTRL_ERR_PID_ANGLE_KI = 23,          /* pid_angle_ki < 0 */
+  EOSTAB_CTRL_ERR_PID_RATE_KP = 24,           /* pid_rate_kp <= 0 */
+  EOSTAB_CTRL_ERR_PID_RATE_KI = 25,           /* pid_rate_ki < 0 */
+  EOSTAB_CTRL_ERR_PID_RATE_KD = 26,           /* pid_rate_kd < 0 */
+  EOSTAB_CTRL_ERR_PID_RATE_LIMIT = 27,        /* pid_rate_limit_rad_s < 0 */
   EOSTAB_CTRL_ERR_PID_DERIVATIVE_FILTER = 28, /* pid_derivative_filter_s < 0 */
-  EOSTAB_CTRL_ERR_OUTPUT_LIMIT = 29,        /* output_limit_V < 0 or not finite */
-  EOSTAB_CTRL_ERR_KIND = 30,                /* unknown kind */
-  EOSTAB_CTRL_ERR_OBSERVER_KIND = 31,       /* unknown observer_discretization */
-  EOSTAB_CTRL_ERR_NULL = 32,                /* a null pointer was passed */
-  EOSTAB_CTRL_ERR_CONTROL_PERIOD = 33       /* control_period_s <= 0 or not finite */
+  EOSTAB_CTRL_ERR_OUTPUT_LIMIT = 29,          /* output_limit_V < 0 or not finite */
+  EOSTAB_CTRL_ERR_KIND = 30,                  /* unknown kind */
+  EOSTAB_CTRL_ERR_OBSERVER_KIND = 31,         /* unknown observer_discretization */
+  EOSTAB_CTRL_ERR_NULL = 32,                  /* a null pointer was passed */
+  EOSTAB_CTRL_ERR_CONTROL_PERIOD = 33         /* control_period_s <= 0 or not finite */
 } eostab_ctrl_error;
 
 /* All parameters, flat. Fields a kind does not use are ignored (and not
  * validated). eostab_ctrl_default_params() fills the paper's values. */
 typedef struct eostab_ctrl_params {
-  int kind;                       /* eostab_ctrl_kind */
-  float control_period_s;         /* T, time between two eostab_ctrl_step() calls [s] */
-  float output_limit_V;           /* |U| limit, 0 = none [V] */
+  int kind;               /* eostab_ctrl_kind */
+  float control_period_s; /* T, time between two eostab_ctrl_step() calls [s] */
+  float output_limit_V;   /* |U| limit, 0 = none [V] */
 
   /* Nominal model, eq. (2): x2' = a x2 + b U + D */
-  float model_a_per_s;            /* a = -Km Ce / (J R) [1/s] */
-  float model_b_rad_s2_per_V;     /* b = Ku Km / (J R) [rad/s^2 per V] */
+  float model_a_per_s;        /* a = -Km Ce / (J R) [1/s] */
+  float model_b_rad_s2_per_V; /* b = Ku Km / (J R) [rad/s^2 per V] */
 
   /* Observer, eq. (3) (sliding-mode kinds only) */
-  int use_observer;               /* 0 = D̂ forced to 0 */
-  float observer_gain_per_s;      /* l [1/s] */
-  int observer_discretization;    /* eostab_ctrl_observer */
+  int use_observer;            /* 0 = D̂ forced to 0 */
+  float observer_gain_per_s;   /* l [1/s] */
+  int observer_discretization; /* eostab_ctrl_observer */
 
   /* I-NFTSMC / fixed-gain NFTSMC, eq. (7)-(10) */
-  float alpha;                    /* α > 0 */
-  float beta;                     /* β > 0 */
-  int g, h, p, q;                 /* positive odd, 1 < p/q < 2, g/h > p/q */
-  float epsilon;                  /* ε > 0 [rad/s^2] */
-  float k_per_s;                  /* k of γ' = -kγ + N [1/s] */
-  float n_rad_s3;                 /* N [rad/s^3] */
-  float f_rad_s2;                 /* F = γ(0) [rad/s^2] */
-  float sigma_threshold;          /* σ(D̂) = 1 when |D̂| > threshold [rad/s^2] */
-  int nftsmc_switching;           /* eostab_ctrl_switching */
-  float nftsmc_boundary_layer;    /* φ */
+  float alpha;                 /* α > 0 */
+  float beta;                  /* β > 0 */
+  int g, h, p, q;              /* positive odd, 1 < p/q < 2, g/h > p/q */
+  float epsilon;               /* ε > 0 [rad/s^2] */
+  float k_per_s;               /* k of γ' = -kγ + N [1/s] */
+  float n_rad_s3;              /* N [rad/s^3] */
+  float f_rad_s2;              /* F = γ(0) [rad/s^2] */
+  float sigma_threshold;       /* σ(D̂) = 1 when |D̂| > threshold [rad/s^2] */
+  int nftsmc_switching;        /* eostab_ctrl_switching */
+  float nftsmc_boundary_layer; /* φ */
 
   /* Linear-surface SMC */
-  float smc_c_per_s;              /* c > 0 [1/s] */
-  float smc_switching_gain;       /* K > 0 [rad/s^2] */
-  float smc_reaching_rate_per_s;  /* λ >= 0 [1/s] */
-  int smc_switching;              /* eostab_ctrl_switching */
-  float smc_boundary_layer;       /* φ */
+  float smc_c_per_s;             /* c > 0 [1/s] */
+  float smc_switching_gain;      /* K > 0 [rad/s^2] */
+  float smc_reaching_rate_per_s; /* λ >= 0 [1/s] */
+  int smc_switching;             /* eostab_ctrl_switching */
+  float smc_boundary_layer;      /* φ */
 
   /* Cascaded PID */
-  float pid_angle_kp;             /* [1/s] */
-  float pid_angle_ki;             /* [1/s^2] */
-  float pid_rate_kp;              /* [V s/rad] */
-  float pid_rate_ki;              /* [V/rad] */
-  float pid_rate_kd;              /* [V s^2/rad] */
-  float pid_rate_limit_rad_s;     /* 0 = none */
-  float pid_derivative_filter_s;  /* τ_d [s] */
-  int pid_rate_feedforward;       /* add ẋd to the rate command */
+  float pid_angle_kp;            /* [1/s] */
+  float pid_angle_ki;            /* [1/s^2] */
+  float pid_rate_kp;             /* [V s/rad] */
+  float pid_rate_ki;             /* [V/rad] */
+  float pid_rate_kd;             /* [V s^2/rad] */
+  float pid_rate_limit_rad_s;    /* 0 = none */
+  float pid_derivative_filter_s; /* τ_d [s] */
+  int pid_rate_feedforward;      /* add ẋd to the rate command */
 } eostab_ctrl_params;
 
 /* Bytes reserved for the C++ controller; checked by static_assert in
@@ -157,11 +157,11 @@ typedef struct eostab_ctrl {
 
 /* What one step reports besides the command. */
 typedef struct eostab_ctrl_status {
-  float u_V;    /* command, after the output limit [V] */
-  float s;      /* sliding variable (PID: angle error) */
-  float gamma;  /* γ (0 when unused) [rad/s^2] */
-  float d_hat;  /* observer estimate D̂ [rad/s^2] */
-  float sigma;  /* σ(D̂), 0 or 1 */
+  float u_V;   /* command, after the output limit [V] */
+  float s;     /* sliding variable (PID: angle error) */
+  float gamma; /* γ (0 when unused) [rad/s^2] */
+  float d_hat; /* observer estimate D̂ [rad/s^2] */
+  float sigma; /* σ(D̂), 0 or 1 */
 } eostab_ctrl_status;
 
 /* Fill *params with the defaults for `kind`: the paper's motor (a ≈ -1.5444,
@@ -180,13 +180,12 @@ void eostab_ctrl_reset(eostab_ctrl* ctrl);
 /* One control tick: measured angle and rate, reference and its first two
  * derivatives. Returns the command [V]; 0 when ctrl is null or not
  * initialised. Never NaN for finite inputs. */
-float eostab_ctrl_step(eostab_ctrl* ctrl, float theta_meas_rad, float omega_meas_rad_s,
-                       float ref_rad, float ref_dot_rad_s, float ref_ddot_rad_s2);
+float eostab_ctrl_step(eostab_ctrl* ctrl, float theta_meas_rad, float omega_meas_rad_s, float ref_rad,
+                       float ref_dot_rad_s, float ref_ddot_rad_s2);
 
 /* Same as eostab_ctrl_step(), and fills *status (may be null). */
-float eostab_ctrl_step_status(eostab_ctrl* ctrl, float theta_meas_rad, float omega_meas_rad_s,
-                              float ref_rad, float ref_dot_rad_s, float ref_ddot_rad_s2,
-                              eostab_ctrl_status* status);
+float eostab_ctrl_step_status(eostab_ctrl* ctrl, float theta_meas_rad, float omega_meas_rad_s, float ref_rad,
+                              float ref_dot_rad_s, float ref_ddot_rad_s2, eostab_ctrl_status* status);
 
 /* Static English text of an error code, never null. */
 const char* eostab_ctrl_error_name(int error);

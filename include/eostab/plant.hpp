@@ -13,11 +13,11 @@ namespace eostab {
 
 /// Motor and load constants of eq. (1). Units in the names.
 struct MotorConstants {
-  double resistance_ohm{7.77};              ///< R
-  double torque_constant_Nm_per_A{6.0};     ///< Km
-  double back_emf_V_s_per_rad{1.2};         ///< Ce
-  double amplifier_gain{11.0};              ///< Ku [V/V]
-  double inertia_kg_m2{0.6};                ///< J (the paper's I in eq. 1)
+  double resistance_ohm{7.77};           ///< R
+  double torque_constant_Nm_per_A{6.0};  ///< Km
+  double back_emf_V_s_per_rad{1.2};      ///< Ce
+  double amplifier_gain{11.0};           ///< Ku [V/V]
+  double inertia_kg_m2{0.6};             ///< J (the paper's I in eq. 1)
 
   /// a = -Km Ce / (J R)   (eq. 2) [1/s]
   [[nodiscard]] double a_per_s() const noexcept {
@@ -42,12 +42,12 @@ enum class FrictionModel : int {
 /// the discontinuous sign when φ = 0.
 struct FrictionParams {
   FrictionModel model{FrictionModel::kNone};
-  double coulomb_Nm{0.0};                 ///< Tc
-  double static_Nm{0.0};                  ///< Ts (Stribeck, LuGre)
-  double stribeck_velocity_rad_s{0.01};   ///< ωs
-  double viscous_Nm_s_per_rad{0.0};       ///< Bv
-  double smoothing_rad_s{1e-3};           ///< φ
-  double lugre_stiffness_Nm_per_rad{1e4};  ///< σ0
+  double coulomb_Nm{0.0};                    ///< Tc
+  double static_Nm{0.0};                     ///< Ts (Stribeck, LuGre)
+  double stribeck_velocity_rad_s{0.01};      ///< ωs
+  double viscous_Nm_s_per_rad{0.0};          ///< Bv
+  double smoothing_rad_s{1e-3};              ///< φ
+  double lugre_stiffness_Nm_per_rad{1e4};    ///< σ0
   double lugre_damping_Nm_s_per_rad{100.0};  ///< σ1
 };
 
@@ -68,11 +68,11 @@ enum class DisturbanceKind : int {
 
 struct Disturbance {
   DisturbanceKind kind{DisturbanceKind::kAccelSine};
-  double amplitude{0.0};        ///< rad/s^2 or N·m by kind (sine)
-  double value{0.0};            ///< rad/s^2 or N·m by kind (constant)
+  double amplitude{0.0};  ///< rad/s^2 or N·m by kind (sine)
+  double value{0.0};      ///< rad/s^2 or N·m by kind (constant)
   double frequency_rad_s{0.0};
   double phase_rad{0.0};
-  double start_time_s{0.0};     ///< zero before this time
+  double start_time_s{0.0};  ///< zero before this time
 };
 
 /// Plant state: θ, ω and the LuGre bristle state z.
@@ -88,8 +88,7 @@ using StateVector = std::array<double, kPlantStates>;
 /// controller uses (internal parameter variation).
 class Plant {
  public:
-  Plant(const MotorConstants& actual, const FrictionParams& friction,
-        std::vector<Disturbance> disturbances);
+  Plant(const MotorConstants& actual, const FrictionParams& friction, std::vector<Disturbance> disturbances);
 
   /// xdot = f(t, x, u) with u held [V]. base_rate_rad_s is the carrier's rate
   /// that friction couples through the bearings (0 for a fixed base).
@@ -132,9 +131,7 @@ class Plant {
   /// z' = w - c(w) z, c = σ0|w|/g(w), are stiff (c ≈ 1e4·|w|/Tc per second, far
   /// beyond RK4's stability limit 2.8/h at h = 1e-4), so the simulator freezes z
   /// over each explicit step of (θ, ω) and then advances it with bristle_step().
-  [[nodiscard]] bool has_bristle_state() const noexcept {
-    return friction_.model == FrictionModel::kLuGre;
-  }
+  [[nodiscard]] bool has_bristle_state() const noexcept { return friction_.model == FrictionModel::kLuGre; }
   /// z after h seconds at the relative rate w_rel held: exact solution of
   /// z' = w - c z,  z(h) = z_ss + (z - z_ss) e^(-c h),  z_ss = w/c = g(w) sgn(w)/σ0.
   /// Unconditionally stable (semi-implicit in w), exact for constant w.
@@ -222,14 +219,10 @@ inline Plant::RateFunction<M, S> Plant::rate_function() const noexcept {
 
 inline double Plant::friction_torque_Nm(double w, double z) const noexcept {
   switch (friction_.model) {
-    case FrictionModel::kNone:
-      return friction_torque_of<FrictionModel::kNone>(w, z);
-    case FrictionModel::kCoulombViscous:
-      return friction_torque_of<FrictionModel::kCoulombViscous>(w, z);
-    case FrictionModel::kStribeck:
-      return friction_torque_of<FrictionModel::kStribeck>(w, z);
-    case FrictionModel::kLuGre:
-      return friction_torque_of<FrictionModel::kLuGre>(w, z);
+    case FrictionModel::kNone: return friction_torque_of<FrictionModel::kNone>(w, z);
+    case FrictionModel::kCoulombViscous: return friction_torque_of<FrictionModel::kCoulombViscous>(w, z);
+    case FrictionModel::kStribeck: return friction_torque_of<FrictionModel::kStribeck>(w, z);
+    case FrictionModel::kLuGre: return friction_torque_of<FrictionModel::kLuGre>(w, z);
   }
   return 0.0;
 }
@@ -239,18 +232,12 @@ inline double Plant::external_accel_rad_s2(double t) const noexcept {
   for (const Disturbance& d : disturbances_) {
     if (t < d.start_time_s) continue;
     switch (d.kind) {
-      case DisturbanceKind::kAccelSine:
-        acc += d.amplitude * std::sin(d.frequency_rad_s * t + d.phase_rad);
-        break;
-      case DisturbanceKind::kAccelConstant:
-        acc += d.value;
-        break;
+      case DisturbanceKind::kAccelSine: acc += d.amplitude * std::sin(d.frequency_rad_s * t + d.phase_rad); break;
+      case DisturbanceKind::kAccelConstant: acc += d.value; break;
       case DisturbanceKind::kTorqueSine:  // Td enters eq. (1) as -Td/J
         acc -= d.amplitude * std::sin(d.frequency_rad_s * t + d.phase_rad) * inv_j_;
         break;
-      case DisturbanceKind::kTorqueConstant:
-        acc -= d.value * inv_j_;
-        break;
+      case DisturbanceKind::kTorqueConstant: acc -= d.value * inv_j_; break;
     }
   }
   return acc;
@@ -261,7 +248,7 @@ inline double Plant::bristle_step(double z, double w, double h) const noexcept {
   const FrictionParams& f = friction_;
   const double g = detail::stribeck_curve(f, w);
   const double c = f.lugre_stiffness_Nm_per_rad * std::fabs(w) / g;  // c = σ0 |w| / g(w)
-  const double z_ss = w / c;                                          // z_ss = g sgn(w) / σ0
+  const double z_ss = w / c;                                         // z_ss = g sgn(w) / σ0
   // z(h) = z_ss + (z - z_ss) e^(-c h)
   return z_ss + (z - z_ss) * std::exp(-c * h);
 }
@@ -271,7 +258,7 @@ inline StateVector Plant::derivative(double t, const StateVector& x, double u, d
 }
 
 inline StateVector Plant::derivative_given_accel(const StateVector& x, double u, double base_rate,
-                                          double ext) const noexcept {
+                                                 double ext) const noexcept {
   const double w = x[1];
   const double w_rel = w - base_rate;
   const double tf = friction_torque_Nm(w_rel, x[2]);

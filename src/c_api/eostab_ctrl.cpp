@@ -32,24 +32,18 @@ static_assert(static_cast<int>(core::ControllerKind::kNftsmcFixed) == EOSTAB_CTR
 static_assert(static_cast<int>(core::ControllerKind::kSmc) == EOSTAB_CTRL_SMC);
 static_assert(static_cast<int>(core::ControllerKind::kPid) == EOSTAB_CTRL_PID);
 static_assert(static_cast<int>(core::SwitchingFunction::kSign) == EOSTAB_CTRL_SWITCH_SIGN);
-static_assert(static_cast<int>(core::SwitchingFunction::kSaturation) ==
-              EOSTAB_CTRL_SWITCH_SATURATION);
+static_assert(static_cast<int>(core::SwitchingFunction::kSaturation) == EOSTAB_CTRL_SWITCH_SATURATION);
 static_assert(static_cast<int>(core::SwitchingFunction::kTanh) == EOSTAB_CTRL_SWITCH_TANH);
-static_assert(static_cast<int>(core::ObserverDiscretization::kExactZoh) ==
-              EOSTAB_CTRL_OBSERVER_EXACT_ZOH);
-static_assert(static_cast<int>(core::ObserverDiscretization::kEuler) ==
-              EOSTAB_CTRL_OBSERVER_EULER);
+static_assert(static_cast<int>(core::ObserverDiscretization::kExactZoh) == EOSTAB_CTRL_OBSERVER_EXACT_ZOH);
+static_assert(static_cast<int>(core::ObserverDiscretization::kEuler) == EOSTAB_CTRL_OBSERVER_EULER);
 static_assert(static_cast<int>(core::ParamError::kModelA) == EOSTAB_CTRL_ERR_MODEL_A);
 static_assert(static_cast<int>(core::ParamError::kSwitching) == EOSTAB_CTRL_ERR_SWITCHING);
-static_assert(static_cast<int>(core::ParamError::kPidDerivativeFilter) ==
-              EOSTAB_CTRL_ERR_PID_DERIVATIVE_FILTER);
+static_assert(static_cast<int>(core::ParamError::kPidDerivativeFilter) == EOSTAB_CTRL_ERR_PID_DERIVATIVE_FILTER);
 static_assert(static_cast<int>(core::ParamError::kOutputLimit) == EOSTAB_CTRL_ERR_OUTPUT_LIMIT);
 static_assert(static_cast<int>(core::ParamError::kObserverKind) == EOSTAB_CTRL_ERR_OBSERVER_KIND);
 static_assert(static_cast<int>(core::ParamError::kNull) == EOSTAB_CTRL_ERR_NULL);
 
-Core* core_of(eostab_ctrl* c) noexcept {
-  return std::launder(reinterpret_cast<Core*>(c->storage.bytes));
-}
+Core* core_of(eostab_ctrl* c) noexcept { return std::launder(reinterpret_cast<Core*>(c->storage.bytes)); }
 
 CoreParams to_core(const eostab_ctrl_params& p) noexcept {
   CoreParams c{};
@@ -136,7 +130,7 @@ eostab_ctrl_error eostab_ctrl_default_params(eostab_ctrl_params* params, int kin
   c.kind = known ? static_cast<core::ControllerKind>(kind) : core::ControllerKind::kINftsmc;
   // The paper's motor, §IV: R = 7.77 Ω, Km = 6, Ce = 1.2, Ku = 11, J = 0.6 kg m².
   constexpr double R = 7.77, Km = 6.0, Ce = 1.2, Ku = 11.0, J = 0.6;
-  c.model.a_per_s = static_cast<float>(-Km * Ce / (J * R));  // a = -Km Ce/(J R)  (eq. 2)
+  c.model.a_per_s = static_cast<float>(-Km * Ce / (J * R));        // a = -Km Ce/(J R)  (eq. 2)
   c.model.b_rad_s2_per_V = static_cast<float>(Ku * Km / (J * R));  // b = Ku Km/(J R)
   from_core(c, *params);
   params->control_period_s = 0.001f;
@@ -164,9 +158,8 @@ void eostab_ctrl_reset(eostab_ctrl* ctrl) {
   core_of(ctrl)->reset();
 }
 
-float eostab_ctrl_step_status(eostab_ctrl* ctrl, float theta_meas_rad, float omega_meas_rad_s,
-                              float ref_rad, float ref_dot_rad_s, float ref_ddot_rad_s2,
-                              eostab_ctrl_status* status) {
+float eostab_ctrl_step_status(eostab_ctrl* ctrl, float theta_meas_rad, float omega_meas_rad_s, float ref_rad,
+                              float ref_dot_rad_s, float ref_ddot_rad_s2, eostab_ctrl_status* status) {
   if (ctrl == nullptr || ctrl->initialised != 1) {
     if (status != nullptr) *status = eostab_ctrl_status{0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
     return 0.0f;
@@ -178,10 +171,10 @@ float eostab_ctrl_step_status(eostab_ctrl* ctrl, float theta_meas_rad, float ome
   return st.u_V;
 }
 
-float eostab_ctrl_step(eostab_ctrl* ctrl, float theta_meas_rad, float omega_meas_rad_s,
-                       float ref_rad, float ref_dot_rad_s, float ref_ddot_rad_s2) {
-  return eostab_ctrl_step_status(ctrl, theta_meas_rad, omega_meas_rad_s, ref_rad, ref_dot_rad_s,
-                                 ref_ddot_rad_s2, nullptr);
+float eostab_ctrl_step(eostab_ctrl* ctrl, float theta_meas_rad, float omega_meas_rad_s, float ref_rad,
+                       float ref_dot_rad_s, float ref_ddot_rad_s2) {
+  return eostab_ctrl_step_status(ctrl, theta_meas_rad, omega_meas_rad_s, ref_rad, ref_dot_rad_s, ref_ddot_rad_s2,
+                                 nullptr);
 }
 
 const char* eostab_ctrl_error_name(int error) {

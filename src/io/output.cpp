@@ -15,8 +15,7 @@ namespace fs = std::filesystem;
 void check_output_dir(const std::string& dir) {
   std::error_code ec;
   const fs::file_status st = fs::status(dir, ec);
-  if (fs::exists(st) && !fs::is_directory(st))
-    throw OutputError(dir + ": output path exists and is not a directory");
+  if (fs::exists(st) && !fs::is_directory(st)) throw OutputError(dir + ": output path exists and is not a directory");
   // Walk up to the first existing ancestor: it must be a directory.
   fs::path p = fs::absolute(fs::path(dir), ec);
   while (!p.empty() && !fs::exists(p, ec)) {
@@ -55,9 +54,7 @@ void write_file_atomic(const std::string& path, const std::string& content) {
 }
 
 namespace {
-nlohmann::json opt(const std::optional<double>& v) {
-  return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
-}
+nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 }  // namespace
 
 nlohmann::json metrics_json(const ControllerRun& run) {

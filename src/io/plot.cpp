@@ -15,9 +15,7 @@ namespace eostab {
 
 namespace fs = std::filesystem;
 
-bool have_gnuplot() {
-  return std::system("gnuplot --version > /dev/null 2>&1") == 0;
-}
+bool have_gnuplot() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
 
 namespace {
 
@@ -44,8 +42,7 @@ void run_gnuplot(const std::string& script_path) {
 }  // namespace
 
 void write_figure(const Figure& fig, const std::string& stem, std::size_t max_points) {
-  if (!have_gnuplot())
-    throw OutputError("gnuplot not found (apt-get install gnuplot-nox) while writing " + stem);
+  if (!have_gnuplot()) throw OutputError("gnuplot not found (apt-get install gnuplot-nox) while writing " + stem);
   const std::string tag = ".tmp." + std::to_string(::getpid());
   const std::string data = stem + tag + ".dat";
   const std::string script = stem + tag + ".gp";
@@ -73,8 +70,8 @@ void write_figure(const Figure& fig, const std::string& stem, std::size_t max_po
     for (std::size_t k = 0; k < fig.series.size(); ++k) {
       if (k) c += ", ";
       c += quote(data) + " index " + std::to_string(k) + " using 1:2 with " +
-           (fig.series[k].style.empty() ? std::string("lines lw 2") : fig.series[k].style) +
-           " title " + quote(fig.series[k].title);
+           (fig.series[k].style.empty() ? std::string("lines lw 2") : fig.series[k].style) + " title " +
+           quote(fig.series[k].title);
     }
     return c + "\n";
   };
@@ -114,8 +111,8 @@ void write_figure(const Figure& fig, const std::string& stem, std::size_t max_po
 
 void write_comparison_figures(const ScenarioRun& run, const std::string& dir) {
   make_output_dir(dir);
-  const auto make = [&](const std::string& name, const std::string& title, const std::string& ylabel,
-                        auto column, bool with_ref) {
+  const auto make = [&](const std::string& name, const std::string& title, const std::string& ylabel, auto column,
+                        bool with_ref) {
     Figure f;
     f.title = run.scenario.name + ": " + title;
     f.xlabel = "time t [s]";
@@ -130,17 +127,22 @@ void write_comparison_figures(const ScenarioRun& run, const std::string& dir) {
     }
     write_figure(f, (fs::path(dir) / name).string());
   };
-  make("tracking", "angle tracking", "pitch angle θ [rad]", [](const Trace& t) { return t.theta_rad; }, true);
-  make("error", "tracking error", "error e = θ - θ_d [rad]", [](const Trace& t) { return t.error_rad; }, false);
-  make("control", "control effort", "command U [V]", [](const Trace& t) { return t.u_V; }, false);
-  make("sliding", "sliding variable", "sliding variable s [rad]", [](const Trace& t) { return t.s; }, false);
-  make("observer_error", "observer error", "D - D̂ [rad/s²]",
-       [](const Trace& t) {
-         std::vector<double> v(t.size());
-         for (std::size_t i = 0; i < t.size(); ++i) v[i] = t.d[i] - t.d_hat[i];
-         return v;
-       },
-       false);
+  make(
+      "tracking", "angle tracking", "pitch angle θ [rad]", [](const Trace& t) { return t.theta_rad; }, true);
+  make(
+      "error", "tracking error", "error e = θ - θ_d [rad]", [](const Trace& t) { return t.error_rad; }, false);
+  make(
+      "control", "control effort", "command U [V]", [](const Trace& t) { return t.u_V; }, false);
+  make(
+      "sliding", "sliding variable", "sliding variable s [rad]", [](const Trace& t) { return t.s; }, false);
+  make(
+      "observer_error", "observer error", "D - D̂ [rad/s²]",
+      [](const Trace& t) {
+        std::vector<double> v(t.size());
+        for (std::size_t i = 0; i < t.size(); ++i) v[i] = t.d[i] - t.d_hat[i];
+        return v;
+      },
+      false);
 }
 
 }  // namespace eostab

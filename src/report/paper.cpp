@@ -40,8 +40,7 @@ struct ClaimsFile {
   std::vector<Claim> claims;
 };
 
-[[noreturn]] void fail(const toml::node& n, const std::string& file, const std::string& key,
-                       const std::string& msg) {
+[[noreturn]] void fail(const toml::node& n, const std::string& file, const std::string& key, const std::string& msg) {
   const auto& b = n.source().begin;
   throw ScenarioError(file, static_cast<int>(b.line), static_cast<int>(b.column), key, msg);
 }
@@ -54,8 +53,8 @@ void check_keys(const toml::table& t, const std::string& file, const std::string
   }
 }
 
-std::string get_str(const toml::table& t, const std::string& file, const std::string& where,
-                    const std::string& key, bool required) {
+std::string get_str(const toml::table& t, const std::string& file, const std::string& where, const std::string& key,
+                    bool required) {
   const toml::node* n = t.get(key);
   if (n == nullptr) {
     if (required) fail(t, file, where + "." + key, "missing required key (expected a string)");
@@ -65,8 +64,8 @@ std::string get_str(const toml::table& t, const std::string& file, const std::st
   return *n->value<std::string>();
 }
 
-std::vector<std::string> get_str_list(const toml::table& t, const std::string& file,
-                                      const std::string& where, const std::string& key, bool required) {
+std::vector<std::string> get_str_list(const toml::table& t, const std::string& file, const std::string& where,
+                                      const std::string& key, bool required) {
   std::vector<std::string> out;
   const toml::node* n = t.get(key);
   if (n == nullptr) {
@@ -82,8 +81,8 @@ std::vector<std::string> get_str_list(const toml::table& t, const std::string& f
   return out;
 }
 
-bool get_num(const toml::table& t, const std::string& file, const std::string& where,
-             const std::string& key, double& out) {
+bool get_num(const toml::table& t, const std::string& file, const std::string& where, const std::string& key,
+             double& out) {
   const toml::node* n = t.get(key);
   if (n == nullptr) return false;
   if (n->is_floating_point()) out = *n->value<double>();
@@ -111,8 +110,7 @@ ClaimsFile load_claims(const std::string& path) {
       if (t == nullptr) fail(fn, path, "figure", "expected [[figure]] tables");
       check_keys(*t, path, "figure", {"id", "title", "scenario", "signal"});
       FigureSpec f{get_str(*t, path, "figure", "id", true), get_str(*t, path, "figure", "title", true),
-                   get_str(*t, path, "figure", "scenario", true),
-                   get_str(*t, path, "figure", "signal", true)};
+                   get_str(*t, path, "figure", "scenario", true), get_str(*t, path, "figure", "signal", true)};
       static const std::set<std::string> signals{"tracking", "error", "observer_error", "control", "sliding"};
       if (!signals.count(f.signal))
         fail(*t->get("signal"), path, "figure.signal",
@@ -126,8 +124,8 @@ ClaimsFile load_claims(const std::string& path) {
     const toml::table* t = cn.as_table();
     if (t == nullptr) fail(cn, path, "claim", "expected [[claim]] tables");
     check_keys(*t, path, "claim",
-               {"text", "source", "kind", "scenarios", "controller", "baseline", "metric", "paper",
-                "unit", "tolerance_pct", "tolerance_abs", "reason", "overrides"});
+               {"text", "source", "kind", "scenarios", "controller", "baseline", "metric", "paper", "unit",
+                "tolerance_pct", "tolerance_abs", "reason", "overrides"});
     Claim c;
     c.text = get_str(*t, path, "claim", "text", true);
     c.source = get_str(*t, path, "claim", "source", false);
@@ -264,9 +262,9 @@ PaperSummary run_paper(const PaperOptions& opt) {
       const ControllerRun* r = find_run(run, c.controller);
       const ControllerRun* b = c.baseline.empty() ? nullptr : find_run(run, c.baseline);
       if (r == nullptr || (!c.baseline.empty() && b == nullptr))
-        throw ScenarioError(claims_path, 0, 0, "claim.controller",
-                            "scenario \"" + s + "\" has no controller \"" +
-                                (r == nullptr ? c.controller : c.baseline) + "\"");
+        throw ScenarioError(
+            claims_path, 0, 0, "claim.controller",
+            "scenario \"" + s + "\" has no controller \"" + (r == nullptr ? c.controller : c.baseline) + "\"");
       const std::optional<double> v = metric_of(*r, c.metric);
       std::optional<double> vb;
       if (b != nullptr) vb = metric_of(*b, c.metric);
@@ -275,8 +273,8 @@ PaperSummary run_paper(const PaperOptions& opt) {
         row.ours = *v;
         row.has_ours = true;
         const double d = *v - c.paper;
-        row.difference = (d >= 0 ? "+" : "") + fmt(d) + " " + c.unit + " (" + (d >= 0 ? "+" : "") +
-                         fmt(100.0 * d / c.paper) + " %)";
+        row.difference =
+            (d >= 0 ? "+" : "") + fmt(d) + " " + c.unit + " (" + (d >= 0 ? "+" : "") + fmt(100.0 * d / c.paper) + " %)";
         row.held = std::fabs(d) <= c.tolerance_pct / 100.0 * std::fabs(c.paper);
       } else if (c.kind == "reduction" && v && vb && vbv != 0.0) {
         row.ours = 100.0 * (1.0 - *v / vbv);
@@ -334,15 +332,18 @@ PaperSummary run_paper(const PaperOptions& opt) {
     for (const auto& [k, i] : variants)
       if (&sum.runs[i] == &run) label = k;
     md += "### `" + label + "`\n\n" + run.scenario.description + "\n\n";
-    md += "| controller | rise [s] | settling [s] | overshoot [%] | convergence [s] | IAE [rad s] | RMS e after transient [rad] | max e after transient [rad] | max D-D̂ after transient [rad/s²] | chattering [V/s] | U RMS [V] |\n";
+    md +=
+        "| controller | rise [s] | settling [s] | overshoot [%] | convergence [s] | IAE [rad s] | RMS e after "
+        "transient [rad] | max e after transient [rad] | max D-D̂ after transient [rad/s²] | chattering [V/s] | U RMS "
+        "[V] |\n";
     md += "|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const ControllerRun& r : run.runs) {
       const Metrics& m = r.metrics;
       const auto o = [](const std::optional<double>& v) { return v ? fmt(*v) : std::string("-"); };
-      md += "| " + r.result.controller + (r.result.diverged ? " (diverged)" : "") + " | " + o(m.rise_time_s) +
-            " | " + o(m.settling_time_s) + " | " + o(m.overshoot_pct) + " | " + o(m.convergence_time_s) +
-            " | " + fmt(m.iae) + " | " + fmt(m.rms_error_rad) + " | " + fmt(m.max_abs_error_rad) + " | " +
-            fmt(m.max_observer_error) + " | " + fmt(m.chattering_V_per_s) + " | " + fmt(m.control_rms_V) + " |\n";
+      md += "| " + r.result.controller + (r.result.diverged ? " (diverged)" : "") + " | " + o(m.rise_time_s) + " | " +
+            o(m.settling_time_s) + " | " + o(m.overshoot_pct) + " | " + o(m.convergence_time_s) + " | " + fmt(m.iae) +
+            " | " + fmt(m.rms_error_rad) + " | " + fmt(m.max_abs_error_rad) + " | " + fmt(m.max_observer_error) +
+            " | " + fmt(m.chattering_V_per_s) + " | " + fmt(m.control_rms_V) + " |\n";
     }
     md += "\n";
   }
@@ -372,9 +373,13 @@ PaperSummary run_paper(const PaperOptions& opt) {
   }
   nlohmann::json claims_json = nlohmann::json::array();
   for (const ClaimRow& r : sum.rows)
-    claims_json.push_back({{"claim", r.text}, {"scenario", r.scenario}, {"paper", r.has_paper ? nlohmann::json(r.paper) : nlohmann::json(nullptr)},
+    claims_json.push_back({{"claim", r.text},
+                           {"scenario", r.scenario},
+                           {"paper", r.has_paper ? nlohmann::json(r.paper) : nlohmann::json(nullptr)},
                            {"ours", r.has_ours ? nlohmann::json(r.ours) : nlohmann::json(nullptr)},
-                           {"unit", r.unit}, {"holds", r.held}, {"reason", r.reason}});
+                           {"unit", r.unit},
+                           {"holds", r.held},
+                           {"reason", r.reason}});
   all["claims"] = claims_json;
   write_file_atomic((fs::path(opt.out_dir) / "metrics.json").string(), all.dump(2) + "\n");
   if (opt.figures) {
@@ -421,7 +426,8 @@ PaperSummary run_paper(const PaperOptions& opt) {
 std::string claims_text_table(const PaperSummary& s) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof line, "%-3s %-62s %-16s %-14s %-14s %-5s\n", "#", "claim", "scenario", "paper", "ours", "holds");
+  std::snprintf(line, sizeof line, "%-3s %-62s %-16s %-14s %-14s %-5s\n", "#", "claim", "scenario", "paper", "ours",
+                "holds");
   out += line;
   int i = 0;
   for (const ClaimRow& r : s.rows) {

@@ -8,10 +8,10 @@
 namespace eostab {
 
 struct MetricsOptions {
-  bool step_response{true};              ///< compute rise/settling/overshoot/peak
-  double settling_band{0.02};            ///< band as a fraction of |r_final - y0|
+  bool step_response{true};                ///< compute rise/settling/overshoot/peak
+  double settling_band{0.02};              ///< band as a fraction of |r_final - y0|
   double convergence_threshold_rad{1e-3};  ///< absolute |e| threshold [rad]
-  double transient_s{5.0};               ///< steady-state window starts here [s]
+  double transient_s{5.0};                 ///< steady-state window starts here [s]
 };
 
 struct Metrics {
@@ -19,7 +19,7 @@ struct Metrics {
   std::optional<double> rise_time_s;      ///< 10 % -> 90 % of the step
   std::optional<double> settling_time_s;  ///< stays within the band afterwards
   std::optional<double> overshoot_pct;
-  std::optional<double> peak_rad;         ///< max |θ|
+  std::optional<double> peak_rad;  ///< max |θ|
   std::optional<double> peak_time_s;
   std::optional<double> convergence_time_s;  ///< |e| stays below the threshold afterwards
   // Integrals over the whole trace (trapezoid)
@@ -29,9 +29,9 @@ struct Metrics {
   // After the transient window
   double rms_error_rad{0};
   double max_abs_error_rad{0};
-  double max_observer_error{0};   ///< max |D - D̂| [rad/s^2]
+  double max_observer_error{0};  ///< max |D - D̂| [rad/s^2]
   // Control effort
-  double chattering_V_per_s{0};   ///< Σ|Δu| / duration
+  double chattering_V_per_s{0};  ///< Σ|Δu| / duration
   double control_rms_V{0};
   double max_abs_u_V{0};
 };

@@ -29,30 +29,30 @@ enum class Distribution : int { kValues = 0, kUniform = 1, kNormal = 2 };
 
 /// One varied key, resolved to absolute numbers at load.
 struct Variation {
-  std::string key;                   ///< a scenario key as `--set` spells it
+  std::string key;  ///< a scenario key as `--set` spells it
   Distribution distribution{Distribution::kValues};
-  std::vector<std::string> values;   ///< kValues: TOML text of each value
-  double base{0};                    ///< value in the base scenario (for relative specs)
-  double min{0}, max{0};             ///< kUniform bounds; kNormal truncation when bounded
-  bool bounded{false};               ///< kNormal: whether min/max apply
-  double mean{0}, std{0};            ///< kNormal
+  std::vector<std::string> values;  ///< kValues: TOML text of each value
+  double base{0};                   ///< value in the base scenario (for relative specs)
+  double min{0}, max{0};            ///< kUniform bounds; kNormal truncation when bounded
+  bool bounded{false};              ///< kNormal: whether min/max apply
+  double mean{0}, std{0};           ///< kNormal
 };
 
 struct SweepSpec {
   std::string name;
-  std::string source;                ///< sweep file path
-  std::string scenario_path;         ///< resolved path of the base scenario
+  std::string source;         ///< sweep file path
+  std::string scenario_path;  ///< resolved path of the base scenario
   std::string scenario_text;
-  std::vector<std::string> fixed;    ///< `set`: overrides applied to every run
+  std::vector<std::string> fixed;  ///< `set`: overrides applied to every run
   Mode mode{Mode::kMonteCarlo};
-  std::uint64_t runs{0};             ///< Monte Carlo: as given; grid: product of the value counts
+  std::uint64_t runs{0};  ///< Monte Carlo: as given; grid: product of the value counts
   std::uint64_t seed{0};
   std::vector<Variation> vary;
-  std::size_t envelope_points{200};  ///< samples of e(t) kept per run and controller, 0 = none
-  std::vector<std::string> metrics;  ///< metrics to plot (histograms); empty = every numeric metric
+  std::size_t envelope_points{200};      ///< samples of e(t) kept per run and controller, 0 = none
+  std::vector<std::string> metrics;      ///< metrics to plot (histograms); empty = every numeric metric
   std::vector<std::string> controllers;  ///< controller names of the base scenario
-  double transient_s{0};             ///< the base scenario's [metrics] transient_s (steady-state envelope plot)
-  std::string hash;                  ///< FNV-1a of the sweep and scenario texts (resume/merge check)
+  double transient_s{0};                 ///< the base scenario's [metrics] transient_s (steady-state envelope plot)
+  std::string hash;                      ///< FNV-1a of the sweep and scenario texts (resume/merge check)
 };
 
 /// Loads and checks a sweep file (every varied key is tried against the
@@ -65,8 +65,7 @@ struct SweepSpec {
 [[nodiscard]] std::uint64_t run_seed(const SweepSpec& spec, std::uint64_t index) noexcept;
 
 /// The sampled values of run `index` as (key, TOML text) pairs.
-[[nodiscard]] std::vector<std::pair<std::string, std::string>> sample_run(const SweepSpec& spec,
-                                                                          std::uint64_t index);
+[[nodiscard]] std::vector<std::pair<std::string, std::string>> sample_run(const SweepSpec& spec, std::uint64_t index);
 
 /// Simulates run `index` (every controller) and returns its JSON record:
 /// {"run", "seed", "params", "controllers": {name: metrics}, "envelope": {name: [e]}}
@@ -83,12 +82,12 @@ struct Shard {
 [[nodiscard]] std::pair<std::uint64_t, std::uint64_t> shard_range(std::uint64_t runs, Shard s) noexcept;
 
 struct SweepOptions {
-  unsigned jobs{0};        ///< 0 = hardware threads
-  std::string out_dir;     ///< "" = results/sweeps/<name>
+  unsigned jobs{0};     ///< 0 = hardware threads
+  std::string out_dir;  ///< "" = results/sweeps/<name>
   bool resume{false};
   Shard shard{};
-  bool progress{true};     ///< progress bar on stderr (only when it is a terminal)
-  bool figures{true};      ///< histograms and envelope plots (needs gnuplot)
+  bool progress{true};  ///< progress bar on stderr (only when it is a terminal)
+  bool figures{true};   ///< histograms and envelope plots (needs gnuplot)
 };
 
 struct SweepOutcome {
@@ -116,9 +115,9 @@ void merge(const std::vector<std::string>& dirs, const std::string& out_dir, boo
 
 struct Stat {
   std::size_t n{0};
-  double mean{0}, std{0};          ///< std: sample standard deviation (n - 1)
+  double mean{0}, std{0};  ///< std: sample standard deviation (n - 1)
   double p5{0}, p50{0}, p95{0};
-  double min{0}, worst{0};         ///< worst = largest value (every metric is "lower is better")
+  double min{0}, worst{0};  ///< worst = largest value (every metric is "lower is better")
   std::uint64_t worst_run{0};
 };
 /// Statistics of (value, run) pairs; the order of the input does not matter.

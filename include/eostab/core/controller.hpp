@@ -26,20 +26,19 @@ enum class ControllerKind : int {
 template <class T>
 struct ControllerParams {
   ControllerKind kind{ControllerKind::kINftsmc};
-  Model<T> model{};             ///< nominal a, b
-  bool use_observer{true};      ///< NDOB on (sliding-mode laws only)
+  Model<T> model{};         ///< nominal a, b
+  bool use_observer{true};  ///< NDOB on (sliding-mode laws only)
   NdobParams<T> observer{};
   NftsmcParams<T> nftsmc{};
   SmcParams<T> smc{};
   PidParams<T> pid{};
-  T output_limit_V{0};          ///< |U| limit, 0 = none [V]
+  T output_limit_V{0};  ///< |U| limit, 0 = none [V]
 };
 
 template <class T>
 [[nodiscard]] constexpr ParamError validate(const ControllerParams<T>& p) noexcept {
   if (!is_finite(p.model.a_per_s)) return ParamError::kModelA;
-  if (!is_finite(p.model.b_rad_s2_per_V) || p.model.b_rad_s2_per_V == T(0))
-    return ParamError::kModelB;
+  if (!is_finite(p.model.b_rad_s2_per_V) || p.model.b_rad_s2_per_V == T(0)) return ParamError::kModelB;
   if (!(p.output_limit_V >= T(0)) || !is_finite(p.output_limit_V)) return ParamError::kOutputLimit;
   switch (p.kind) {
     case ControllerKind::kINftsmc:
@@ -58,8 +57,7 @@ template <class T>
         if (oe != ParamError::kOk) return oe;
       }
       return validate(p.smc);
-    case ControllerKind::kPid:
-      return validate(p.pid);
+    case ControllerKind::kPid: return validate(p.pid);
   }
   return ParamError::kKind;
 }
@@ -75,8 +73,7 @@ class Controller {
     if (err != ParamError::kOk) return err;
     params_ = p;
     if (p.kind == ControllerKind::kINftsmc || p.kind == ControllerKind::kNftsmcFixed) {
-      params_.nftsmc.gain_mode =
-          p.kind == ControllerKind::kINftsmc ? GainMode::kTimeVarying : GainMode::kFixed;
+      params_.nftsmc.gain_mode = p.kind == ControllerKind::kINftsmc ? GainMode::kTimeVarying : GainMode::kFixed;
     }
     params_.use_observer = p.kind != ControllerKind::kPid && p.use_observer;
     observer_ = Ndob<T>(params_.observer, params_.model);
@@ -101,15 +98,9 @@ class Controller {
     T u = T(0);
     switch (params_.kind) {
       case ControllerKind::kINftsmc:
-      case ControllerKind::kNftsmcFixed:
-        u = nftsmc_.step(y, r, d_hat, dt_s, st);
-        break;
-      case ControllerKind::kSmc:
-        u = smc_.step(y, r, d_hat, st);
-        break;
-      case ControllerKind::kPid:
-        u = pid_.step(y, r, dt_s, params_.output_limit_V, st);
-        break;
+      case ControllerKind::kNftsmcFixed: u = nftsmc_.step(y, r, d_hat, dt_s, st); break;
+      case ControllerKind::kSmc: u = smc_.step(y, r, d_hat, st); break;
+      case ControllerKind::kPid: u = pid_.step(y, r, dt_s, params_.output_limit_V, st); break;
     }
     u = clamp_symmetric(u, params_.output_limit_V);
     if (!is_finite(u)) u = T(0);  // never emit NaN to an amplifier

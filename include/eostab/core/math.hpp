@@ -45,11 +45,9 @@ template <class T>
       const T v = s / boundary_layer;
       return v > T(1) ? T(1) : (v < T(-1) ? T(-1) : v);
     }
-    case SwitchingFunction::kTanh:
-      return T(std::tanh(s / boundary_layer));
+    case SwitchingFunction::kTanh: return T(std::tanh(s / boundary_layer));
     case SwitchingFunction::kSign:
-    default:
-      return sign(s);
+    default: return sign(s);
   }
 }
 
@@ -58,8 +56,7 @@ template <class T>
 /// a bad boundary layer; callers map these to their ParamError.
 template <class T>
 [[nodiscard]] constexpr int check_switching(SwitchingFunction fn, T boundary_layer) noexcept {
-  if (fn != SwitchingFunction::kSign && fn != SwitchingFunction::kSaturation &&
-      fn != SwitchingFunction::kTanh)
+  if (fn != SwitchingFunction::kSign && fn != SwitchingFunction::kSaturation && fn != SwitchingFunction::kTanh)
     return 1;
   const bool finite = boundary_layer == boundary_layer && boundary_layer - boundary_layer == T(0);
   if (fn != SwitchingFunction::kSign && (!(boundary_layer > T(0)) || !finite)) return 2;

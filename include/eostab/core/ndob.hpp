@@ -34,59 +34,56 @@ struct NdobParams {
 template <class T>
 [[nodiscard]] constexpr ParamError validate(const NdobParams<T>& p) noexcept {
   if (!(p.gain_per_s > T(0)) || !is_finite(p.gain_per_s)) return ParamError::kObserverGain;
-  if (p.discretization != ObserverDiscretization::kExactZoh &&
-      p.discretization != ObserverDiscretization::kEuler)
+  if (p.discretization != ObserverDiscretization::kExactZoh && p.discretization != ObserverDiscretization::kEuler)
     return ParamError::kObserverKind;
   return ParamError::kOk;
 }
 
 template <class T>
 struct NdobState {
-  T d_hat{0};       ///< D̂ [rad/s^2]
-  T p{0};           ///< P of eq. (3) (Euler form) [rad/s^2]
-  T x2_prev{0};     ///< x2 at the previous tick [rad/s]
-  T u_prev{0};      ///< command applied over the previous period [V]
+  T d_hat{0};    ///< D̂ [rad/s^2]
+  T p{0};        ///< P of eq. (3) (Euler form) [rad/s^2]
+  T x2_prev{0};  ///< x2 at the previous tick [rad/s]
+  T u_prev{0};   ///< command applied over the previous period [V]
   bool started{false};
   // Cached discretisation constants, recomputed only when the period changes.
   T cached_dt_s{0};
-  T decay{0};       ///< e^(-lT)
-  T phi{0};         ///< e^(aT)
-  T inv_gamma{0};   ///< 1/Γ
+  T decay{0};      ///< e^(-lT)
+  T phi{0};        ///< e^(aT)
+  T inv_gamma{0};  ///< 1/Γ
 };
 
 template <class T>
 class Ndob {
  public:
   Ndob() = default;
-  Ndob(const NdobParams<T>& params, const Model<T>& model) noexcept
-      : params_(params), model_(model) {}
+  Ndob(const NdobParams<T>& params, const Model<T>& model) noexcept : params_(params), model_(model) {}
 
   /// D̂ at this tick from the measured rate x2_k; `u_applied_prev` is the command
   /// that was held over the previous period. Returns D̂_k.
   T update(T x2, T dt_s) noexcept {
     if (!state_.started) {
       state_.started = true;
-      state_.d_hat = T(0);                       // D̂(0) = 0
-      state_.p = -params_.gain_per_s * x2;       // P(0) = -l x2(0)
+      state_.d_hat = T(0);                  // D̂(0) = 0
+      state_.p = -params_.gain_per_s * x2;  // P(0) = -l x2(0)
       state_.x2_prev = x2;
       return state_.d_hat;
     }
-    if (!(dt_s > T(0))) return state_.d_hat;      // guard, never throw
+    if (!(dt_s > T(0))) return state_.d_hat;  // guard, never throw
     if (dt_s != state_.cached_dt_s) recompute(dt_s);
     const T l = params_.gain_per_s;
     T d_hat = state_.d_hat;
     if (params_.discretization == ObserverDiscretization::kEuler) {
       // P_k = P_{k-1} + T (-l P_{k-1} - l (l x2_{k-1} + a x2_{k-1} + b u_{k-1}))   (eq. 3)
       const T pdot = -l * state_.p -
-                     l * (l * state_.x2_prev + model_.a_per_s * state_.x2_prev +
-                          model_.b_rad_s2_per_V * state_.u_prev);
+                     l * (l * state_.x2_prev + model_.a_per_s * state_.x2_prev + model_.b_rad_s2_per_V * state_.u_prev);
       const T p_new = state_.p + dt_s * pdot;
-      d_hat = p_new + l * x2;                    // D̂ = P + l x2   (eq. 3)
-      if (is_finite(d_hat)) state_.p = p_new; else d_hat = state_.d_hat;
+      d_hat = p_new + l * x2;  // D̂ = P + l x2   (eq. 3)
+      if (is_finite(d_hat)) state_.p = p_new;
+      else d_hat = state_.d_hat;
     } else {
       // D_raw = (x2_k - φ x2_{k-1})/Γ - b u_{k-1};  D̂_k = e^(-lT) D̂_{k-1} + (1 - e^(-lT)) D_raw
-      const T d_raw = (x2 - state_.phi * state_.x2_prev) * state_.inv_gamma -
-                      model_.b_rad_s2_per_V * state_.u_prev;
+      const T d_raw = (x2 - state_.phi * state_.x2_prev) * state_.inv_gamma - model_.b_rad_s2_per_V * state_.u_prev;
       const T next = state_.decay * state_.d_hat + (T(1) - state_.decay) * d_raw;
       if (is_finite(next)) d_hat = next;
     }

@@ -18,20 +18,20 @@ enum class GainMode : int {
 
 template <class T>
 struct NftsmcParams {
-  T alpha{3};       ///< α > 0 of eq. (7)
-  T beta{5};        ///< β > 0 of eq. (7)
-  int g{5};         ///< positive odd integers with g/h > p/q
+  T alpha{3};  ///< α > 0 of eq. (7)
+  T beta{5};   ///< β > 0 of eq. (7)
+  int g{5};    ///< positive odd integers with g/h > p/q
   int h{3};
-  int p{7};         ///< positive odd integers with 1 < p/q < 2
+  int p{7};  ///< positive odd integers with 1 < p/q < 2
   int q{5};
-  T epsilon{1.5};   ///< ε > 0, constant switching gain [rad/s^2]
+  T epsilon{1.5};  ///< ε > 0, constant switching gain [rad/s^2]
   GainMode gain_mode{GainMode::kTimeVarying};
-  T k_per_s{1};     ///< k > 0 of γ' = -kγ + N [1/s]
-  T n_rad_s3{0};    ///< N >= 0 of γ' = -kγ + N [rad/s^3]
-  T f_rad_s2{1};    ///< F = γ(0) >= 0 [rad/s^2]
+  T k_per_s{1};                ///< k > 0 of γ' = -kγ + N [1/s]
+  T n_rad_s3{0};               ///< N >= 0 of γ' = -kγ + N [rad/s^3]
+  T f_rad_s2{1};               ///< F = γ(0) >= 0 [rad/s^2]
   T sigma_threshold{T(1e-3)};  ///< σ(D̂) = 1 when |D̂| > threshold (eq. 10) [rad/s^2]
   SwitchingFunction switching{SwitchingFunction::kSign};
-  T boundary_layer{T(0.01)};///< φ of sat(s/φ) and tanh(s/φ)
+  T boundary_layer{T(0.01)};  ///< φ of sat(s/φ) and tanh(s/φ)
 };
 
 [[nodiscard]] constexpr bool is_positive_odd(int v) noexcept { return v > 0 && (v % 2) == 1; }
@@ -47,15 +47,13 @@ template <class T>
   // 1 < p/q < 2, integer-exact: q < p < 2q
   if (!(c.p > c.q && c.p < 2 * c.q)) return ParamError::kPOverQ;
   // g/h > p/q  <=>  g q > p h (all positive)
-  if (!(static_cast<long long>(c.g) * c.q > static_cast<long long>(c.p) * c.h))
-    return ParamError::kGOverH;
+  if (!(static_cast<long long>(c.g) * c.q > static_cast<long long>(c.p) * c.h)) return ParamError::kGOverH;
   if (!(c.epsilon > T(0)) || !is_finite(c.epsilon)) return ParamError::kEpsilon;
   if (c.gain_mode == GainMode::kTimeVarying) {
     if (!(c.k_per_s > T(0)) || !is_finite(c.k_per_s)) return ParamError::kK;
     if (!(c.n_rad_s3 >= T(0)) || !is_finite(c.n_rad_s3)) return ParamError::kN;
     if (!(c.f_rad_s2 >= T(0)) || !is_finite(c.f_rad_s2)) return ParamError::kF;
-    if (!(c.sigma_threshold >= T(0)) || !is_finite(c.sigma_threshold))
-      return ParamError::kSigmaThreshold;
+    if (!(c.sigma_threshold >= T(0)) || !is_finite(c.sigma_threshold)) return ParamError::kSigmaThreshold;
   } else if (c.gain_mode != GainMode::kFixed) {
     return ParamError::kKind;
   }
@@ -69,10 +67,10 @@ template <class T>
 /// Exponents of the law, computed once from the integers.
 template <class T>
 struct NftsmcExponents {
-  T g_over_h;          ///< g/h
-  T g_over_h_minus_1;  ///< g/h - 1 = (g-h)/h, even numerator: |e|^(g/h-1)
-  T p_over_q;          ///< p/q
-  T p_over_q_minus_1;  ///< p/q - 1 = (p-q)/q, even numerator: |ė|^(p/q-1)
+  T g_over_h;            ///< g/h
+  T g_over_h_minus_1;    ///< g/h - 1 = (g-h)/h, even numerator: |e|^(g/h-1)
+  T p_over_q;            ///< p/q
+  T p_over_q_minus_1;    ///< p/q - 1 = (p-q)/q, even numerator: |ė|^(p/q-1)
   T two_minus_p_over_q;  ///< 2 - p/q = (2q-p)/q, odd numerator: sig(ė)^(2-p/q)
 };
 
@@ -85,15 +83,14 @@ template <class T>
 
 /// s = e + e^(g/h)/α + ė^(p/q)/β   (eq. 7), odd roots sign-correct.
 template <class T>
-[[nodiscard]] inline T nftsmc_surface(const NftsmcParams<T>& c, const NftsmcExponents<T>& x,
-                                      T e, T e_dot) noexcept {
+[[nodiscard]] inline T nftsmc_surface(const NftsmcParams<T>& c, const NftsmcExponents<T>& x, T e, T e_dot) noexcept {
   return e + sig_pow(e, x.g_over_h) / c.alpha + sig_pow(e_dot, x.p_over_q) / c.beta;
 }
 
 /// ṡ = ė + (g/(αh)) e^(g/h-1) ė + (p/(βq)) ė^(p/q-1) ë   (eq. 8).
 template <class T>
-[[nodiscard]] inline T nftsmc_surface_rate(const NftsmcParams<T>& c, const NftsmcExponents<T>& x,
-                                           T e, T e_dot, T e_ddot) noexcept {
+[[nodiscard]] inline T nftsmc_surface_rate(const NftsmcParams<T>& c, const NftsmcExponents<T>& x, T e, T e_dot,
+                                           T e_ddot) noexcept {
   return e_dot + (T(c.g) / (c.alpha * T(c.h))) * abs_pow(e, x.g_over_h_minus_1) * e_dot +
          (T(c.p) / (c.beta * T(c.q))) * abs_pow(e_dot, x.p_over_q_minus_1) * e_ddot;
 }
@@ -108,9 +105,8 @@ template <class T>
 /// U = (1/b)[ -(βq/p)(1 + (g/(αh)) e^(g/h-1)) ė^(2-p/q) + ẍd - a x2 - D̂
 ///            - (ε + σ(D̂)γ) sgn(s) ]   (eq. 9, first line).
 template <class T>
-[[nodiscard]] inline T nftsmc_law(const NftsmcParams<T>& c, const NftsmcExponents<T>& x,
-                                  const Model<T>& m, T e, T e_dot, T x2, T xd_ddot, T d_hat,
-                                  T switching_gain, T s) noexcept {
+[[nodiscard]] inline T nftsmc_law(const NftsmcParams<T>& c, const NftsmcExponents<T>& x, const Model<T>& m, T e,
+                                  T e_dot, T x2, T xd_ddot, T d_hat, T switching_gain, T s) noexcept {
   const T equivalent = -(c.beta * T(c.q) / T(c.p)) *
                        (T(1) + (T(c.g) / (c.alpha * T(c.h))) * abs_pow(e, x.g_over_h_minus_1)) *
                        sig_pow(e_dot, x.two_minus_p_over_q);
@@ -151,9 +147,8 @@ class Nftsmc {
 
   /// One control tick: returns the (unlimited) command and fills the status.
   /// γ is advanced over dt_s after the command is computed.
-  T step(const Measurement<T>& y, const Reference<T>& r, T d_hat, T dt_s,
-         Status<T>& status) noexcept {
-    const T e = y.theta_rad - r.theta_rad;        // e = x1 - xd
+  T step(const Measurement<T>& y, const Reference<T>& r, T d_hat, T dt_s, Status<T>& status) noexcept {
+    const T e = y.theta_rad - r.theta_rad;          // e = x1 - xd
     const T e_dot = y.omega_rad_s - r.omega_rad_s;  // ė = x2 - xd'
     const T s = nftsmc_surface(params_, exps_, e, e_dot);
     T sigma = T(0);
@@ -162,8 +157,7 @@ class Nftsmc {
       sigma = sigma_of(d_hat, params_.sigma_threshold);
       gain += sigma * state_.gamma;  // ε + σ(D̂) γ
     }
-    const T u = nftsmc_law(params_, exps_, model_, e, e_dot, y.omega_rad_s, r.alpha_rad_s2,
-                           d_hat, gain, s);
+    const T u = nftsmc_law(params_, exps_, model_, e, e_dot, y.omega_rad_s, r.alpha_rad_s2, d_hat, gain, s);
     status.s = s;
     status.gamma = state_.gamma;
     status.sigma = sigma;

@@ -20,14 +20,14 @@ namespace eostab::core {
 
 template <class T>
 struct PidParams {
-  T angle_kp{20};          ///< [1/s]
-  T angle_ki{0};           ///< [1/s^2]
-  T rate_kp{2};            ///< [V s/rad]
-  T rate_ki{10};           ///< [V/rad]
-  T rate_kd{0};            ///< [V s^2/rad]
-  T rate_limit_rad_s{0};   ///< |ω_cmd| limit, 0 = none [rad/s]
+  T angle_kp{20};                   ///< [1/s]
+  T angle_ki{0};                    ///< [1/s^2]
+  T rate_kp{2};                     ///< [V s/rad]
+  T rate_ki{10};                    ///< [V/rad]
+  T rate_kd{0};                     ///< [V s^2/rad]
+  T rate_limit_rad_s{0};            ///< |ω_cmd| limit, 0 = none [rad/s]
   T derivative_filter_s{T(0.001)};  ///< τ_d of the rate-derivative filter [s]
-  bool rate_feedforward{true};   ///< add ẋd to ω_cmd
+  bool rate_feedforward{true};      ///< add ẋd to ω_cmd
 };
 
 template <class T>
@@ -37,10 +37,8 @@ template <class T>
   if (!(c.rate_kp > T(0)) || !is_finite(c.rate_kp)) return ParamError::kPidRateKp;
   if (!(c.rate_ki >= T(0)) || !is_finite(c.rate_ki)) return ParamError::kPidRateKi;
   if (!(c.rate_kd >= T(0)) || !is_finite(c.rate_kd)) return ParamError::kPidRateKd;
-  if (!(c.rate_limit_rad_s >= T(0)) || !is_finite(c.rate_limit_rad_s))
-    return ParamError::kPidRateLimit;
-  if (!(c.derivative_filter_s >= T(0)) || !is_finite(c.derivative_filter_s))
-    return ParamError::kPidDerivativeFilter;
+  if (!(c.rate_limit_rad_s >= T(0)) || !is_finite(c.rate_limit_rad_s)) return ParamError::kPidRateLimit;
+  if (!(c.derivative_filter_s >= T(0)) || !is_finite(c.derivative_filter_s)) return ParamError::kPidDerivativeFilter;
   return ParamError::kOk;
 }
 
@@ -62,8 +60,7 @@ class Pid {
   void reset() noexcept { state_ = PidState<T>{}; }
 
   /// Returns U clamped to ±output_limit_V (0 = none).
-  T step(const Measurement<T>& y, const Reference<T>& r, T dt_s, T output_limit_V,
-         Status<T>& status) noexcept {
+  T step(const Measurement<T>& y, const Reference<T>& r, T dt_s, T output_limit_V, Status<T>& status) noexcept {
     const PidParams<T>& c = params_;
     const T e_theta = r.theta_rad - y.theta_rad;
     // Outer loop
@@ -84,8 +81,7 @@ class Pid {
       state_.omega_filtered = w_f;
     }
     const T e_omega = w_cmd - y.omega_rad_s;
-    const T u_unclamped =
-        c.rate_kp * e_omega + c.rate_ki * state_.rate_integral - c.rate_kd * state_.omega_dot;
+    const T u_unclamped = c.rate_kp * e_omega + c.rate_ki * state_.rate_integral - c.rate_kd * state_.omega_dot;
     const T u = clamp_symmetric(u_unclamped, output_limit_V);
     const bool inner_sat = u != u_unclamped;
     // Conditional integration (anti-windup)

@@ -16,19 +16,18 @@ namespace eostab::core {
 
 template <class T>
 struct SmcParams {
-  T c_per_s{1};                 ///< c > 0, surface slope [1/s]
-  T switching_gain{1};          ///< K > 0 [rad/s^2]
-  T reaching_rate_per_s{0};     ///< λ >= 0 [1/s]
+  T c_per_s{1};              ///< c > 0, surface slope [1/s]
+  T switching_gain{1};       ///< K > 0 [rad/s^2]
+  T reaching_rate_per_s{0};  ///< λ >= 0 [1/s]
   SwitchingFunction switching{SwitchingFunction::kSign};
-  T boundary_layer{T(0.01)};       ///< φ for saturation/tanh
+  T boundary_layer{T(0.01)};  ///< φ for saturation/tanh
 };
 
 template <class T>
 [[nodiscard]] constexpr ParamError validate(const SmcParams<T>& c) noexcept {
   if (!(c.c_per_s > T(0)) || !is_finite(c.c_per_s)) return ParamError::kSmcC;
   if (!(c.switching_gain > T(0)) || !is_finite(c.switching_gain)) return ParamError::kSmcGain;
-  if (!(c.reaching_rate_per_s >= T(0)) || !is_finite(c.reaching_rate_per_s))
-    return ParamError::kSmcReachingRate;
+  if (!(c.reaching_rate_per_s >= T(0)) || !is_finite(c.reaching_rate_per_s)) return ParamError::kSmcReachingRate;
   switch (check_switching(c.switching, c.boundary_layer)) {
     case 1: return ParamError::kSwitching;
     case 2: return ParamError::kBoundaryLayer;
@@ -44,11 +43,10 @@ template <class T>
 
 /// U = (1/b)(-c ė + ẍd - a x2 - D̂ - K sw(s) - λ s)
 template <class T>
-[[nodiscard]] inline T smc_law(const SmcParams<T>& c, const Model<T>& m, T e_dot, T x2,
-                               T xd_ddot, T d_hat, T s) noexcept {
+[[nodiscard]] inline T smc_law(const SmcParams<T>& c, const Model<T>& m, T e_dot, T x2, T xd_ddot, T d_hat,
+                               T s) noexcept {
   return (-c.c_per_s * e_dot + xd_ddot - m.a_per_s * x2 - d_hat -
-          c.switching_gain * switching(c.switching, s, c.boundary_layer) -
-          c.reaching_rate_per_s * s) /
+          c.switching_gain * switching(c.switching, s, c.boundary_layer) - c.reaching_rate_per_s * s) /
          m.b_rad_s2_per_V;
 }
 
@@ -56,8 +54,7 @@ template <class T>
 class Smc {
  public:
   Smc() = default;
-  Smc(const SmcParams<T>& params, const Model<T>& model) noexcept
-      : params_(params), model_(model) {}
+  Smc(const SmcParams<T>& params, const Model<T>& model) noexcept : params_(params), model_(model) {}
 
   T step(const Measurement<T>& y, const Reference<T>& r, T d_hat, Status<T>& status) noexcept {
     const T e = y.theta_rad - r.theta_rad;

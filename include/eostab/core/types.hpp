@@ -7,7 +7,7 @@ namespace eostab::core {
 /// x2' = a x2 + b U + D.
 template <class T>
 struct Model {
-  T a_per_s{0};     ///< a = -Km Ce / (J R)  [1/s]
+  T a_per_s{0};         ///< a = -Km Ce / (J R)  [1/s]
   T b_rad_s2_per_V{0};  ///< b = Ku Km / (J R)  [rad/s^2 per V]
 };
 
@@ -21,57 +21,57 @@ struct Measurement {
 /// The desired trajectory and its first two derivatives at one control tick.
 template <class T>
 struct Reference {
-  T theta_rad{0};       ///< x_d [rad]
-  T omega_rad_s{0};     ///< x_d' [rad/s]
-  T alpha_rad_s2{0};    ///< x_d'' [rad/s^2]
+  T theta_rad{0};     ///< x_d [rad]
+  T omega_rad_s{0};   ///< x_d' [rad/s]
+  T alpha_rad_s2{0};  ///< x_d'' [rad/s^2]
 };
 
 /// What a controller reports after each step (PX4-style status, no logging).
 template <class T>
 struct Status {
-  T u_V{0};        ///< command sent to the amplifier, after the output limit [V]
-  T s{0};          ///< sliding variable (PID: angle error) [rad or rad-equivalent]
-  T gamma{0};      ///< time-varying switching gain γ (0 when not used) [rad/s^2]
-  T d_hat{0};      ///< observer estimate D̂ (0 without observer) [rad/s^2]
-  T sigma{0};      ///< σ(D̂) of eq. (10), 0 or 1
+  T u_V{0};    ///< command sent to the amplifier, after the output limit [V]
+  T s{0};      ///< sliding variable (PID: angle error) [rad or rad-equivalent]
+  T gamma{0};  ///< time-varying switching gain γ (0 when not used) [rad/s^2]
+  T d_hat{0};  ///< observer estimate D̂ (0 without observer) [rad/s^2]
+  T sigma{0};  ///< σ(D̂) of eq. (10), 0 or 1
 };
 
 /// Every way a parameter set can be invalid. One code per parameter so that the
 /// C API can say exactly which one is wrong; `error_name` gives its text.
 enum class ParamError : int {
   kOk = 0,
-  kModelA = 1,             ///< a not finite
-  kModelB = 2,             ///< b not finite or zero
-  kObserverGain = 3,       ///< l <= 0 or not finite
-  kAlpha = 4,              ///< α <= 0
-  kBeta = 5,               ///< β <= 0
-  kG = 6,                  ///< g not a positive odd integer
-  kH = 7,                  ///< h not a positive odd integer
-  kP = 8,                  ///< p not a positive odd integer
-  kQ = 9,                  ///< q not a positive odd integer
-  kPOverQ = 10,            ///< p/q outside (1, 2)
-  kGOverH = 11,            ///< g/h <= p/q
-  kEpsilon = 12,           ///< ε <= 0
-  kK = 13,                 ///< k <= 0
-  kN = 14,                 ///< N < 0
-  kF = 15,                 ///< F < 0
-  kSigmaThreshold = 16,    ///< threshold < 0
-  kBoundaryLayer = 17,     ///< φ <= 0 with a smooth switching function
-  kSwitching = 18,         ///< unknown switching function
-  kSmcC = 19,              ///< c <= 0
-  kSmcGain = 20,           ///< K <= 0
-  kSmcReachingRate = 21,   ///< λ < 0
-  kPidAngleKp = 22,        ///< angle kp <= 0
-  kPidAngleKi = 23,        ///< angle ki < 0
-  kPidRateKp = 24,         ///< rate kp <= 0
-  kPidRateKi = 25,         ///< rate ki < 0
-  kPidRateKd = 26,         ///< rate kd < 0
-  kPidRateLimit = 27,      ///< rate limit < 0
+  kModelA = 1,                ///< a not finite
+  kModelB = 2,                ///< b not finite or zero
+  kObserverGain = 3,          ///< l <= 0 or not finite
+  kAlpha = 4,                 ///< α <= 0
+  kBeta = 5,                  ///< β <= 0
+  kG = 6,                     ///< g not a positive odd integer
+  kH = 7,                     ///< h not a positive odd integer
+  kP = 8,                     ///< p not a positive odd integer
+  kQ = 9,                     ///< q not a positive odd integer
+  kPOverQ = 10,               ///< p/q outside (1, 2)
+  kGOverH = 11,               ///< g/h <= p/q
+  kEpsilon = 12,              ///< ε <= 0
+  kK = 13,                    ///< k <= 0
+  kN = 14,                    ///< N < 0
+  kF = 15,                    ///< F < 0
+  kSigmaThreshold = 16,       ///< threshold < 0
+  kBoundaryLayer = 17,        ///< φ <= 0 with a smooth switching function
+  kSwitching = 18,            ///< unknown switching function
+  kSmcC = 19,                 ///< c <= 0
+  kSmcGain = 20,              ///< K <= 0
+  kSmcReachingRate = 21,      ///< λ < 0
+  kPidAngleKp = 22,           ///< angle kp <= 0
+  kPidAngleKi = 23,           ///< angle ki < 0
+  kPidRateKp = 24,            ///< rate kp <= 0
+  kPidRateKi = 25,            ///< rate ki < 0
+  kPidRateKd = 26,            ///< rate kd < 0
+  kPidRateLimit = 27,         ///< rate limit < 0
   kPidDerivativeFilter = 28,  ///< derivative filter constant < 0
-  kOutputLimit = 29,       ///< output limit < 0
-  kKind = 30,              ///< unknown controller kind
-  kObserverKind = 31,      ///< unknown observer kind / discretisation
-  kNull = 32,              ///< null pointer (C API)
+  kOutputLimit = 29,          ///< output limit < 0
+  kKind = 30,                 ///< unknown controller kind
+  kObserverKind = 31,         ///< unknown observer kind / discretisation
+  kNull = 32,                 ///< null pointer (C API)
 };
 
 /// Text of a ParamError, for messages. Static storage, never allocates.

@@ -17,7 +17,7 @@ struct Series {
 
 struct Figure {
   std::string title;
-  std::string xlabel;   ///< with unit, e.g. "time t [s]"
+  std::string xlabel;  ///< with unit, e.g. "time t [s]"
   std::string ylabel;
   std::vector<Series> series;
   bool logscale_y{false};

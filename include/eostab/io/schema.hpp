@@ -16,7 +16,7 @@ enum class Type { kReal, kInteger, kOddInteger, kString, kChoice, kBool };
 struct Param {
   std::string key;
   Type type{Type::kReal};
-  std::string unit;          ///< "" when dimensionless
+  std::string unit;  ///< "" when dimensionless
   std::string description;
   double default_value{0.0};  ///< for kReal/kInteger/kOddInteger/kBool (0/1)
   std::string default_text;   ///< what the docs print as the default ("required" when required)
@@ -29,8 +29,8 @@ struct Param {
 };
 
 struct Section {
-  std::string path;         ///< "plant", "controller.i-nftsmc", "disturbance.sine", "" (top level)
-  std::string title;        ///< how the file spells it: "[plant]", "[[controller]] type = \"i-nftsmc\""
+  std::string path;   ///< "plant", "controller.i-nftsmc", "disturbance.sine", "" (top level)
+  std::string title;  ///< how the file spells it: "[plant]", "[[controller]] type = \"i-nftsmc\""
   std::string description;
   std::vector<Param> params;
   std::vector<std::string> subtables;  ///< nested tables that are sections of their own

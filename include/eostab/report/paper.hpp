@@ -13,18 +13,18 @@
 namespace eostab {
 
 struct PaperOptions {
-  std::string scenario_dir;                ///< folder with paper.toml and the scenarios
+  std::string scenario_dir;  ///< folder with paper.toml and the scenarios
   std::string out_dir{"paper-results"};
-  std::vector<std::string> overrides;      ///< --set KEY=VALUE, applied to every scenario
-  unsigned jobs{0};                        ///< 0 = all hardware threads
+  std::vector<std::string> overrides;  ///< --set KEY=VALUE, applied to every scenario
+  unsigned jobs{0};                    ///< 0 = all hardware threads
   bool figures{true};
-  std::function<void(double)> progress;    ///< fraction done, may be empty
+  std::function<void(double)> progress;  ///< fraction done, may be empty
 };
 
 struct ClaimRow {
   std::string text;
   std::string source;
-  std::string scenario;   ///< scenario name (with the variant's overrides, if any)
+  std::string scenario;  ///< scenario name (with the variant's overrides, if any)
   std::string unit;
   double paper{0};
   bool has_paper{false};

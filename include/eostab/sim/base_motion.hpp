@@ -29,13 +29,13 @@ struct BaseProfile {
 /// [base_motion] of a scenario file.
 struct BaseMotionSpec {
   BaseMotionKind kind{BaseMotionKind::kNone};
-  double amplitude_rad_s{0};        ///< sine A
-  double frequency_rad_s{0};        ///< sine ω
-  double phase_rad{0};              ///< sine φ
-  double rms_rad_s{0};              ///< random σ
-  double bandwidth_hz{1.0};         ///< random f_b
-  double sample_period_s{1e-3};     ///< random generation period T
-  std::string file;                 ///< csv path as written (resolved against the scenario folder)
+  double amplitude_rad_s{0};                   ///< sine A
+  double frequency_rad_s{0};                   ///< sine ω
+  double phase_rad{0};                         ///< sine φ
+  double rms_rad_s{0};                         ///< random σ
+  double bandwidth_hz{1.0};                    ///< random f_b
+  double sample_period_s{1e-3};                ///< random generation period T
+  std::string file;                            ///< csv path as written (resolved against the scenario folder)
   std::shared_ptr<const BaseProfile> profile;  ///< csv data, loaded with the scenario
 };
 

@@ -11,9 +11,9 @@
 
 #include "eostab/core/controller.hpp"
 #include "eostab/plant.hpp"
-#include "eostab/sim/reference.hpp"
 #include "eostab/sim/actuator.hpp"
 #include "eostab/sim/base_motion.hpp"
+#include "eostab/sim/reference.hpp"
 #include "eostab/sim/sensors.hpp"
 
 namespace eostab {
@@ -21,18 +21,18 @@ namespace eostab {
 enum class Integrator : int { kRk4 = 0, kEuler = 1 };
 
 struct SimulationSpec {
-  double dt_s{1e-4};               ///< integration step [s]
-  double control_period_s{1e-4};   ///< controller period, a multiple of dt_s [s]
-  double log_period_s{1e-3};       ///< logging period, a multiple of dt_s [s]
+  double dt_s{1e-4};              ///< integration step [s]
+  double control_period_s{1e-4};  ///< controller period, a multiple of dt_s [s]
+  double log_period_s{1e-3};      ///< logging period, a multiple of dt_s [s]
   Integrator integrator{Integrator::kRk4};
   double divergence_bound_rad{1e3};  ///< |θ| beyond this stops the run [rad]
   int computation_delay_samples{0};  ///< the command of tick k is applied at tick k + d
 };
 
 struct MetricsSpec {
-  double settling_band{0.02};            ///< fraction of the step size
+  double settling_band{0.02};              ///< fraction of the step size
   double convergence_threshold_rad{1e-3};  ///< |e| threshold of convergence time [rad]
-  double transient_s{5.0};               ///< window excluded from steady-state metrics [s]
+  double transient_s{5.0};                 ///< window excluded from steady-state metrics [s]
 };
 
 struct ControllerSpec {
@@ -44,10 +44,10 @@ struct ControllerSpec {
 struct Scenario {
   std::string name;
   std::string description;
-  std::string source;               ///< file path (or "<string>")
+  std::string source;  ///< file path (or "<string>")
   double duration_s{0.0};
-  MotorConstants nominal;           ///< [plant]: what controller and observer use
-  MotorConstants actual;            ///< [plant.actual]: the true plant (defaults to nominal)
+  MotorConstants nominal;  ///< [plant]: what controller and observer use
+  MotorConstants actual;   ///< [plant.actual]: the true plant (defaults to nominal)
   double initial_angle_rad{0.0};
   double initial_rate_rad_s{0.0};
   FrictionParams friction;
@@ -56,10 +56,10 @@ struct Scenario {
   SimulationSpec simulation;
   MetricsSpec metrics;
   std::vector<ControllerSpec> controllers;
-  std::uint64_t seed{0};            ///< top-level `seed`: all random inputs derive from it
-  SensorSpec sensors;               ///< [sensors]: ideal unless set
-  ActuatorSpec actuator;            ///< [actuator]: ideal unless set
-  BaseMotionSpec base_motion;       ///< [base_motion]: fixed base unless set
+  std::uint64_t seed{0};       ///< top-level `seed`: all random inputs derive from it
+  SensorSpec sensors;          ///< [sensors]: ideal unless set
+  ActuatorSpec actuator;       ///< [actuator]: ideal unless set
+  BaseMotionSpec base_motion;  ///< [base_motion]: fixed base unless set
 };
 
 /// A configuration error with its location. what() is the one-line message
@@ -71,6 +71,7 @@ class ScenarioError : public std::runtime_error {
   [[nodiscard]] int line() const noexcept { return line_; }
   [[nodiscard]] int column() const noexcept { return column_; }
   [[nodiscard]] const std::string& key() const noexcept { return key_; }
+
  private:
   std::string file_;
   int line_;
@@ -82,8 +83,7 @@ class ScenarioError : public std::runtime_error {
 /// --set), applied before validation: "plant.inertia_kg_m2=0.7",
 /// "controller.i-nftsmc.k=2.5" (controller by name), "disturbance.0.amplitude_rad_s2=0.2".
 /// Throws ScenarioError.
-[[nodiscard]] Scenario load_scenario_file(const std::string& path,
-                                          const std::vector<std::string>& overrides = {});
+[[nodiscard]] Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides = {});
 [[nodiscard]] Scenario load_scenario_string(std::string_view text, const std::string& source_name,
                                             const std::vector<std::string>& overrides = {});
 

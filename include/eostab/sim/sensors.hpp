@@ -29,12 +29,12 @@ inline constexpr int kMaxDelaySamples = 64;
 
 /// [sensors] of a scenario file; every field mirrors one key.
 struct SensorSpec {
-  double encoder_counts_per_rev{0};          ///< 0 = ideal angle; `encoder_bits` sets 2^bits
-  double gyro_noise_density_rad_s_rtHz{0};   ///< N_d [rad/s/√Hz], 0 = none
-  double gyro_bias_rad_s{0};                 ///< b [rad/s]
-  int sample_delay_samples{0};               ///< whole control samples, 0..kMaxDelaySamples
+  double encoder_counts_per_rev{0};         ///< 0 = ideal angle; `encoder_bits` sets 2^bits
+  double gyro_noise_density_rad_s_rtHz{0};  ///< N_d [rad/s/√Hz], 0 = none
+  double gyro_bias_rad_s{0};                ///< b [rad/s]
+  int sample_delay_samples{0};              ///< whole control samples, 0..kMaxDelaySamples
   RateSource rate_source{RateSource::kGyro};
-  double rate_filter_cutoff_hz{200.0};       ///< f_c of the encoder-differentiation low-pass [Hz]
+  double rate_filter_cutoff_hz{200.0};  ///< f_c of the encoder-differentiation low-pass [Hz]
 
   /// Whether any option differs from the ideal sensor.
   [[nodiscard]] bool enabled() const noexcept {
@@ -51,7 +51,8 @@ struct SensorSpec {
 template <class V>
 class DelayLine {
  public:
-  explicit DelayLine(int delay = 0) noexcept : delay_(delay < 0 ? 0 : (delay > kMaxDelaySamples ? kMaxDelaySamples : delay)) {}
+  explicit DelayLine(int delay = 0) noexcept
+      : delay_(delay < 0 ? 0 : (delay > kMaxDelaySamples ? kMaxDelaySamples : delay)) {}
   /// Push this tick's value; returns the value of `delay` ticks ago.
   V push(const V& v) noexcept {
     if (delay_ == 0) return v;

@@ -25,7 +25,7 @@ struct SimOptions {
 };
 
 struct SimResult {
-  std::string controller;       ///< ControllerSpec::name
+  std::string controller;  ///< ControllerSpec::name
   Trace trace;
   bool diverged{false};
   double diverged_time_s{0.0};  ///< time of the first bad state
@@ -58,8 +58,7 @@ template <class F, class X>
   const X k4 = f(t + h, tmp);
   X out = x;
   // x(t+h) = x + h/6 (k1 + 2 k2 + 2 k3 + k4)
-  for (std::size_t i = 0; i < x.size(); ++i)
-    out[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  for (std::size_t i = 0; i < x.size(); ++i) out[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
   return out;
 }
 

@@ -12,12 +12,12 @@ struct Trace {
   std::vector<double> t_s;
   std::vector<double> theta_rad;
   std::vector<double> theta_ref_rad;
-  std::vector<double> error_rad;   ///< e = θ - θ_ref
+  std::vector<double> error_rad;  ///< e = θ - θ_ref
   std::vector<double> omega_rad_s;
   std::vector<double> u_V;
   std::vector<double> s;
-  std::vector<double> d;           ///< true lumped disturbance D of eq. (2) w.r.t. the nominal model [rad/s^2]
-  std::vector<double> d_hat;       ///< observer estimate D̂ [rad/s^2]
+  std::vector<double> d;      ///< true lumped disturbance D of eq. (2) w.r.t. the nominal model [rad/s^2]
+  std::vector<double> d_hat;  ///< observer estimate D̂ [rad/s^2]
   std::vector<double> gamma;
 
   void reserve(std::size_t n);
@@ -26,8 +26,7 @@ struct Trace {
 };
 
 /// The CSV header written by `eostab run` (one column per Trace member).
-inline constexpr const char* kTraceCsvHeader =
-    "t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma";
+inline constexpr const char* kTraceCsvHeader = "t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma";
 
 /// CSV text of a trace with the header above, full double precision (%.17g).
 [[nodiscard]] std::string trace_to_csv(const Trace& trace);
