@@ -102,7 +102,7 @@ int compare_command(const CompareOptions& o) {
 
 }  // namespace
 
-Command add_compare_command(CLI::App& root) {
+static Command add_compare_command(CLI::App& root) {
   auto o = std::make_shared<CompareOptions>();
   CLI::App* app =
       root.add_subcommand("compare", "run every controller of a scenario and print their metrics side by side");
@@ -127,5 +127,7 @@ Command add_compare_command(CLI::App& root) {
       "Exit status: 0 ok, 2 bad input (nothing written), 3 a controller diverged.");
   return {app, [o] { return compare_command(*o); }};
 }
+
+const CommandRegistration kRegistration{20, add_compare_command};
 
 }  // namespace eostab::cli

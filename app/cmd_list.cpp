@@ -108,7 +108,7 @@ int list_command(const ListOptions& o) {
 
 }  // namespace
 
-Command add_list_command(CLI::App& root) {
+static Command add_list_command(CLI::App& root) {
   auto o = std::make_shared<ListOptions>();
   CLI::App* app =
       root.add_subcommand("list",
@@ -124,5 +124,7 @@ Command add_list_command(CLI::App& root) {
       "  eostab list --markdown > docs/scenario-format.md");
   return {app, [o] { return list_command(*o); }};
 }
+
+const CommandRegistration kRegistration{40, add_list_command};
 
 }  // namespace eostab::cli

@@ -32,7 +32,7 @@ int merge_command(const MergeOptions& o) {
 
 }  // namespace
 
-Command add_merge_command(CLI::App& root) {
+static Command add_merge_command(CLI::App& root) {
   auto o = std::make_shared<MergeOptions>();
   CLI::App* app = root.add_subcommand("merge", "join the --shard folders of one sweep and summarize them");
   app->add_option("DIRS", o->dirs, "shard output folders (any order)")->required()->type_name("DIR...");
@@ -46,5 +46,7 @@ Command add_merge_command(CLI::App& root) {
       "Exit status: 0 ok, 2 mismatched, missing or incomplete shards.");
   return {app, [o] { return merge_command(*o); }};
 }
+
+const CommandRegistration kRegistration{70, add_merge_command};
 
 }  // namespace eostab::cli

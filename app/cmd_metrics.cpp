@@ -108,7 +108,7 @@ int metrics_command(const MetricsCmdOptions& o) {
 
 }  // namespace
 
-Command add_metrics_command(CLI::App& root) {
+static Command add_metrics_command(CLI::App& root) {
   auto o = std::make_shared<MetricsCmdOptions>();
   CLI::App* app = root.add_subcommand(
       "metrics", "metrics of recorded traces (CSV with the columns `eostab run` writes), e.g. from a real gimbal");
@@ -135,5 +135,7 @@ Command add_metrics_command(CLI::App& root) {
       "Exit status: 0 ok, 2 bad input (file, line and column named).");
   return {app, [o] { return metrics_command(*o); }};
 }
+
+const CommandRegistration kRegistration{80, add_metrics_command};
 
 }  // namespace eostab::cli

@@ -73,7 +73,7 @@ int paper_command(const PaperCliOptions& o) {
 
 }  // namespace
 
-Command add_paper_command(CLI::App& root) {
+static Command add_paper_command(CLI::App& root) {
   auto o = std::make_shared<PaperCliOptions>();
   CLI::App* app =
       root.add_subcommand("paper",
@@ -93,5 +93,7 @@ Command add_paper_command(CLI::App& root) {
       "Exit status: 0 ok, 2 bad input (nothing written), 3 a simulation diverged.");
   return {app, [o] { return paper_command(*o); }};
 }
+
+const CommandRegistration kRegistration{50, add_paper_command};
 
 }  // namespace eostab::cli

@@ -52,7 +52,7 @@ int run_command(const RunOptions& o) {
 
 }  // namespace
 
-Command add_run_command(CLI::App& root) {
+static Command add_run_command(CLI::App& root) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* app = root.add_subcommand(
       "run", "simulate every controller of a scenario; write DIR/metrics.json and DIR/<controller>.csv");
@@ -72,5 +72,7 @@ Command add_run_command(CLI::App& root) {
       "up to that time and metrics.json marks it; the other controllers still run).");
   return {app, [o] { return run_command(*o); }};
 }
+
+const CommandRegistration kRegistration{10, add_run_command};
 
 }  // namespace eostab::cli

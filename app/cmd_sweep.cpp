@@ -47,7 +47,7 @@ int sweep_command(const SweepCliOptions& o) {
 
 }  // namespace
 
-Command add_sweep_command(CLI::App& root) {
+static Command add_sweep_command(CLI::App& root) {
   auto o = std::make_shared<SweepCliOptions>();
   CLI::App* app = root.add_subcommand(
       "sweep", "grid or Monte Carlo sweep of a scenario's parameters, on all cores, with summary and figures");
@@ -69,5 +69,7 @@ Command add_sweep_command(CLI::App& root) {
       "Exit status: 0 ok, 2 bad sweep file, scenario or output folder.");
   return {app, [o] { return sweep_command(*o); }};
 }
+
+const CommandRegistration kRegistration{60, add_sweep_command};
 
 }  // namespace eostab::cli

@@ -25,7 +25,7 @@ int validate_command(const ValidateOptions& o) {
 
 }  // namespace
 
-Command add_validate_command(CLI::App& root) {
+static Command add_validate_command(CLI::App& root) {
   auto o = std::make_shared<ValidateOptions>();
   CLI::App* app = root.add_subcommand("validate", "check a scenario file (and --set overrides) without running it");
   app->add_option("SCENARIO", o->scenario, "scenario file (TOML)")->required()->type_name("FILE");
@@ -37,5 +37,7 @@ Command add_validate_command(CLI::App& root) {
       "Exit status: 0 valid, 2 invalid.");
   return {app, [o] { return validate_command(*o); }};
 }
+
+const CommandRegistration kRegistration{30, add_validate_command};
 
 }  // namespace eostab::cli

@@ -22,6 +22,25 @@ namespace eostab::cli {
 
 namespace fs = std::filesystem;
 
+namespace {
+std::vector<std::pair<int, CommandFactory>>& registry() {
+  static std::vector<std::pair<int, CommandFactory>> r;  // built before main(), read after
+  return r;
+}
+}  // namespace
+
+CommandRegistration::CommandRegistration(int order, CommandFactory factory) {
+  registry().emplace_back(order, factory);
+}
+
+std::vector<CommandFactory> registered_commands() {
+  std::vector<std::pair<int, CommandFactory>> r = registry();
+  std::stable_sort(r.begin(), r.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<CommandFactory> out;
+  for (const auto& [order, f] : r) out.push_back(f);
+  return out;
+}
+
 void print_error(const std::string& message) {
   std::string line;
   line.reserve(message.size());

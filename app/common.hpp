@@ -31,14 +31,17 @@ struct Command {
   std::function<int()> run;
 };
 
-Command add_run_command(CLI::App& root);
-Command add_compare_command(CLI::App& root);
-Command add_list_command(CLI::App& root);
-Command add_validate_command(CLI::App& root);
-Command add_paper_command(CLI::App& root);
-Command add_sweep_command(CLI::App& root);    ///< app/cmd_sweep.cpp
-Command add_merge_command(CLI::App& root);    ///< app/cmd_merge.cpp
-Command add_metrics_command(CLI::App& root);  ///< app/cmd_metrics.cpp
+/// How a subcommand file makes itself known: a namespace-scope
+///   const CommandRegistration kRegistration{ORDER, add_verb_command};
+/// main() builds every registered command, sorted by ORDER (the order of
+/// `eostab --help`), so a new subcommand is one new app/cmd_<verb>.cpp and
+/// nothing else changes.
+using CommandFactory = Command (*)(CLI::App&);
+struct CommandRegistration {
+  CommandRegistration(int order, CommandFactory factory);
+};
+/// The registered factories, sorted by order.
+[[nodiscard]] std::vector<CommandFactory> registered_commands();
 
 /// Prints "eostab: MESSAGE" as one line on stderr (newlines folded to "; ").
 void print_error(const std::string& message);

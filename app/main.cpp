@@ -32,9 +32,8 @@ int main(int argc, char** argv) {
       "Exit status: 0 ok, 2 bad input (nothing is written), 3 a simulation diverged.\n"
       "Run `eostab COMMAND --help` for a command's options.");
 
-  std::vector<Command> commands{add_run_command(app),   add_compare_command(app), add_validate_command(app),
-                                add_list_command(app),  add_paper_command(app),   add_sweep_command(app),
-                                add_merge_command(app), add_metrics_command(app)};
+  std::vector<Command> commands;
+  for (CommandFactory add : registered_commands()) commands.push_back(add(app));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

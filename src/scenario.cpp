@@ -764,6 +764,27 @@ Scenario load_scenario_string(std::string_view text, const std::string& source,
   return build(root, source);
 }
 
+std::string scenario_toml(std::string_view text, const std::string& source,
+                          const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw ScenarioError(source, static_cast<int>(b.line), static_cast<int>(b.column), "",
+                        "malformed TOML: " + std::string(e.description()));
+  }
+  struct ClearSetNodes {
+    ClearSetNodes() { t_set_nodes.clear(); }
+    ~ClearSetNodes() { t_set_nodes.clear(); }
+  } clear_set_nodes;
+  for (const std::string& o : overrides) apply_override(root, o);
+  (void)build(root, source);  // the same validation as a load: only a valid scenario is written out
+  std::ostringstream os;
+  os << toml::toml_formatter(root);
+  return os.str() + "\n";
+}
+
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
   // Only a regular file: a directory would read as an empty document, and a
   // device or FIFO (/dev/zero, /dev/stdin) would never end.

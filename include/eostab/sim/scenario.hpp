@@ -87,6 +87,14 @@ class ScenarioError : public std::runtime_error {
 [[nodiscard]] Scenario load_scenario_string(std::string_view text, const std::string& source_name,
                                             const std::vector<std::string>& overrides = {});
 
+/// The scenario text with the overrides written in: a TOML document that
+/// loads to the same Scenario as load_scenario_string(text, source, overrides).
+/// Validated like a load (throws ScenarioError); comments and key order of the
+/// original are not kept. This is how eostab writes a scenario back out (a
+/// tuned scenario, an exported page state) without a serializer per field.
+[[nodiscard]] std::string scenario_toml(std::string_view text, const std::string& source,
+                                        const std::vector<std::string>& overrides = {});
+
 /// Number of integration steps in duration_s (rounded to the nearest step).
 [[nodiscard]] std::int64_t step_count(const Scenario& sc) noexcept;
 
