@@ -1,53 +1,143 @@
 cmake_minimum_required(VERSION 3.25)
-project(eostab VERSION 0.1.0 LANGUAGES C CXX)
+project(eostab VERSION 0.1.0
+  DESCRIPTION "Line-of-sight stabilization control for airborne electro-optical gimbals (I-NFTSMC + NDOB)"
+  LANGUAGES C CXX)
 
-# The Cortex-M4F build (preset cortex-m4f, cmake/arm-none-eabi.cmake) builds only
-# the freestanding core, the C API and the QEMU images.
-if(CMAKE_CROSSCOMPILING)
-  enable_testing()
-  add_subdirectory(firmware)
-  return()
-endif()
+# Targets (the same names whether eostab is installed, added with
+# add_subdirectory or FetchContent; see docs/library.md):
+#   eostab::core    header-only controller core, freestanding (no toml++, no threads, no heap)
+#   eostab::ctrl    the C API (include/eostab/eostab_ctrl.h) over the core, a small static library
+#   eostab::eostab  simulator, scenarios, metrics, sweeps, reports (static library)
+# and the `eostab` program. As a subproject nothing else is built, no warning
+# is an error and no global setting is changed: tests, benchmarks, fuzzers,
+# -Werror and the program are on only when eostab is the top-level project.
 
+include(GNUInstallDirs)
+
+option(EOSTAB_BUILD_CLI "Build the eostab command-line program (needs CLI11)" ${PROJECT_IS_TOP_LEVEL})
+option(EOSTAB_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(EOSTAB_BUILD_BENCH "Build the Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
+option(EOSTAB_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+option(EOSTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(EOSTAB_WERROR "Treat compiler warnings as errors" ${PROJECT_IS_TOP_LEVEL})
+option(EOSTAB_INSTALL "Generate the install rules (cmake --install)" ${PROJECT_IS_TOP_LEVEL})
+set(EOSTAB_GIT_COMMIT "" CACHE STRING
+    "commit reported by --version when building without git metadata (a source tarball); empty: ask git")
+
+# For eostab's own targets (directory scope: a parent project is not touched).
+# Consumers get C++20 from the targets' compile features.
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    message(STATUS "eostab: no CMAKE_BUILD_TYPE given, building Release")
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
 endif()
 
-option(EOSTAB_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(EOSTAB_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(EOSTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(EOSTAB_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
-
-set(EOSTAB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -Werror)
+set(EOSTAB_WARNINGS "")
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(EOSTAB_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+  if(EOSTAB_WERROR)
+    list(APPEND EOSTAB_WARNINGS -Werror)
+  endif()
+endif()
 if(EOSTAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# ---- eostab::core: header-only, freestanding ------------------------------
+add_library(eostab_core INTERFACE)
+add_library(eostab::core ALIAS eostab_core)
+set_target_properties(eostab_core PROPERTIES EXPORT_NAME core)
+target_include_directories(eostab_core INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                 $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(eostab_core INTERFACE cxx_std_20)
+
+# ---- eostab::ctrl: the C API over core::Controller<float> ----------------
+# Built without exceptions and RTTI, as on the Cortex-M4F (firmware/), so a C
+# program links it with the C compiler and libm alone. The core is a private
+# (build-time) dependency: C users see only eostab/eostab_ctrl.h.
+add_library(eostab_ctrl STATIC src/c_api/eostab_ctrl.cpp)
+add_library(eostab::ctrl ALIAS eostab_ctrl)
+set_target_properties(eostab_ctrl PROPERTIES EXPORT_NAME ctrl)
+target_include_directories(eostab_ctrl PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(eostab_ctrl PRIVATE eostab_core)
+target_compile_options(eostab_ctrl PRIVATE ${EOSTAB_WARNINGS})
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(eostab_ctrl PRIVATE -fno-exceptions -fno-rtti)
+endif()
+if(UNIX)
+  target_link_libraries(eostab_ctrl PUBLIC m)  # powf, expf, expm1f, tanhf
+endif()
+
+# The Cortex-M4F build (preset cortex-m4f, cmake/arm-none-eabi.cmake): the
+# core and the C API only, and, at the top level, the QEMU images of firmware/.
+if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  if(PROJECT_IS_TOP_LEVEL)
+    enable_testing()
+    add_subdirectory(firmware)
+  endif()
+  return()
+endif()
+
+# ---- eostab::eostab: simulator, metrics, sweeps, reports -----------------
 find_package(tomlplusplus REQUIRED)
-find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
-file(GLOB EOSTAB_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp src/*/*.cpp)
-add_library(eostab STATIC ${EOSTAB_LIB_SOURCES})
-target_include_directories(eostab PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_options(eostab PRIVATE ${EOSTAB_WARNINGS})
-target_link_libraries(eostab PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
-target_compile_definitions(eostab PUBLIC EOSTAB_VERSION="${PROJECT_VERSION}"
-  EOSTAB_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+# The version and the git commit: a generated source that changes only when
+# the commit (or the dirty state) does; see cmake/eostab-build-info.cmake.
+find_package(Git QUIET)
+set(EOSTAB_BUILD_INFO_CPP "${CMAKE_CURRENT_BINARY_DIR}/generated/eostab_build_info.cpp")
+set(_eostab_build_info_cmd "${CMAKE_COMMAND}" "-DEOSTAB_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}"
+    "-DEOSTAB_OUTPUT=${EOSTAB_BUILD_INFO_CPP}" "-DEOSTAB_VERSION=${PROJECT_VERSION}"
+    "-DEOSTAB_GIT=${GIT_EXECUTABLE}" "-DEOSTAB_GIT_COMMIT=${EOSTAB_GIT_COMMIT}"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/cmake/eostab-build-info.cmake")
+execute_process(COMMAND ${_eostab_build_info_cmd} COMMAND_ERROR_IS_FATAL ANY)
+add_custom_target(eostab_build_info COMMAND ${_eostab_build_info_cmd} BYPRODUCTS "${EOSTAB_BUILD_INFO_CPP}" VERBATIM)
 
-file(GLOB EOSTAB_APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)
-add_executable(eostab_cli ${EOSTAB_APP_SOURCES})
-set_target_properties(eostab_cli PROPERTIES OUTPUT_NAME eostab)
-target_compile_options(eostab_cli PRIVATE ${EOSTAB_WARNINGS})
-target_link_libraries(eostab_cli PRIVATE eostab CLI11::CLI11)
+file(GLOB EOSTAB_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp src/*/*.cpp)
+list(FILTER EOSTAB_LIB_SOURCES EXCLUDE REGEX "/src/c_api/")  # eostab::ctrl
+add_library(eostab STATIC ${EOSTAB_LIB_SOURCES} "${EOSTAB_BUILD_INFO_CPP}")
+add_library(eostab::eostab ALIAS eostab)
+add_dependencies(eostab eostab_build_info)
+target_compile_options(eostab PRIVATE ${EOSTAB_WARNINGS})
+# nlohmann_json appears in public headers (sweep.hpp, io/output.hpp); toml++
+# and threads only inside the library.
+target_link_libraries(eostab PUBLIC eostab_core nlohmann_json::nlohmann_json
+                             PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
+
+# The installed program finds its data relative to itself (bin -> share/eostab),
+# so a prefix can be moved; see include/eostab/io/data_dir.hpp.
+set(EOSTAB_INSTALL_DATADIR "${CMAKE_INSTALL_DATADIR}/eostab")
+cmake_path(ABSOLUTE_PATH CMAKE_INSTALL_BINDIR BASE_DIRECTORY "/eostab-prefix" OUTPUT_VARIABLE _eostab_bin)
+cmake_path(ABSOLUTE_PATH EOSTAB_INSTALL_DATADIR BASE_DIRECTORY "/eostab-prefix" OUTPUT_VARIABLE _eostab_data)
+cmake_path(RELATIVE_PATH _eostab_data BASE_DIRECTORY "${_eostab_bin}" OUTPUT_VARIABLE EOSTAB_BIN_TO_DATA_DIR)
+set_source_files_properties(src/io/data_dir.cpp PROPERTIES
+                            COMPILE_DEFINITIONS "EOSTAB_BIN_TO_DATA_DIR=\"${EOSTAB_BIN_TO_DATA_DIR}\"")
+
+if(EOSTAB_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+  file(GLOB EOSTAB_APP_SOURCES CONFIGURE_DEPENDS app/*.cpp)
+  add_executable(eostab_cli ${EOSTAB_APP_SOURCES})
+  set_target_properties(eostab_cli PROPERTIES OUTPUT_NAME eostab)
+  target_compile_options(eostab_cli PRIVATE ${EOSTAB_WARNINGS})
+  target_link_libraries(eostab_cli PRIVATE eostab CLI11::CLI11)
+  # The build tree's program finds the scenarios of this source tree through
+  # a locator next to it (kDataDirLocator); it is never installed.
+  file(GENERATE OUTPUT "$<TARGET_FILE_DIR:eostab_cli>/eostab-data-dir.txt"
+       CONTENT "${CMAKE_CURRENT_SOURCE_DIR}\n")
+endif()
 
 if(EOSTAB_BUILD_TESTS)
+  if(NOT EOSTAB_BUILD_CLI)
+    message(FATAL_ERROR "EOSTAB_BUILD_TESTS needs EOSTAB_BUILD_CLI=ON (the suite runs the eostab program)")
+  endif()
   enable_testing()
   add_subdirectory(tests)
 endif()
@@ -59,4 +149,8 @@ if(EOSTAB_BUILD_BENCH)
 endif()
 if(EOSTAB_FUZZ)
   add_subdirectory(fuzz)
+endif()
+
+if(EOSTAB_INSTALL)
+  include(cmake/eostab-install.cmake)
 endif()

@@ -34,7 +34,7 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 # Every test traps, except the four whose subject is the non-finite path
 # itself: they feed NaN parameters to validation, show that std::pow(-8, 1/3)
 # is NaN, or drive the laws with errors so large that intermediate terms
-# overflow, and check that step() drops the result (DESIGN.md habit 6). For
+# overflow, and check that step() drops the result (never NaN out of step()). For
 # them FE_INVALID is the expected path, not a fault. A new test of that kind
 # goes on this list, with its reason.
 nonfinite_tests="CApi.EachInvalidParameterHasItsOwnCode:SignCorrectPowers.NegativeInputsKeepTheSign"

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "eostab/io/data_dir.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/sim/scenario.hpp"
 
@@ -24,8 +25,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// The scenarios of this eostab, found from the program's own location
+/// (installed: <prefix>/share/eostab/scenarios; build tree: the source tree's).
+std::string default_scenario_dir() {
+  const fs::path data = data_dir_for_executable(current_executable());
+  return data.empty() ? std::string() : (data / "scenarios").string();
+}
+
 struct PaperCliOptions {
-  std::string scenarios{EOSTAB_SOURCE_DIR "/scenarios"};
+  std::string scenarios{default_scenario_dir()};
   std::string out{"paper-results"};
   std::vector<std::string> sets;
   unsigned jobs{0};
@@ -35,6 +43,10 @@ struct PaperCliOptions {
 /// validates paper.toml and every scenario it names (with the overrides)
 /// before it writes anything.
 void preflight_scenarios(const PaperCliOptions& o) {
+  if (o.scenarios.empty())
+    throw ScenarioError("--scenarios", 0, 0, "",
+                        std::string("no scenario folder found next to this program (looked for ") + kDataDirLocator +
+                            " and " + installed_data_dir_from_bin() + "/scenarios beside it): give --scenarios DIR");
   std::error_code ec;
   if (!fs::is_directory(o.scenarios, ec))
     throw ScenarioError(o.scenarios, 0, 0, "",

@@ -8,14 +8,15 @@
 #include <CLI/CLI.hpp>
 
 #include "common.hpp"
+#include "eostab/version.hpp"
 
 int main(int argc, char** argv) {
   using namespace eostab::cli;
-  CLI::App app{"eostab " EOSTAB_VERSION
-               ": gimbal line-of-sight stabilization control. Simulates a DC torque-motor pitch axis "
-               "under the controllers of a scenario file (TOML) and measures how well each one tracks.",
+  CLI::App app{std::string("eostab ") + eostab::version() +
+                   ": gimbal line-of-sight stabilization control. Simulates a DC torque-motor pitch axis "
+                   "under the controllers of a scenario file (TOML) and measures how well each one tracks.",
                "eostab"};
-  app.set_version_flag("--version", "eostab " EOSTAB_VERSION);
+  app.set_version_flag("--version", eostab::version_line(), "print the version and the git commit, then exit");
   app.require_subcommand(1);
   app.fallthrough(false);
   app.footer(

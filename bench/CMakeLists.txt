@@ -3,5 +3,6 @@ foreach(src ${EOSTAB_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_compile_options(${name} PRIVATE ${EOSTAB_WARNINGS})
-  target_link_libraries(${name} PRIVATE eostab benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE eostab eostab_ctrl benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE EOSTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # the shipped scenarios
 endforeach()

@@ -82,21 +82,20 @@ if(EOSTAB_REPLAY_RECORDER)
   set(_recorder "${EOSTAB_REPLAY_RECORDER}")
   set(_recorder_dep "${EOSTAB_REPLAY_RECORDER}")
 else()
-  # Build the recorder for the host from the top-level project (host compiler,
-  # no toolchain file): target eostab_record_replay of tests/firmware.cmake.
+  # Build the recorder for the host (host compiler, no toolchain file) from
+  # firmware/tools, which adds eostab's libraries as a subproject.
   include(ExternalProject)
   set(_host_bin "${CMAKE_CURRENT_BINARY_DIR}/host-tools")
   ExternalProject_Add(eostab_host_tools
-    SOURCE_DIR "${EOSTAB_ROOT}"
+    SOURCE_DIR "${EOSTAB_ROOT}/firmware/tools"
     BINARY_DIR "${_host_bin}"
     CMAKE_ARGS -DCMAKE_BUILD_TYPE=Release -DCMAKE_TOOLCHAIN_FILE=
                -DCMAKE_C_COMPILER=${EOSTAB_HOST_CC} -DCMAKE_CXX_COMPILER=${EOSTAB_HOST_CXX}
-               -DEOSTAB_BUILD_TESTS=ON -DEOSTAB_BUILD_BENCH=OFF
     BUILD_COMMAND ${CMAKE_COMMAND} --build "${_host_bin}" --target eostab_record_replay
     INSTALL_COMMAND ""
     BUILD_ALWAYS ON
-    BUILD_BYPRODUCTS "${_host_bin}/firmware-tools/eostab_record_replay")
-  set(_recorder "${_host_bin}/firmware-tools/eostab_record_replay")
+    BUILD_BYPRODUCTS "${_host_bin}/eostab_record_replay")
+  set(_recorder "${_host_bin}/eostab_record_replay")
   set(_recorder_dep eostab_host_tools "${_recorder}")
 endif()
 

@@ -3,11 +3,20 @@ include(GoogleTest)
 file(GLOB EOSTAB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(eostab_tests ${EOSTAB_TEST_SOURCES})
 target_compile_options(eostab_tests PRIVATE ${EOSTAB_WARNINGS})
-target_link_libraries(eostab_tests PRIVATE eostab GTest::gtest GTest::gtest_main)
+target_link_libraries(eostab_tests PRIVATE eostab eostab_ctrl GTest::gtest GTest::gtest_main)
+# Test-only paths into the source tree (the library and program have none).
 target_compile_definitions(eostab_tests PRIVATE
   EOSTAB_CLI_PATH="$<TARGET_FILE:eostab_cli>"
-  EOSTAB_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+  EOSTAB_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
+  EOSTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  EOSTAB_TEST_PROJECT_VERSION="${PROJECT_VERSION}"
+  EOSTAB_TEST_GIT="${GIT_EXECUTABLE}")
 add_dependencies(eostab_tests eostab_cli)
 gtest_discover_tests(eostab_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# The git commit of --version: tarball, vendored, clean, dirty, given.
+add_test(NAME build_info_script
+         COMMAND ${CMAKE_COMMAND} "-DSCRIPT=${PROJECT_SOURCE_DIR}/cmake/eostab-build-info.cmake"
+                 "-DGIT=${GIT_EXECUTABLE}" "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/build-info-check"
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/check_build_info.cmake")
 include(${CMAKE_CURRENT_SOURCE_DIR}/firmware.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)

@@ -61,13 +61,13 @@ struct CliResult {
   std::string err;
 };
 
-/// Runs EOSTAB_CLI_PATH with `args` in `cwd`; stdout and stderr go to files
+/// Runs the program `exe` with `args` in `cwd`; stdout and stderr go to files
 /// outside `cwd` so they do not disturb snapshots of it.
-inline CliResult run_cli(const fs::path& cwd, const std::vector<std::string>& args) {
+inline CliResult run_program(const fs::path& exe, const fs::path& cwd, const std::vector<std::string>& args) {
   const TempDir capture;
   const std::string out_path = (capture / "stdout").string();
   const std::string err_path = (capture / "stderr").string();
-  std::vector<std::string> argv_s{EOSTAB_CLI_PATH};
+  std::vector<std::string> argv_s{exe.string()};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : argv_s) argv.push_back(a.data());
@@ -92,6 +92,11 @@ inline CliResult run_cli(const fs::path& cwd, const std::vector<std::string>& ar
   r.out = read_text(out_path);
   r.err = read_text(err_path);
   return r;
+}
+
+/// Runs EOSTAB_CLI_PATH (the built `eostab`) with `args` in `cwd`.
+inline CliResult run_cli(const fs::path& cwd, const std::vector<std::string>& args) {
+  return run_program(EOSTAB_CLI_PATH, cwd, args);
 }
 
 /// Every entry below `root`: relative path -> "dir", or the file's bytes and mtime.

@@ -9,7 +9,7 @@ add_subdirectory(${PROJECT_SOURCE_DIR}/firmware/tools ${CMAKE_BINARY_DIR}/firmwa
 
 add_executable(eostab_no_alloc_tests ${CMAKE_CURRENT_SOURCE_DIR}/test_no_alloc.cpp)
 target_compile_options(eostab_no_alloc_tests PRIVATE ${EOSTAB_WARNINGS})
-target_link_libraries(eostab_no_alloc_tests PRIVATE eostab GTest::gtest GTest::gtest_main)
+target_link_libraries(eostab_no_alloc_tests PRIVATE eostab eostab_ctrl GTest::gtest GTest::gtest_main)
 if(NOT EOSTAB_SANITIZE)
   # Interposing malloc clashes with the sanitizers' own allocator.
   target_compile_definitions(eostab_no_alloc_tests PRIVATE EOSTAB_COUNT_MALLOC=1)

@@ -16,6 +16,7 @@
 #include "eostab/io/plot.hpp"
 #include "eostab/io/schema.hpp"
 #include "eostab/sim/scenario.hpp"
+#include "eostab/version.hpp"
 
 namespace {
 
@@ -99,10 +100,12 @@ nlohmann::json without_source(nlohmann::json j) {
 }
 
 TEST(CliVersion, PrintsTheProjectVersion) {
+  // The commit part is checked against git in test_package.cpp.
   const TempDir dir;
   const CliResult r = run_cli(dir.path(), {"--version"});
   EXPECT_EQ(r.status, 0);
-  EXPECT_EQ(r.out, std::string("eostab ") + EOSTAB_VERSION + "\n");
+  EXPECT_EQ(r.out, eostab::version_line() + "\n");
+  EXPECT_EQ(r.out.rfind(std::string("eostab ") + EOSTAB_TEST_PROJECT_VERSION + " (git ", 0), 0u) << r.out;
 }
 
 TEST(CliHelp, EverySubcommandHasHelpWithAnExample) {

@@ -15,7 +15,7 @@ template <class T>
 }
 
 /// |x|^r for r > 0. Never NaN for finite x: the base is made non-negative first.
-/// Used for the even-numerator powers e^(g/h-1) and ė^(p/q-1) (NOTES.md, traps).
+/// Used for the even-numerator powers e^(g/h-1) and ė^(p/q-1) (docs/reproduction.md, "where it slips").
 template <class T>
 [[nodiscard]] inline T abs_pow(T x, T r) noexcept {
   const T ax = std::fabs(x);
@@ -24,7 +24,7 @@ template <class T>
 
 /// sig(x)^r = sign(x)·|x|^r, the real odd root of x^r for r = (odd)/(odd).
 /// std::pow of a negative base with a fractional exponent returns NaN; this
-/// keeps the sign instead (NOTES.md, "Errata and traps").
+/// keeps the sign instead (docs/reproduction.md, "where it slips").
 template <class T>
 [[nodiscard]] inline T sig_pow(T x, T r) noexcept {
   return sign(x) * abs_pow(x, r);

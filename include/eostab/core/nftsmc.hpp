@@ -96,7 +96,7 @@ template <class T>
 }
 
 /// σ(D̂) = 0 when D̂ = 0, else 1   (eq. 10), realised as |D̂| > threshold
-/// (NOTES.md item 6: a literal D̂ != 0 is almost always true in floating point).
+/// (docs/reproduction.md, open item 6: a literal D̂ != 0 is almost always true in floating point).
 template <class T>
 [[nodiscard]] constexpr T sigma_of(T d_hat, T threshold) noexcept {
   return (d_hat > threshold || d_hat < -threshold) ? T(1) : T(0);

@@ -1,5 +1,5 @@
 // eostab core: traditional sliding-mode control with a linear surface, the
-// paper's unnamed "traditional sliding mode control" baseline (NOTES.md item 2).
+// paper's unnamed "traditional sliding mode control" baseline (docs/reproduction.md, open item 2).
 //
 //   s = c e + ė                                                  (linear surface)
 //   U = (1/b)( -c ė + ẍd - a x2 - D̂ - K sw(s) - λ s )            (equivalent + reaching)
