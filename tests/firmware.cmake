@@ -5,7 +5,7 @@
 #    malloc/calloc/realloc/free interposers switched on, so that C-level heap
 #    use is counted too (the same file is also part of eostab_tests, where it
 #    counts operator new/delete only).
-add_subdirectory(${PROJECT_SOURCE_DIR}/firmware/tools ${CMAKE_BINARY_DIR}/firmware-tools)
+add_subdirectory(${PROJECT_SOURCE_DIR}/firmware/tools ${PROJECT_BINARY_DIR}/firmware-tools)
 
 add_executable(eostab_no_alloc_tests ${CMAKE_CURRENT_SOURCE_DIR}/test_no_alloc.cpp)
 target_compile_options(eostab_no_alloc_tests PRIVATE ${EOSTAB_WARNINGS})
