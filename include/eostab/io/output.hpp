@@ -9,14 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "eostab/analysis/run.hpp"
+#include "eostab/io/transaction.hpp"
 
 namespace eostab {
-
-/// An output problem (path is a file, cannot create, cannot write).
-class OutputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 /// Throws OutputError if `dir` exists and is not a directory, or if it cannot
 /// be created when it does not exist; does not create anything.

@@ -1,0 +1,511 @@
+// The one door out (eostab/io/transaction.hpp).
+#include "eostab/io/transaction.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <climits>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+namespace eostab::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string why(int err) { return std::strerror(err); }
+
+bool lstat_of(const std::string& p, struct stat& st) { return ::lstat(p.c_str(), &st) == 0; }
+
+/// fsync() of a folder, so that the names renamed into it are on disk.
+void sync_dir(const std::string& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  (void)::fsync(fd);
+  ::close(fd);
+}
+
+std::uint64_t fnv1a(std::string_view s) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+std::atomic<unsigned> g_sequence{0};
+
+/// The folder components of "a/b/c.png": "a", "a/b".
+std::vector<std::string> folder_prefixes(const std::string& rel) {
+  std::vector<std::string> out;
+  for (std::size_t p = rel.find('/'); p != std::string::npos; p = rel.find('/', p + 1)) out.push_back(rel.substr(0, p));
+  return out;
+}
+
+}  // namespace
+
+// ---- OutputFile ---------------------------------------------------------------
+
+OutputFile::OutputFile(std::string path, std::string shown_name) : path_(std::move(path)), shown_(std::move(shown_name)) {
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd_ < 0) fail("cannot create the file", errno);
+  buffer_.reserve(kOutputBufferBytes);
+}
+
+OutputFile::~OutputFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void OutputFile::fail(const char* what, int err) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  buffer_.clear();
+  throw OutputError(shown_ + ": " + what + ": " + why(err));
+}
+
+void OutputFile::flush_buffer() {
+  std::size_t off = 0;
+  while (off < buffer_.size()) {
+    const ssize_t r = ::write(fd_, buffer_.data() + off, buffer_.size() - off);
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      fail("write failed", errno);
+    }
+    off += static_cast<std::size_t>(r);
+  }
+  buffer_.clear();
+}
+
+void OutputFile::write(std::string_view data) {
+  if (fd_ < 0) throw OutputError(shown_ + ": write after close");
+  bytes_ += data.size();
+  if (buffer_.size() + data.size() > kOutputBufferBytes) flush_buffer();
+  if (data.size() >= kOutputBufferBytes) {
+    std::size_t off = 0;
+    while (off < data.size()) {
+      const ssize_t r = ::write(fd_, data.data() + off, data.size() - off);
+      if (r < 0) {
+        if (errno == EINTR) continue;
+        fail("write failed", errno);
+      }
+      off += static_cast<std::size_t>(r);
+    }
+    return;
+  }
+  buffer_.append(data);
+}
+
+void OutputFile::close() {
+  if (fd_ < 0) return;
+  flush_buffer();
+  if (::fsync(fd_) != 0) fail("write failed (fsync)", errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) {
+    const int err = errno;
+    throw OutputError(shown_ + ": write failed (close): " + why(err));
+  }
+}
+
+// ---- OutputLock ---------------------------------------------------------------
+
+OutputLock::OutputLock(std::string lock_path, std::string shown_target) : path_(std::move(lock_path)) {
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
+    if (fd < 0)
+      throw OutputError(shown_target + ": cannot create the lock file " + path_ + " (" + why(errno) + ")");
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      if (err == EWOULDBLOCK) {
+        char buf[32] = {};
+        const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+        ::close(fd);
+        std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+        while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+        if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos) pid = "unknown";
+        throw OutputError(shown_target + ": another eostab (pid " + pid +
+                          ") is writing into this folder (lock file " + path_ +
+                          "); wait for it to finish or choose another --out");
+      }
+      ::close(fd);
+      throw OutputError(shown_target + ": cannot lock " + path_ + " (" + why(err) + ")");
+    }
+    // The lock file may have been removed (and re-created) by the holder that
+    // released it between our open() and flock(): then we hold a lock on a
+    // file nobody else sees. Retry on the file that is there now.
+    struct stat mine {};
+    struct stat there {};
+    if (::fstat(fd, &mine) == 0 && ::stat(path_.c_str(), &there) == 0 && mine.st_dev == there.st_dev &&
+        mine.st_ino == there.st_ino) {
+      const std::string pid = std::to_string(::getpid()) + "\n";
+      if (::ftruncate(fd, 0) == 0) (void)::pwrite(fd, pid.data(), pid.size(), 0);
+      fd_ = fd;
+      return;
+    }
+    ::close(fd);
+  }
+  throw OutputError(shown_target + ": cannot lock " + path_ + " (it keeps being replaced)");
+}
+
+OutputLock::~OutputLock() {
+  if (fd_ < 0) return;
+  // Remove the file while holding the lock: a waiter that opened it retries
+  // (see the check in the constructor).
+  (void)::unlink(path_.c_str());
+  ::close(fd_);
+}
+
+// ---- OutputTransaction -----------------------------------------------------------
+
+OutputTransaction::OutputTransaction(const std::string& target_dir) : given_(target_dir) {
+  if (given_.empty()) throw OutputError("the output path is empty (expected a folder)");
+  std::error_code ec;
+  fs::path abs = fs::absolute(fs::path(given_), ec);
+  if (ec) throw OutputError(given_ + ": " + ec.message());
+  std::string abs_text = abs.lexically_normal().string();
+  while (abs_text.size() > 1 && abs_text.back() == '/') abs_text.pop_back();
+
+  // The target: a folder or nothing; its first existing ancestor: a writable folder.
+  struct stat st {};
+  if (::stat(abs_text.c_str(), &st) == 0) {
+    if (!S_ISDIR(st.st_mode)) throw OutputError(given_ + ": output path exists and is not a directory");
+    target_existed_ = true;
+  }
+  fs::path existing = abs_text;
+  while (::stat(existing.c_str(), &st) != 0) {
+    const fs::path up = existing.parent_path();
+    if (up == existing) break;
+    existing = up;
+  }
+  if (!S_ISDIR(st.st_mode)) throw OutputError(given_ + ": " + existing.string() + " is not a directory");
+  if (::access(existing.c_str(), W_OK | X_OK) != 0)
+    throw OutputError(given_ + ": " + existing.string() + " is not writable (" + why(errno) + ")");
+
+  for (const fs::path& part : fs::path(abs_text))
+    if (part.string().size() > NAME_MAX)
+      throw OutputError(given_ + ": cannot create the output folder (" + why(ENAMETOOLONG) + ")");
+  const fs::path resolved = fs::weakly_canonical(fs::path(abs_text), ec);
+  if (ec) throw OutputError(given_ + ": cannot create the output folder (" + ec.message() + ")");
+  target_ = resolved.string();
+  while (target_.size() > 1 && target_.back() == '/') target_.pop_back();
+  const fs::path target_path(target_);
+  const std::string name = target_path.filename().string();
+  const std::string parent = target_path.parent_path().string();
+  if (target_.size() + 2 * NAME_MAX + 2 > PATH_MAX)
+    throw OutputError(given_ + ": cannot create the output folder (" + why(ENAMETOOLONG) + ")");
+
+  // Stage beside the target, or inside it when rename() could not cross into it.
+  bool inside = name.empty() || target_ == "/";
+  if (!inside && target_existed_) {
+    struct stat pst {};
+    struct stat tst {};
+    if (::stat(parent.c_str(), &pst) == 0 && ::stat(target_.c_str(), &tst) == 0 && pst.st_dev != tst.st_dev)
+      inside = true;
+  }
+  std::string stage_dir;
+  std::string base;
+  if (inside) {
+    stage_dir = target_;
+    base = ".eostab";
+  } else {
+    stage_dir = parent;
+    base = "." + name;
+    if (base.size() + 32 > NAME_MAX) {
+      char hex[24];
+      std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(fnv1a(name)));
+      base = std::string(".eostab-") + hex;
+    }
+  }
+
+  // Missing ancestors of the staging folder, top-down (removed again on failure).
+  {
+    std::vector<std::string> missing;
+    for (fs::path p = stage_dir; ::stat(p.c_str(), &st) != 0; p = p.parent_path()) {
+      missing.push_back(p.string());
+      if (p.parent_path() == p) break;
+    }
+    for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+      if (::mkdir(it->c_str(), 0777) != 0 && errno != EEXIST) {
+        const int err = errno;
+        cleanup();
+        throw OutputError(given_ + ": cannot create the output folder " + *it + " (" + why(err) + ")");
+      }
+      created_ancestors_.push_back(*it);
+    }
+  }
+  try {
+    lock_ = std::make_unique<OutputLock>(stage_dir + "/" + base + ".lock", given_);
+  } catch (...) {
+    cleanup();
+    throw;
+  }
+  // We hold the lock: any staging folder of this target is a dead writer's.
+  {
+    const std::string prefix = base + ".tmp-";
+    for (const fs::directory_entry& e : fs::directory_iterator(stage_dir, ec)) {
+      const std::string fname = e.path().filename().string();
+      if (fname.rfind(prefix, 0) == 0) fs::remove_all(e.path(), ec);
+    }
+  }
+  staging_ = stage_dir + "/" + base + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(g_sequence++);
+  if (::mkdir(staging_.c_str(), 0777) != 0) {
+    const int err = errno;
+    staging_.clear();
+    cleanup();
+    throw OutputError(given_ + ": cannot create the temporary folder beside it (" + why(err) + ")");
+  }
+}
+
+OutputTransaction::~OutputTransaction() { cleanup(); }
+
+void OutputTransaction::cleanup() noexcept {
+  streams_.clear();  // closes the descriptors without checks: the files are discarded
+  std::error_code ec;
+  if (!staging_.empty()) fs::remove_all(staging_, ec);
+  staging_.clear();
+  lock_.reset();
+  if (!committed_) {
+    for (auto it = created_ancestors_.rbegin(); it != created_ancestors_.rend(); ++it) ::rmdir(it->c_str());
+  }
+  created_ancestors_.clear();
+}
+
+std::string OutputTransaction::shown(const std::string& rel) const {
+  if (rel.empty()) return given_;
+  return given_ + (given_.back() == '/' ? "" : "/") + rel;
+}
+
+std::optional<std::uint64_t> OutputTransaction::free_bytes() const {
+  return free_bytes_at(staging_.empty() ? target_ : staging_);
+}
+
+std::string OutputTransaction::stage(const std::string& rel) {
+  const auto bad = [&](const std::string& what) -> std::string {
+    throw std::logic_error("OutputTransaction: output name \"" + rel + "\" " + what);
+  };
+  if (rel.empty() || rel.front() == '/') bad("must be a relative path");
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t slash = rel.find('/', start);
+    const std::string part = rel.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+    if (part.empty() || part == "." || part == "..") bad("has an empty, . or .. component");
+    if (part.size() > NAME_MAX)
+      throw OutputError(shown(rel) + ": cannot create the file: " + why(ENAMETOOLONG));
+    if (slash == std::string::npos) break;
+    start = slash + 1;
+  }
+  if (rel.find('\0') != std::string::npos) bad("contains a NUL byte");
+  const std::lock_guard<std::mutex> lk(mu_);
+  if (committed_ || staging_.empty()) throw std::logic_error("OutputTransaction: a file added after commit()");
+  if (files_.count(rel)) bad("was added twice");
+  for (const std::string& f : files_) {
+    if (f.rfind(rel + "/", 0) == 0 || rel.rfind(f + "/", 0) == 0) bad("clashes with \"" + f + "\"");
+  }
+  for (const std::string& folder : folder_prefixes(rel)) {
+    const std::string p = staging_ + "/" + folder;
+    if (::mkdir(p.c_str(), 0777) != 0 && errno != EEXIST) {
+      const int err = errno;
+      throw OutputError(shown(folder) + ": cannot create the folder: " + why(err));
+    }
+  }
+  files_.insert(rel);
+  return staging_ + "/" + rel;
+}
+
+void OutputTransaction::write_file(const std::string& rel, std::string_view content) {
+  OutputFile f(stage(rel), shown(rel));
+  f.write(content);
+  f.close();
+}
+
+OutputFile& OutputTransaction::open_file(const std::string& rel) {
+  const std::string path = stage(rel);
+  const std::lock_guard<std::mutex> lk(mu_);
+  return streams_.emplace_back(path, shown(rel));
+}
+
+std::string OutputTransaction::staging_path(const std::string& rel) { return stage(rel); }
+
+std::vector<std::string> OutputTransaction::files() const {
+  const std::lock_guard<std::mutex> lk(mu_);
+  return {files_.begin(), files_.end()};
+}
+
+void OutputTransaction::commit() {
+  const std::lock_guard<std::mutex> lk(mu_);
+  if (committed_) return;
+  if (staging_.empty()) throw std::logic_error("OutputTransaction: commit() after a failure");
+  for (OutputFile& f : streams_) f.close();
+  // Every staged file is there, and on disk (files written by other programs
+  // were not fsynced by us).
+  std::set<std::string> folders{""};
+  for (const std::string& rel : files_) {
+    const std::string p = staging_ + "/" + rel;
+    struct stat st {};
+    if (!lstat_of(p, st) || !S_ISREG(st.st_mode))
+      throw OutputError(shown(rel) + ": was not written (nothing was published)");
+    const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0 || ::fsync(fd) != 0) {
+      const int err = errno;
+      if (fd >= 0) ::close(fd);
+      throw OutputError(shown(rel) + ": write failed (fsync): " + why(err));
+    }
+    ::close(fd);
+    for (const std::string& f : folder_prefixes(rel)) folders.insert(f);
+  }
+  for (const std::string& f : folders) sync_dir(f.empty() ? staging_ : staging_ + "/" + f);
+
+  struct stat st {};
+  const bool exists_now = ::stat(target_.c_str(), &st) == 0;
+  if (!exists_now) {
+    if (::rename(staging_.c_str(), target_.c_str()) != 0)
+      throw OutputError(given_ + ": cannot publish the outputs (" + why(errno) + "); nothing was written");
+    staging_.clear();
+    sync_dir(fs::path(target_).parent_path().string());
+  } else {
+    if (!S_ISDIR(st.st_mode)) throw OutputError(given_ + ": output path exists and is not a directory");
+    publish_into_existing();
+  }
+  committed_ = true;
+  std::error_code ec;
+  if (!staging_.empty()) fs::remove_all(staging_, ec);  // the replaced files
+  staging_.clear();
+  lock_.reset();
+  created_ancestors_.clear();
+}
+
+void OutputTransaction::publish_into_existing() {
+  // 1. Everything that can be checked is checked before the first rename.
+  for (const std::string& rel : files_) {
+    for (const std::string& folder : folder_prefixes(rel)) {
+      struct stat st {};
+      if (lstat_of(target_ + "/" + folder, st) && !S_ISDIR(st.st_mode))
+        throw OutputError(shown(folder) + ": exists and is not a directory, so " + shown(rel) +
+                          " cannot be written; nothing was changed");
+    }
+    struct stat st {};
+    if (lstat_of(target_ + "/" + rel, st) && S_ISDIR(st.st_mode))
+      throw OutputError(shown(rel) + ": is a directory, so it cannot be replaced by a file; nothing was changed");
+  }
+  // 2. Move each old file aside and the new one in; undo everything on failure.
+  enum class Kind { kMkdir, kBackup, kPlace };
+  struct Step {
+    Kind kind;
+    std::string from, to;
+  };
+  std::vector<Step> done;
+  const std::string backup = staging_ + "/.eostab-previous";
+  std::set<std::string> touched{target_};
+  std::string failed_name;
+  int err = 0;
+  const auto attempt = [&]() -> bool {
+    if (::mkdir(backup.c_str(), 0700) != 0) {
+      err = errno;
+      failed_name = given_;
+      return false;
+    }
+    for (const std::string& rel : files_) {
+      failed_name = shown(rel);
+      for (const std::string& folder : folder_prefixes(rel)) {
+        const std::string t = target_ + "/" + folder;
+        struct stat st {};
+        if (!lstat_of(t, st)) {
+          if (::mkdir(t.c_str(), 0777) != 0) {
+            err = errno;
+            return false;
+          }
+          done.push_back({Kind::kMkdir, t, ""});
+        }
+        touched.insert(t);
+        const std::string b = backup + "/" + folder;
+        if (!lstat_of(b, st) && ::mkdir(b.c_str(), 0700) != 0) {
+          err = errno;
+          return false;
+        }
+      }
+      const std::string dst = target_ + "/" + rel;
+      struct stat st {};
+      if (lstat_of(dst, st)) {
+        const std::string bak = backup + "/" + rel;
+        if (::rename(dst.c_str(), bak.c_str()) != 0) {
+          err = errno;
+          return false;
+        }
+        done.push_back({Kind::kBackup, dst, bak});
+      }
+      const std::string src = staging_ + "/" + rel;
+      if (::rename(src.c_str(), dst.c_str()) != 0) {
+        err = errno;
+        return false;
+      }
+      done.push_back({Kind::kPlace, src, dst});
+    }
+    return true;
+  };
+  if (!attempt()) {
+    std::string undo_failed;
+    for (auto it = done.rbegin(); it != done.rend(); ++it) {
+      bool ok = true;
+      switch (it->kind) {
+        case Kind::kPlace: ok = ::rename(it->to.c_str(), it->from.c_str()) == 0; break;
+        case Kind::kBackup: ok = ::rename(it->to.c_str(), it->from.c_str()) == 0; break;
+        case Kind::kMkdir: ok = ::rmdir(it->from.c_str()) == 0; break;
+      }
+      if (!ok && undo_failed.empty()) undo_failed = it->from;
+    }
+    for (const std::string& d : touched) sync_dir(d);
+    throw OutputError(failed_name + ": cannot publish (" + why(err) + "); " +
+                      (undo_failed.empty() ? "the previous contents of " + given_ + " are restored"
+                                           : "restoring " + undo_failed + " failed too"));
+  }
+  for (const std::string& d : touched) sync_dir(d);
+}
+
+// ---- standard output -------------------------------------------------------------
+
+void write_stdout(std::string_view text) {
+  if (std::fflush(stdout) != 0) throw OutputError("standard output: write failed: " + why(errno));
+  std::size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t r = ::write(STDOUT_FILENO, text.data() + off, text.size() - off);
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      throw OutputError("standard output: write failed: " + why(errno));
+    }
+    off += static_cast<std::size_t>(r);
+  }
+}
+
+void finish_stdout() {
+  errno = 0;
+  if (std::fflush(stdout) != 0 || std::ferror(stdout) != 0) {
+    const int err = errno;
+    std::clearerr(stdout);
+    throw OutputError("standard output: write failed" + (err != 0 ? ": " + why(err) : std::string()));
+  }
+  struct stat st {};
+  if (::fstat(STDOUT_FILENO, &st) == 0 && S_ISREG(st.st_mode) && ::fsync(STDOUT_FILENO) != 0)
+    throw OutputError("standard output: write failed (fsync): " + why(errno));
+}
+
+std::optional<std::uint64_t> free_bytes_at(const std::string& path) {
+  fs::path p = path.empty() ? fs::path(".") : fs::path(path);
+  struct statvfs vs {};
+  for (;;) {
+    if (::statvfs(p.c_str(), &vs) == 0)
+      return static_cast<std::uint64_t>(vs.f_bavail) * static_cast<std::uint64_t>(vs.f_frsize);
+    const fs::path up = p.parent_path();
+    if (up == p || up.empty()) return std::nullopt;
+    p = up;
+  }
+}
+
+}  // namespace eostab::io
