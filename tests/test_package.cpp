@@ -25,9 +25,15 @@ namespace fs = std::filesystem;
 using eostab::testing::CliResult;
 using eostab::testing::lines_of;
 using eostab::testing::read_text;
-using eostab::testing::run_program;
 using eostab::testing::TempDir;
 using eostab::testing::write_text;
+
+/// Runs the program `exe` (a copy of the built eostab) with `args` in `cwd`.
+CliResult run_program(const fs::path& exe, const fs::path& cwd, const std::vector<std::string>& args) {
+  eostab::testing::CliOptions opt;
+  opt.program = exe.string();
+  return eostab::testing::run_cli(cwd, args, opt);
+}
 
 const fs::path kSource = fs::canonical(EOSTAB_SOURCE_DIR);
 constexpr const char* kPaperTitle =
