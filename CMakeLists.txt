@@ -107,10 +107,12 @@ add_library(eostab STATIC ${EOSTAB_LIB_SOURCES} "${EOSTAB_BUILD_INFO_CPP}")
 add_library(eostab::eostab ALIAS eostab)
 add_dependencies(eostab eostab_build_info)
 target_compile_options(eostab PRIVATE ${EOSTAB_WARNINGS})
-# nlohmann_json appears in public headers (sweep.hpp, io/output.hpp); toml++
-# and threads only inside the library.
-target_link_libraries(eostab PUBLIC eostab_core nlohmann_json::nlohmann_json
-                             PRIVATE tomlplusplus::tomlplusplus Threads::Threads)
+# nlohmann_json and toml++ appear in public headers (analysis/sweep.hpp,
+# io/output.hpp, io/parse.hpp), so their include folders and toml++'s
+# definitions (TOML_HEADER_ONLY=0 for Debian's shared build) reach consumers;
+# threads only inside the library.
+target_link_libraries(eostab PUBLIC eostab_core nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus
+                             PRIVATE Threads::Threads)
 
 # The installed program finds its data relative to itself (bin -> share/eostab),
 # so a prefix can be moved; see include/eostab/io/data_dir.hpp.
