@@ -20,3 +20,8 @@ add_test(NAME build_info_script
                  -P "${CMAKE_CURRENT_SOURCE_DIR}/check_build_info.cmake")
 include(${CMAKE_CURRENT_SOURCE_DIR}/firmware.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)
+# GCC 12 reports a false -Wmaybe-uninitialized inside <regex>'s std::function
+# when optimising with the sanitizers (RelWithDebInfo + ASan): not our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(test_package.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+endif()
