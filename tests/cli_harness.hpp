@@ -73,6 +73,7 @@ struct CliOptions {
   std::vector<std::pair<std::string, std::string>> env;  ///< set in the child ("" value: unset)
   std::string stdout_path;        ///< stdout goes to this file instead of being captured
   unsigned long long address_space_bytes{0};  ///< RLIMIT_AS of the child, 0 = unchanged
+  std::string program;  ///< the binary to run instead of EOSTAB_CLI_PATH (e.g. a copy of it)
 };
 
 /// A started child: wait_cli() collects it.
@@ -90,7 +91,7 @@ inline CliChild start_cli(const fs::path& cwd, const std::vector<std::string>& a
   c.capture = std::make_shared<TempDir>();
   c.out_path = opt.stdout_path.empty() ? (*c.capture / "stdout").string() : opt.stdout_path;
   c.err_path = (*c.capture / "stderr").string();
-  std::vector<std::string> argv_s{EOSTAB_CLI_PATH};
+  std::vector<std::string> argv_s{opt.program.empty() ? std::string(EOSTAB_CLI_PATH) : opt.program};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : argv_s) argv.push_back(a.data());
