@@ -8,8 +8,10 @@
 #include <vector>
 
 #include "common.hpp"
+#include "eostab/io/limits.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/plot.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -59,8 +61,7 @@ std::string metrics_table(const ScenarioRun& run) {
     rows.push_back({r.result.controller, fixed(m.rise_time_s, 3), fixed(m.settling_time_s, 3),
                     fixed(m.overshoot_pct, 2), fixed(m.convergence_time_s, 3), general(m.iae, 4),
                     sci(m.rms_error_rad, 2), sci(m.max_abs_error_rad, 2), sci(m.max_observer_error, 2),
-                    general(m.chattering_V_per_s, 4), general(m.control_rms_V, 4),
-                    r.result.diverged ? "DIVERGED at " + general(r.result.diverged_time_s, 6) + " s" : "ok"});
+                    general(m.chattering_V_per_s, 4), general(m.control_rms_V, 4), status_text(r)});
   }
   std::string out = "scenario " + scenario_summary(sc) + "\n";
   out += "rise 10-90 %, settling band " + general(sc.metrics.settling_band * 100.0, 4) +
@@ -75,28 +76,50 @@ std::string metrics_table(const ScenarioRun& run) {
   return out + render_table(header, rows);
 }
 
+/// Points kept per trace for the overlay figures (what write_figure draws).
+constexpr std::size_t kFigurePoints = 4000;
+
 int compare_command(const CompareOptions& o) {
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
+  std::unique_ptr<io::OutputTransaction> out;
   if (!o.out.empty()) {
-    preflight_output(o.out);
+    out = std::make_unique<io::OutputTransaction>(o.out);
     if (!have_gnuplot())
       throw OutputError(o.out +
                         ": the figures need gnuplot, which is not on the PATH "
                         "(apt-get install gnuplot-nox); nothing was written");
   }
-  const ScenarioRun run = run_with_progress(sc, o.jobs);
-  if (!o.out.empty()) {
-    write_run_outputs(run, o.out);
-    write_comparison_figures(run, o.out);
+  const unsigned threads = run_threads(o.jobs, sc.controllers.size());
+  io::check_estimate(estimate_run(sc, threads, out != nullptr, out ? 10 : 0), out.get());
+  // Traces are streamed to their CSVs and released as each controller ends;
+  // the figures keep a decimated copy of kFigurePoints samples.
+  std::vector<Trace> kept(sc.controllers.size());
+  ScenarioRunOptions ro;
+  ro.jobs = o.jobs;
+  ro.keep_traces = false;
+  ro.on_done = [&](ControllerRun& r) {
+    if (!out) return;
+    io::OutputFile& f = out->open_file(trace_file_name(r));
+    write_trace_csv(r.result.trace, f);
+    f.close();
+    for (std::size_t i = 0; i < sc.controllers.size(); ++i)
+      if (sc.controllers[i].name == r.result.controller) kept[i] = decimate(r.result.trace, kFigurePoints);
+  };
+  const ScenarioRun run = run_with_progress(sc, ro);
+  if (out) {
+    out->write_file("metrics.json", scenario_json(run).dump(2) + "\n");
+    ScenarioRun figures = run;
+    for (std::size_t i = 0; i < figures.runs.size(); ++i) figures.runs[i].result.trace = std::move(kept[i]);
+    add_comparison_figures(figures, *out, "", 0);  // already decimated
+    out->commit();
   }
   if (o.format == "json") {
-    std::printf("%s\n", scenario_json(run).dump(2).c_str());
+    io::write_stdout(scenario_json(run).dump(2) + "\n");
   } else {
-    std::printf("%s", metrics_table(run).c_str());
-    if (!o.out.empty())
-      std::printf("\nwrote %s/: metrics.json, <controller>.csv, figures (PNG + SVG)\n", o.out.c_str());
+    std::string text = metrics_table(run);
+    if (out) text += "\nwrote " + o.out + "/: metrics.json, <controller>.csv, figures (PNG + SVG)\n";
+    io::write_stdout(text);
   }
-  std::fflush(stdout);
   return report_divergence(run);
 }
 
@@ -124,7 +147,8 @@ static Command add_compare_command(CLI::App& root) {
       "  eostab compare scenarios/step.toml\n"
       "  eostab compare scenarios/sine-disturbed.toml --set controller.i-nftsmc.k=2.5 --out results/sine\n"
       "  eostab compare scenarios/step.toml --format json | jq '.controllers[].settling_time_s'\n"
-      "Exit status: 0 ok, 2 bad input (nothing written), 3 a controller diverged.");
+      "Exit status: 0 ok, 2 bad input, output or limit (nothing written), 3 a controller diverged,\n"
+      "4 a run produced a non-finite value, 5 out of memory.");
   return {app, [o] { return compare_command(*o); }};
 }
 

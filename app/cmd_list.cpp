@@ -9,6 +9,7 @@
 
 #include "common.hpp"
 #include "eostab/io/schema.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -71,7 +72,7 @@ bool matches(const schema::Section& s, const std::string& want) {
 int list_command(const ListOptions& o) {
   if (o.markdown) {
     if (!o.sections.empty()) throw ScenarioError("list", 0, 0, "", "--markdown prints every section; drop SECTION");
-    std::fputs(schema::markdown().c_str(), stdout);
+    io::write_stdout(schema::markdown());
     return kExitOk;
   }
   std::vector<const schema::Section*> chosen;
@@ -102,7 +103,7 @@ int list_command(const ListOptions& o) {
     for (const schema::Section& s : schema::sections()) chosen.push_back(&s);
   }
   for (std::size_t i = 0; i < chosen.size(); ++i) out += (i ? "\n" : "") + schema::text_table(*chosen[i]);
-  std::fputs(out.c_str(), stdout);
+  io::write_stdout(out);
   return kExitOk;
 }
 

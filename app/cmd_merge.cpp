@@ -6,6 +6,7 @@
 
 #include "common.hpp"
 #include "eostab/analysis/sweep.hpp"
+#include "eostab/io/transaction.hpp"
 
 namespace eostab::cli {
 
@@ -21,8 +22,8 @@ int merge_command(const MergeOptions& o) {
   try {
     preflight_output(o.out);
     sweep::merge(o.dirs, o.out, !o.no_figures);
-    std::printf("merged %zu shard folders -> %s (summary: %s/summary.md)\n", o.dirs.size(), o.out.c_str(),
-                o.out.c_str());
+    io::write_stdout("merged " + std::to_string(o.dirs.size()) + " shard folders -> " + o.out + " (summary: " + o.out +
+                     "/summary.md)\n");
   } catch (const sweep::SweepError& e) {
     print_error(e.what());
     return kExitBadInput;
@@ -39,7 +40,8 @@ static Command add_merge_command(CLI::App& root) {
   app->add_option("--out", o->out, "output folder (default ./merged)")->type_name("DIR");
   app->add_flag("--no-figures", o->no_figures, "skip the histograms and envelope plots");
   app->footer(
-      "Checks that the folders hold the same sweep (same hash), are complete and cover every run once;\n"
+      "Checks that the folders hold the same sweep (same hash), are complete and cover every run once,\n"
+      "and every record's run index and seed;\n"
       "the merged results.jsonl is byte-identical to an unsharded run.\n"
       "Example:\n"
       "  eostab merge shards/* --out results/robustness\n"

@@ -3,10 +3,7 @@
 // bench data and simulation are measured by the same code.
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -14,7 +11,9 @@
 
 #include "common.hpp"
 #include "eostab/analysis/metrics.hpp"
+#include "eostab/io/input.hpp"
 #include "eostab/io/output.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -29,17 +28,6 @@ struct MetricsCmdOptions {
   double transient_s{5.0};
   std::string format{"table"};
 };
-
-std::string slurp(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw ScenarioError(path, 0, 0, "", "is a directory, expected a trace CSV");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path, 0, 0, "", "cannot open the file (missing or unreadable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 /// "auto": a step when the reference is constant after its first change.
 bool looks_like_step(const Trace& t) {
@@ -71,7 +59,7 @@ int metrics_command(const MetricsCmdOptions& o) {
     throw ScenarioError("--transient", 0, 0, "", "expected >= 0 [s] (got " + std::to_string(o.transient_s) + ")");
   // Read and validate every file before printing anything.
   std::vector<Trace> traces;
-  for (const std::string& f : o.traces) traces.push_back(trace_from_csv(slurp(f), f));
+  for (const std::string& f : o.traces) traces.push_back(trace_from_csv(io::read_input(f, io::kTraceCsv), f));
   nlohmann::json all = nlohmann::json::object();
   std::string table =
       "trace                          rise [s]  settling [s]  overshoot [%]  convergence [s]  IAE [rad*s]  RMS e [rad] "
@@ -90,6 +78,8 @@ int metrics_command(const MetricsCmdOptions& o) {
     j.erase("diverged");
     j.erase("diverged_time_s");
     j.erase("message");
+    j.erase("status");  // a recorded trace has no run status
+    j.erase("signal");
     all[o.traces[i]] = j;
     const Metrics& m = run.metrics;
     char line[400];
@@ -101,8 +91,9 @@ int metrics_command(const MetricsCmdOptions& o) {
         m.chattering_V_per_s);
     table += line;
   }
-  if (o.format == "json") std::printf("%s\n", all.dump(2).c_str());
-  else std::printf("%s", table.c_str());
+  // Checked: `eostab metrics ... --format json > full-disk/m.json` fails.
+  if (o.format == "json") io::write_stdout(all.dump(2) + "\n");
+  else io::write_stdout(table);
   return kExitOk;
 }
 

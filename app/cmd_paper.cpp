@@ -7,8 +7,11 @@
 #include <string>
 #include <vector>
 
+#include <algorithm>
+
 #include "common.hpp"
 #include "eostab/io/output.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
 #if __has_include("eostab/report/paper.hpp")
@@ -57,13 +60,14 @@ int paper_command(const PaperCliOptions& o) {
   bar->update(0.0);
   const PaperSummary summary = run_paper(po);
   bar->finish();
-  std::printf(
-      "%s\npaper: %d of %d claims held; wrote %s/ (metrics.json, report.md, figures/, one folder per scenario)\n",
-      claims_text_table(summary).c_str(), summary.held, summary.claims, o.out.c_str());
-  std::fflush(stdout);
+  io::write_stdout(claims_text_table(summary) + "\npaper: " + std::to_string(summary.held) + " of " +
+                   std::to_string(summary.claims) + " claims held; wrote " + o.out +
+                   "/ (metrics.json, report.md, figures/, one folder per scenario)\n");
   if (summary.any_diverged) {
-    print_error("a simulation of the paper's experiments diverged; see " + o.out + "/metrics.json");
-    return kExitDiverged;
+    int rc = kExitOk;
+    for (const ScenarioRun& run : summary.runs) rc = std::max(rc, report_divergence(run));
+    print_error("a simulation of the paper's experiments failed; see " + o.out + "/metrics.json");
+    return rc;
   }
   return kExitOk;
 #else
@@ -90,7 +94,8 @@ static Command add_paper_command(CLI::App& root) {
       "Examples:\n"
       "  eostab paper\n"
       "  eostab paper --out /tmp/paper --set controller.i-nftsmc.k=2.5\n"
-      "Exit status: 0 ok, 2 bad input (nothing written), 3 a simulation diverged.");
+      "Exit status: 0 ok, 2 bad input, output or limit (nothing written), 3 a simulation diverged,\n"
+      "4 a run produced a non-finite value, 5 out of memory.");
   return {app, [o] { return paper_command(*o); }};
 }
 

@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "common.hpp"
+#include "eostab/io/limits.hpp"
 #include "eostab/io/output.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -24,7 +26,10 @@ struct RunOptions {
 std::string summary_line(const ControllerRun& r, const Scenario& sc, const std::string& csv) {
   const Metrics& m = r.metrics;
   std::string line = r.result.controller + ":";
-  if (r.result.diverged) {
+  if (r.result.status == RunStatus::kNonFinite) {
+    line += " NON-FINITE " + r.result.signal + " at t = " + general(r.result.diverged_time_s, 6) +
+            " s (trace kept up to there)";
+  } else if (r.result.diverged) {
     line += " DIVERGED at t = " + general(r.result.diverged_time_s, 6) + " s (trace kept up to there)";
   } else {
     if (m.settling_time_s) line += " settling " + fixed(m.settling_time_s, 3) + " s,";
@@ -37,16 +42,30 @@ std::string summary_line(const ControllerRun& r, const Scenario& sc, const std::
 }
 
 int run_command(const RunOptions& o) {
-  // Everything about the input is checked before anything is created.
+  // Everything about the input is checked before anything is created; the
+  // output folder is locked and staged (io/transaction.hpp), and the memory and
+  // disk the run needs are checked before it starts.
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
-  preflight_output(o.out);
-  const ScenarioRun run = run_with_progress(sc, o.jobs);
-  write_run_outputs(run, o.out);
-  for (const ControllerRun& r : run.runs)
-    std::printf("%s\n",
-                summary_line(r, sc, (std::filesystem::path(o.out) / (r.result.controller + ".csv")).string()).c_str());
-  std::printf("wrote %s\n", (std::filesystem::path(o.out) / "metrics.json").string().c_str());
-  std::fflush(stdout);
+  io::OutputTransaction out(o.out);
+  const unsigned threads = run_threads(o.jobs, sc.controllers.size());
+  io::check_estimate(estimate_run(sc, threads, true, 0), &out);
+  // Each trace goes to its CSV as soon as its controller is done, and is then
+  // released: one trace per thread in memory, whatever the controller count.
+  ScenarioRunOptions ro;
+  ro.jobs = o.jobs;
+  ro.keep_traces = false;
+  ro.on_done = [&out](ControllerRun& r) {
+    io::OutputFile& f = out.open_file(trace_file_name(r));
+    write_trace_csv(r.result.trace, f);
+    f.close();
+  };
+  const ScenarioRun run = run_with_progress(sc, ro);
+  out.write_file("metrics.json", scenario_json(run).dump(2) + "\n");
+  out.commit();
+  std::string text;
+  for (const ControllerRun& r : run.runs) text += summary_line(r, sc, out.shown(trace_file_name(r))) + "\n";
+  text += "wrote " + out.shown("metrics.json") + "\n";
+  io::write_stdout(text);
   return report_divergence(run);
 }
 
@@ -68,8 +87,9 @@ static Command add_run_command(CLI::App& root) {
       "CSV columns: t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma (one row per log period).\n"
       "Example:\n"
       "  eostab run scenarios/step.toml --out results/step --set plant.inertia_kg_m2=0.7\n"
-      "Exit status: 0 ok, 2 bad input (nothing written), 3 a controller diverged (its trace is kept\n"
-      "up to that time and metrics.json marks it; the other controllers still run).");
+      "Exit status: 0 ok, 2 bad input, output or limit (nothing written), 3 a controller diverged (its trace is\n"
+      "kept up to that time and metrics.json marks it; the other controllers still run), 4 a run produced a\n"
+      "non-finite value (the same, status \"non-finite\"), 5 out of memory.");
   return {app, [o] { return run_command(*o); }};
 }
 

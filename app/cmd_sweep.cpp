@@ -6,6 +6,7 @@
 
 #include "common.hpp"
 #include "eostab/analysis/sweep.hpp"
+#include "eostab/io/transaction.hpp"
 
 namespace eostab::cli {
 
@@ -32,12 +33,14 @@ int sweep_command(const SweepCliOptions& o) {
     if (!so.out_dir.empty()) preflight_output(so.out_dir);
     const sweep::SweepOutcome r = sweep::run_sweep(spec, so);
     const double n = static_cast<double>(r.computed);
-    std::printf("sweep %s: runs %llu..%llu of %llu (%llu resumed, %llu computed in %.1f s, %.2f runs/s) -> %s\n",
-                spec.name.c_str(), static_cast<unsigned long long>(r.begin), static_cast<unsigned long long>(r.end),
-                static_cast<unsigned long long>(spec.runs), static_cast<unsigned long long>(r.resumed),
-                static_cast<unsigned long long>(r.computed), r.seconds, r.seconds > 0 ? n / r.seconds : 0.0,
-                r.out_dir.c_str());
-    std::printf("summary: %s/summary.md\n", r.out_dir.c_str());
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "sweep %s: runs %llu..%llu of %llu (%llu resumed, %llu computed in %.1f s, %.2f runs/s) -> %s\n",
+                  spec.name.c_str(), static_cast<unsigned long long>(r.begin), static_cast<unsigned long long>(r.end),
+                  static_cast<unsigned long long>(spec.runs), static_cast<unsigned long long>(r.resumed),
+                  static_cast<unsigned long long>(r.computed), r.seconds, r.seconds > 0 ? n / r.seconds : 0.0,
+                  r.out_dir.c_str());
+    io::write_stdout(std::string(line) + "summary: " + r.out_dir + "/summary.md\n");
   } catch (const sweep::SweepError& e) {
     print_error(e.what());
     return kExitBadInput;
@@ -66,7 +69,8 @@ static Command add_sweep_command(CLI::App& root) {
       "  eostab sweep scenarios/robustness.toml\n"
       "  eostab sweep scenarios/robustness.toml --jobs 2 --out results/rob --resume\n"
       "  eostab sweep scenarios/robustness.toml --shard 3/8 --out shards/3   # then: eostab merge shards/*\n"
-      "Exit status: 0 ok, 2 bad sweep file, scenario or output folder.");
+      "Exit status: 0 ok, 2 bad sweep file, scenario, output folder (locked by another eostab) or limit, 5 out of "
+      "memory.");
   return {app, [o] { return sweep_command(*o); }};
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -19,7 +20,7 @@ struct ValidateOptions {
 
 int validate_command(const ValidateOptions& o) {
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
-  std::printf("ok: %s\n", scenario_summary(sc).c_str());
+  io::write_stdout("ok: " + scenario_summary(sc) + "\n");
   return kExitOk;
 }
 

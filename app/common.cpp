@@ -14,8 +14,13 @@
 
 #include <unistd.h>
 
+#include <new>
+
+#include "eostab/analysis/sweep.hpp"
+#include "eostab/io/limits.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/schema.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -42,21 +47,27 @@ std::vector<CommandFactory> registered_commands() {
 }
 
 void print_error(const std::string& message) {
-  std::string line;
-  line.reserve(message.size());
+  std::string line = "eostab: ";
+  line.reserve(message.size() + 10);
+  char buf[8];
   for (std::size_t i = 0; i < message.size(); ++i) {
-    const char c = message[i];
+    const auto c = static_cast<unsigned char>(message[i]);
     if (c == '\n' || c == '\r') {
       if (i + 1 < message.size()) line += "; ";
+    } else if (c < 0x20 || c == 0x7f) {  // one line, whole: no NUL may cut it short
+      std::snprintf(buf, sizeof buf, "\\u%04X", c);
+      line += buf;
     } else {
-      line += c;
+      line += static_cast<char>(c);
     }
   }
-  std::fprintf(stderr, "eostab: %s\n", line.c_str());
+  line += '\n';
+  std::fwrite(line.data(), 1, line.size(), stderr);
   std::fflush(stderr);
 }
 
-int guarded(const std::function<int()>& body) {
+namespace {
+int run_body(const std::function<int()>& body) {
   try {
     return body();
   } catch (const ScenarioError& e) {
@@ -65,10 +76,36 @@ int guarded(const std::function<int()>& body) {
   } catch (const OutputError& e) {
     print_error(e.what());
     return kExitBadInput;
+  } catch (const io::LimitError& e) {
+    print_error(e.what());
+    return kExitBadInput;
+  } catch (const sweep::SweepError& e) {
+    print_error(e.what());
+    return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    print_error(
+        "out of memory: the system gave this command less memory than it needed (std::bad_alloc); nothing was "
+        "written. The estimates of docs/cli.md (\"Limits\") assume the memory is there: lower --jobs, raise "
+        "simulation.log_period_s or free memory");
+    return kExitOutOfMemory;
   } catch (const std::exception& e) {
     print_error(std::string("internal error: ") + e.what());
     return kExitInternal;
   }
+}
+}  // namespace
+
+int guarded(const std::function<int()>& body) {
+  const int rc = run_body(body);
+  // Whatever was printed (printf included) reached its destination, or the
+  // command fails: a full disk under `> out.json` is not a success.
+  try {
+    io::finish_stdout();
+  } catch (const OutputError& e) {
+    print_error(e.what());
+    return rc != kExitOk ? rc : kExitBadInput;
+  }
+  return rc;
 }
 
 void add_set_option(CLI::App& app, std::vector<std::string>& sets) {
@@ -163,11 +200,18 @@ void ProgressBar::finish() {
 }
 
 ScenarioRun run_with_progress(const Scenario& sc, unsigned jobs) {
+  ScenarioRunOptions o;
+  o.jobs = jobs;
+  return run_with_progress(sc, o);
+}
+
+ScenarioRun run_with_progress(const Scenario& sc, const ScenarioRunOptions& options) {
+  const unsigned jobs = options.jobs;
   const std::int64_t steps = step_count(sc);
   const std::size_t n = sc.controllers.size();
   const double total_steps = static_cast<double>(steps) * static_cast<double>(n);
   // Below ~1e6 steps the run takes well under a second: no bar, no calibration.
-  if (!progress_allowed() || n == 0 || total_steps < 1e6) return run_scenario(sc, jobs);
+  if (!progress_allowed() || n == 0 || total_steps < 1e6) return run_scenario(sc, options);
 
   // Calibrate: time a short prefix of the first controller.
   Scenario probe = sc;
@@ -182,7 +226,7 @@ ScenarioRun run_with_progress(const Scenario& sc, unsigned jobs) {
   const double expected_s = per_step * total_steps / threads;
 
   ProgressBar bar("eostab: " + sc.name, expected_s);
-  if (!bar.enabled()) return run_scenario(sc, jobs);
+  if (!bar.enabled()) return run_scenario(sc, options);
 
   std::mutex mu;
   std::condition_variable cv;
@@ -192,13 +236,16 @@ ScenarioRun run_with_progress(const Scenario& sc, unsigned jobs) {
     std::unique_lock<std::mutex> lock(mu);
     while (!done) {
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      bar.update(std::min(0.99, elapsed / expected_s));  // an estimate: never claims 100 % early
+      try {
+        bar.update(std::min(0.99, elapsed / expected_s));  // an estimate: never claims 100 % early
+      } catch (...) {  // a bar is not worth a std::terminate
+      }
       cv.wait_for(lock, std::chrono::milliseconds(100));
     }
   });
   ScenarioRun run;
   try {
-    run = run_scenario(sc, jobs);
+    run = run_scenario(sc, options);
   } catch (...) {
     {
       const std::lock_guard<std::mutex> lock(mu);
@@ -225,9 +272,17 @@ int report_divergence(const ScenarioRun& run) {
     print_error(r.result.message.empty() ? "controller " + r.result.controller +
                                                " diverged at t = " + general(r.result.diverged_time_s, 6) + " s"
                                          : r.result.message);
-    rc = kExitDiverged;
+    if (r.result.status == RunStatus::kNonFinite) rc = kExitNonFinite;
+    else if (rc == kExitOk) rc = kExitDiverged;
   }
   return rc;
+}
+
+std::string status_text(const ControllerRun& r) {
+  if (!r.result.diverged) return "ok";
+  if (r.result.status == RunStatus::kNonFinite)
+    return "NON-FINITE " + r.result.signal + " at " + general(r.result.diverged_time_s, 6) + " s";
+  return "DIVERGED at " + general(r.result.diverged_time_s, 6) + " s";
 }
 
 std::string fixed(double v, int decimals) {

@@ -21,8 +21,10 @@ namespace eostab::cli {
 enum Exit : int {
   kExitOk = 0,
   kExitInternal = 1,
-  kExitBadInput = 2,  ///< ScenarioError, OutputError, command-line parse errors
-  kExitDiverged = 3,  ///< a simulation diverged; the other controllers still ran
+  kExitBadInput = 2,     ///< ScenarioError, OutputError, LimitError, SweepError, command-line parse errors
+  kExitDiverged = 3,     ///< a simulation diverged; the other controllers still ran
+  kExitNonFinite = 4,    ///< a run produced a non-finite value (reference, s, u, D̂, ...); the others still ran
+  kExitOutOfMemory = 5,  ///< std::bad_alloc: the system gave less memory than the command needed
 };
 
 /// A subcommand: its CLI11 node and what to do when it was chosen.
@@ -46,8 +48,10 @@ struct CommandRegistration {
 /// Prints "eostab: MESSAGE" as one line on stderr (newlines folded to "; ").
 void print_error(const std::string& message);
 
-/// Runs `body`, mapping exceptions to exit statuses: ScenarioError and
-/// OutputError -> 2 (their what() is the message), anything else -> 1.
+/// Runs `body`, mapping exceptions to exit statuses: ScenarioError,
+/// OutputError, io::LimitError and sweep::SweepError -> 2 (their what() is the
+/// message), std::bad_alloc -> 5, anything else -> 1. Then checks standard
+/// output (io::finish_stdout): a failed write there is exit status 2.
 [[nodiscard]] int guarded(const std::function<int()>& body);
 
 /// `--set KEY=VALUE` (repeatable), the same on run, compare, validate, paper.
@@ -57,7 +61,8 @@ void add_jobs_option(CLI::App& app, unsigned& jobs);
 
 /// Everything that can be said about an output directory before anything is
 /// created: it is not a file, its first existing ancestor is a writable
-/// directory. Throws OutputError.
+/// directory. Throws OutputError. (An io::OutputTransaction checks the same
+/// when it starts; this is for commands that want to say it before loading.)
 void preflight_output(const std::string& dir);
 
 /// A one-line progress bar on stderr. Draws only when stderr is a terminal
@@ -91,9 +96,14 @@ class ProgressBar {
 /// expectation comes from the step counts, timed on a short calibration run
 /// of the first controller; the bar shows elapsed time against it.
 [[nodiscard]] ScenarioRun run_with_progress(const Scenario& sc, unsigned jobs);
+[[nodiscard]] ScenarioRun run_with_progress(const Scenario& sc, const ScenarioRunOptions& options);
 
-/// Prints every divergence message on stderr; returns kExitDiverged if any.
+/// Prints every failed run's message on stderr; returns kExitNonFinite if a
+/// run ended on a non-finite value, else kExitDiverged if one diverged, else 0.
 [[nodiscard]] int report_divergence(const ScenarioRun& run);
+
+/// The status cell of a run: "ok", "DIVERGED at 0.0838 s", "NON-FINITE s at 0 s".
+[[nodiscard]] std::string status_text(const ControllerRun& run);
 
 /// "%.*f" of an optional metric, "-" when undefined.
 [[nodiscard]] std::string fixed(const std::optional<double>& v, int decimals);

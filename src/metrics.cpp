@@ -1,13 +1,38 @@
 #include "eostab/analysis/metrics.hpp"
 
+#include <cfloat>
 #include <cmath>
 
 namespace eostab {
+
+namespace {
+/// Samples with a non-finite value in a column the metrics read.
+std::size_t count_non_finite(const Trace& tr) {
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < tr.size(); ++i) {
+    const bool ok = std::fabs(tr.t_s[i]) <= DBL_MAX && std::fabs(tr.theta_rad[i]) <= DBL_MAX &&
+                    std::fabs(tr.theta_ref_rad[i]) <= DBL_MAX && std::fabs(tr.error_rad[i]) <= DBL_MAX &&
+                    std::fabs(tr.u_V[i]) <= DBL_MAX && std::fabs(tr.d[i]) <= DBL_MAX &&
+                    std::fabs(tr.d_hat[i]) <= DBL_MAX;
+    if (!ok) ++bad;
+  }
+  return bad;
+}
+}  // namespace
 
 Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
   Metrics m;
   const std::size_t n = tr.size();
   if (n == 0) return m;
+  if (const std::size_t bad = count_non_finite(tr); bad > 0) {
+    // Undefined, not 0: a max or an RMS around NaN samples would read as a perfect run.
+    const double nan = std::nan("");
+    m.iae = m.ise = m.itae = nan;
+    m.rms_error_rad = m.max_abs_error_rad = m.max_observer_error = nan;
+    m.chattering_V_per_s = m.control_rms_V = m.max_abs_u_V = nan;
+    m.non_finite_samples = bad;
+    return m;
+  }
   const double t0 = tr.t_s.front();
   const double duration = tr.t_s.back() - t0;
 

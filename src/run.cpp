@@ -2,12 +2,20 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <exception>
+#include <mutex>
 #include <thread>
 
 namespace eostab {
 
 bool ScenarioRun::any_diverged() const noexcept {
   return std::any_of(runs.begin(), runs.end(), [](const ControllerRun& r) { return r.result.diverged; });
+}
+
+bool ScenarioRun::any_non_finite() const noexcept {
+  return std::any_of(runs.begin(), runs.end(),
+                     [](const ControllerRun& r) { return r.result.status == RunStatus::kNonFinite; });
 }
 
 MetricsOptions metrics_options(const Scenario& sc) noexcept {
@@ -19,28 +27,90 @@ MetricsOptions metrics_options(const Scenario& sc) noexcept {
   return o;
 }
 
+unsigned run_threads(unsigned jobs, std::size_t controllers) noexcept {
+  const unsigned n = jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : jobs;
+  return static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(n, controllers)));
+}
+
 ScenarioRun run_scenario(const Scenario& sc, unsigned jobs) {
+  ScenarioRunOptions o;
+  o.jobs = jobs;
+  return run_scenario(sc, o);
+}
+
+ScenarioRun run_scenario(const Scenario& sc, const ScenarioRunOptions& options) {
   ScenarioRun out;
   out.scenario = sc;
   out.runs.resize(sc.controllers.size());
   const MetricsOptions mo = metrics_options(sc);
   std::atomic<std::size_t> next{0};
+  std::mutex mu;  // serializes on_done and guards `error`
+  std::exception_ptr error;
+  const std::size_t count = sc.controllers.size();
   const auto worker = [&] {
-    for (std::size_t i = next++; i < sc.controllers.size(); i = next++) {
-      out.runs[i].result = simulate(sc, sc.controllers[i]);
-      out.runs[i].metrics = compute_metrics(out.runs[i].result.trace, mo);
+    for (std::size_t i = next++; i < count; i = next++) {
+      try {
+        ControllerRun& r = out.runs[i];
+        r.result = simulate(sc, sc.controllers[i]);
+        r.metrics = compute_metrics(r.result.trace, mo);
+        r.samples = r.result.trace.size();
+        const std::lock_guard<std::mutex> lk(mu);
+        if (error) return;
+        if (options.on_done) options.on_done(r);
+        if (!options.keep_traces) r.result.trace = Trace{};
+      } catch (...) {
+        // std::bad_alloc in a thread would otherwise be std::terminate().
+        const std::lock_guard<std::mutex> lk(mu);
+        if (!error) error = std::current_exception();
+        next = count;
+        return;
+      }
     }
   };
-  unsigned n = jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : jobs;
-  n = std::min<unsigned>(n, static_cast<unsigned>(sc.controllers.size()));
+  const unsigned n = run_threads(options.jobs, count);
   if (n <= 1) {
     worker();
   } else {
     std::vector<std::thread> pool;
-    for (unsigned t = 0; t < n; ++t) pool.emplace_back(worker);
+    pool.reserve(n);
+    try {
+      for (unsigned t = 0; t < n; ++t) pool.emplace_back(worker);
+    } catch (...) {
+      next = count;
+      for (auto& th : pool) th.join();
+      throw;
+    }
     for (auto& th : pool) th.join();
   }
+  if (error) std::rethrow_exception(error);
   return out;
+}
+
+std::uint64_t trace_samples(const Scenario& sc) noexcept {
+  const std::int64_t n = step_count(sc);
+  const auto r = static_cast<std::int64_t>(std::llround(sc.simulation.log_period_s / sc.simulation.dt_s));
+  return static_cast<std::uint64_t>(std::max<std::int64_t>(n, 0) / std::max<std::int64_t>(r, 1) + 2);
+}
+
+io::Estimate estimate_run(const Scenario& sc, std::size_t held_traces, bool csv, std::size_t figure_files) {
+  io::Estimate e;
+  const std::uint64_t samples = trace_samples(sc);
+  const std::uint64_t per_trace = io::sat_mul(samples, io::kTraceSampleBytes);
+  e.memory_bytes = io::sat_mul(per_trace, held_traces);
+  e.memory_what = "trace memory for " + std::to_string(held_traces) +
+                  (held_traces == 1 ? " controller" : " controllers") + " at once (" + io::count_text(samples) +
+                  " samples x 10 columns x 8 bytes each)";
+  e.memory_remedy = "raise simulation.log_period_s, shorten duration_s or lower --jobs";
+  if (csv) {
+    const std::uint64_t per_csv = io::sat_add(io::sat_mul(samples, io::kTraceCsvRowBytes), 128);
+    e.disk_bytes = io::sat_mul(per_csv, sc.controllers.size());
+    e.disk_bytes = io::sat_add(e.disk_bytes, io::sat_add(64 * io::kKiB, io::sat_mul(figure_files, io::kFigureFileBytes)));
+    e.disk_what = std::to_string(sc.controllers.size()) + " trace CSVs of " + io::count_text(samples) +
+                  " rows (up to " + std::to_string(io::kTraceCsvRowBytes) + " bytes each), metrics.json" +
+                  (figure_files > 0 ? " and " + std::to_string(figure_files) + " figure files" : "");
+    e.disk_remedy = "raise simulation.log_period_s or shorten duration_s";
+  }
+  return e;
 }
 
 }  // namespace eostab

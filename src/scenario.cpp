@@ -3,15 +3,18 @@
 // expected, and is thrown as ScenarioError before anything is run or written.
 #include "eostab/sim/scenario.hpp"
 
+#include <cfloat>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include <toml++/toml.h>
 
+#include "eostab/io/input.hpp"
+#include "eostab/io/limits.hpp"
+#include "eostab/io/parse.hpp"
 #include "eostab/io/schema.hpp"
 
 namespace eostab {
@@ -31,6 +34,46 @@ std::int64_t step_count(const Scenario& sc) noexcept {
   return static_cast<std::int64_t>(std::llround(sc.duration_s / sc.simulation.dt_s));
 }
 
+std::string name_problem(const std::string& name, bool allow_dot) {
+  const std::string set = std::string("1 to ") + std::to_string(kMaxNameBytes) +
+                          " characters from A-Z a-z 0-9 - _ +" + (allow_dot ? " ." : "") +
+                          ", starting with a letter or a digit";
+  if (name.empty()) return "expected a name of " + set + " (got an empty name)";
+  if (name.size() > kMaxNameBytes)
+    return "expected a name of " + set + " (got " + std::to_string(name.size()) + " bytes)";
+  const auto alnum = [](unsigned char c) {
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+  };
+  if (!alnum(static_cast<unsigned char>(name.front()))) return "expected a name of " + set;
+  for (char ch : name) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (!(alnum(c) || c == '-' || c == '_' || c == '+' || (allow_dot && c == '.'))) return "expected a name of " + set;
+  }
+  return "";
+}
+
+std::string quoted_text(const std::string& text) {
+  const bool cut = text.size() > 80;
+  const std::string_view v = cut ? std::string_view(text).substr(0, 60) : std::string_view(text);
+  std::string out = "\"";
+  char buf[8];
+  for (char ch : v) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += ch;
+    } else if (c < 0x20 || c == 0x7f) {
+      std::snprintf(buf, sizeof buf, "\\u%04X", c);
+      out += buf;
+    } else {
+      out += ch;
+    }
+  }
+  out += '"';
+  if (cut) out += "... (" + std::to_string(text.size()) + " bytes)";
+  return out;
+}
+
 namespace {
 
 using schema::Param;
@@ -45,7 +88,7 @@ std::string num(double v) {
 
 std::string describe(const toml::node& n) {
   std::ostringstream os;
-  if (n.is_string()) os << '"' << *n.value<std::string>() << '"';
+  if (n.is_string()) os << quoted_text(*n.value<std::string>());
   else if (n.is_floating_point()) {
     std::string t = num(*n.value<double>());
     if (t.find_first_of(".eEn") == std::string::npos) t += ".0";  // 7.0 is not the integer 7
@@ -101,6 +144,20 @@ class Reader {
     fail_at(n != nullptr ? n : &t_, file_, key_path(key), msg);
   }
   [[nodiscard]] bool has(const std::string& key) const { return t_.get(key) != nullptr; }
+  /// Whether the value of `key` was put there by a --set.
+  [[nodiscard]] bool from_set(const std::string& key) const {
+    const toml::node* n = t_.get(key);
+    return n != nullptr && t_set_nodes.count(n) > 0;
+  }
+  /// Of several keys a constraint involves, the one to blame: one given by
+  /// --set (the last change), else one written in the file, else the first.
+  [[nodiscard]] std::string blame(const std::vector<std::string>& keys) const {
+    for (const std::string& k : keys)
+      if (from_set(k)) return k;
+    for (const std::string& k : keys)
+      if (has(k)) return k;
+    return keys.front();
+  }
 
   double real(const std::string& key) const {
     const Param& p = param(key);
@@ -207,6 +264,26 @@ const toml::table* sub_table(const toml::table& root, const std::string& key, co
   return n->as_table();
 }
 
+/// The derived model must be usable: a and b finite, b a normal number (the
+/// laws divide by it), 1/J and 1/R finite. Located at the key that makes it
+/// unusable (a --set first, else a key of the file).
+void check_model(const Reader& r, const MotorConstants& m, const std::string& what) {
+  const double a = m.a_per_s();
+  const double b = m.b_rad_s2_per_V();
+  const bool ok = std::isfinite(a) && std::isfinite(b) && std::fabs(b) >= DBL_MIN &&
+                  std::isfinite(1.0 / m.inertia_kg_m2) && std::isfinite(1.0 / m.resistance_ohm);
+  if (ok) return;
+  const std::string key =
+      r.blame({"inertia_kg_m2", "resistance_ohm", "torque_constant_Nm_per_A", "amplifier_gain", "back_emf_V_s_per_rad"});
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "gives %s a = -Km Ce/(J R) = %g 1/s and b = Ku Km/(J R) = %g rad/s^2/V, which is not a usable "
+                "model (expected finite numbers, b not 0 nor subnormal; J = %g, R = %g, Km = %g, Ce = %g, Ku = %g)",
+                what.c_str(), a, b, m.inertia_kg_m2, m.resistance_ohm, m.torque_constant_Nm_per_A,
+                m.back_emf_V_s_per_rad, m.amplifier_gain);
+  r.fail(key, buf);
+}
+
 MotorConstants read_motor(const Reader& r, const MotorConstants& defaults) {
   MotorConstants m = defaults;
   const auto get = [&](const char* key, double& field) {
@@ -289,11 +366,13 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
   const toml::node* name_node = t.get("name");
   std::string name = type;
   if (name_node != nullptr && name_node->is_string()) name = *name_node->value<std::string>();
-  const Reader r(t, schema::section("controller." + type), "controller." + name, file);
+  // A name that is no valid name is not used in key paths (it may hold a NUL).
+  const Reader r(t, schema::section("controller." + type),
+                 "controller." + (name_problem(name).empty() ? name : std::to_string(index)), file);
   if (r.has("name")) {
     name = r.str("name");
-    if (name.empty() || name.find_first_of("/\\.,\n\r\t ") != std::string::npos || name == "..")
-      r.fail("name", "expected a non-empty name without spaces, dots, commas or slashes (got \"" + name + "\")");
+    // The name is a file name (NAME.csv) and a --set path component (controller.NAME.KEY).
+    if (const std::string why = name_problem(name); !why.empty()) r.fail("name", why + " (got " + quoted_text(name) + ")");
   }
   ControllerSpec c;
   c.name = name;
@@ -356,6 +435,9 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
     if (err == core::ParamError::kGOverH)
       msg += " (got g/h = " + std::to_string(p.nftsmc.g) + "/" + std::to_string(p.nftsmc.h) +
              " <= p/q = " + std::to_string(p.nftsmc.p) + "/" + std::to_string(p.nftsmc.q) + ")";
+    // A constraint between keys is located at the key that was changed.
+    if (err == core::ParamError::kPOverQ) r.fail(r.blame({"p", "q"}), msg);
+    if (err == core::ParamError::kGOverH) r.fail(r.blame({"g", "h", "p", "q"}), msg);
     r.fail(key_of(err), msg);
   }
   return c;
@@ -402,6 +484,24 @@ void check_multiple(const Reader& r, const std::string& key, double period, doub
     r.fail(key, "expected a whole multiple of dt_s = " + num(dt) + " (got " + num(period) + ")");
 }
 
+/// One controller's trace must fit the memory limit: at most kMaxTraceSamples
+/// logged samples (duration_s / log_period_s), blamed on log_period_s when the
+/// file sets it, else on duration_s.
+void check_samples(const Reader& top, const Reader* sim, const Scenario& sc) {
+  const double samples = sc.duration_s / sc.simulation.log_period_s;
+  if (samples <= static_cast<double>(io::kMaxTraceSamples)) return;
+  const double bytes = samples * static_cast<double>(io::kTraceSampleBytes);
+  const std::string msg =
+      "the run logs " + num(samples) + " samples per controller (duration_s / simulation.log_period_s = " +
+      num(sc.duration_s) + " / " + num(sc.simulation.log_period_s) + "), " +
+      io::byte_text(bytes < 1.8e19 ? static_cast<std::uint64_t>(bytes) : UINT64_MAX) +
+      " of trace memory; expected at most " + io::count_text(io::kMaxTraceSamples) + " samples (" +
+      io::byte_text(io::kMaxTraceSamples * io::kTraceSampleBytes) +
+      "): shorten duration_s or raise simulation.log_period_s";
+  if (sim != nullptr && !top.from_set("duration_s")) sim->fail("log_period_s", msg);
+  top.fail("duration_s", msg);
+}
+
 // [sensors], [actuator], [base_motion]: all off unless set (docs/sweeps.md).
 void read_realism(const toml::table& root, const std::string& file, Scenario& sc) {
   if (const toml::table* t = sub_table(root, "sensors", file)) {
@@ -446,15 +546,15 @@ void read_realism(const toml::table& root, const std::string& file, Scenario& sc
       if (b.file.empty()) r.fail("profile", "profile = \"csv\" needs file = \"PATH\" (columns t_s,rate_rad_s)");
       std::filesystem::path path(b.file);
       if (path.is_relative() && file != "<string>") path = std::filesystem::path(file).parent_path() / path;
-      std::error_code fs_ec;
-      if (std::filesystem::exists(path, fs_ec) && !std::filesystem::is_regular_file(path, fs_ec))
-        r.fail("file", "the base-rate profile " + path.string() + " is not a regular file");
-      std::ifstream in(path, std::ios::binary);
-      if (!in) r.fail("file", "cannot open the base-rate profile " + path.string());
-      std::ostringstream ss;
-      ss << in.rdbuf();
+      std::string text;
       try {
-        b.profile = std::make_shared<const BaseProfile>(parse_base_profile_csv(ss.str(), path.string()));
+        text = io::read_input(path.string(), io::kBaseRateCsv);
+      } catch (const ScenarioError& e) {
+        r.fail("file", "the base-rate profile " + std::string(e.what()));
+      }
+      sc.input_files.push_back(path.string());
+      try {
+        b.profile = std::make_shared<const BaseProfile>(parse_base_profile_csv(text, path.string()));
       } catch (const std::runtime_error& e) {
         r.fail("file", e.what());
       }
@@ -467,8 +567,9 @@ Scenario build(const toml::table& root, const std::string& file) {
   sc.source = file;
   const Reader top(root, schema::section(""), "", file);
   sc.name = top.str("name");
-  if (sc.name.empty() || sc.name.find_first_of("/\\\n\r\t") != std::string::npos || sc.name == "." || sc.name == "..")
-    top.fail("name", "expected a non-empty name without slashes (got \"" + sc.name + "\")");
+  // The name is a folder name in `eostab paper` and the figures' titles.
+  if (const std::string why = name_problem(sc.name, true); !why.empty())
+    top.fail("name", why + " (got " + quoted_text(sc.name) + ")");
   sc.description = top.has("description") ? top.str("description") : "";
   sc.duration_s = top.real("duration_s");
   sc.seed = static_cast<std::uint64_t>(top.integer("seed"));
@@ -477,12 +578,14 @@ Scenario build(const toml::table& root, const std::string& file) {
   if (const toml::table* pt = sub_table(root, "plant", file)) {
     const Reader r(*pt, schema::section("plant"), "plant", file);
     sc.nominal = read_motor(r, MotorConstants{});
+    check_model(r, sc.nominal, "the nominal model");
     sc.initial_angle_rad = r.real("initial_angle_rad");
     sc.initial_rate_rad_s = r.real("initial_rate_rad_s");
     sc.actual = sc.nominal;
     if (const toml::table* at = sub_table(*pt, "actual", file)) {
       const Reader ra(*at, schema::section("plant.actual"), "plant.actual", file);
       sc.actual = read_motor(ra, sc.nominal);
+      check_model(ra, sc.actual, "the actual plant");
     }
   } else {
     sc.actual = sc.nominal;
@@ -555,8 +658,7 @@ Scenario build(const toml::table& root, const std::string& file) {
       top.fail("duration_s", "expected at least dt_s = " + num(s.dt_s) + " (got " + num(sc.duration_s) + ")");
     if (sc.duration_s / s.dt_s > 2e9)
       r.fail("dt_s", "expected at most 2e9 steps in duration_s (got " + num(sc.duration_s / s.dt_s) + ")");
-    if (sc.duration_s / s.log_period_s > 5e7)
-      r.fail("log_period_s", "expected at most 5e7 logged samples (got " + num(sc.duration_s / s.log_period_s) + ")");
+    check_samples(top, r.has("log_period_s") ? &r : nullptr, sc);
   } else {
     if (sc.duration_s < sc.simulation.dt_s)
       top.fail("duration_s",
@@ -564,6 +666,7 @@ Scenario build(const toml::table& root, const std::string& file) {
     if (sc.duration_s / sc.simulation.dt_s > 2e9)
       top.fail("duration_s",
                "expected at most 2e9 steps of dt_s (got " + num(sc.duration_s / sc.simulation.dt_s) + ")");
+    check_samples(top, nullptr, sc);
   }
 
   read_realism(root, file, sc);
@@ -659,6 +762,11 @@ void apply_override(toml::table& root, const std::string& arg) {
   // The value as TOML (number, bool, quoted string), else as a bare string.
   toml::table parsed;
   try {
+    io::check_toml_depth("v = " + value_text, "--set " + arg);
+  } catch (const ScenarioError&) {
+    bad_set(arg, "cannot read the value: nested deeper than " + std::to_string(io::kMaxTomlDepth) + " levels");
+  }
+  try {
     parsed = toml::parse("v = " + value_text, "--set " + arg);
   } catch (const toml::parse_error&) {
     try {
@@ -748,14 +856,7 @@ void apply_override(toml::table& root, const std::string& arg) {
 
 Scenario load_scenario_string(std::string_view text, const std::string& source,
                               const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw ScenarioError(source, static_cast<int>(b.line), static_cast<int>(b.column), "",
-                        "malformed TOML: " + std::string(e.description()));
-  }
+  toml::table root = io::parse_toml(text, source);
   struct ClearSetNodes {
     ClearSetNodes() { t_set_nodes.clear(); }
     ~ClearSetNodes() { t_set_nodes.clear(); }
@@ -766,14 +867,7 @@ Scenario load_scenario_string(std::string_view text, const std::string& source,
 
 std::string scenario_toml(std::string_view text, const std::string& source,
                           const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw ScenarioError(source, static_cast<int>(b.line), static_cast<int>(b.column), "",
-                        "malformed TOML: " + std::string(e.description()));
-  }
+  toml::table root = io::parse_toml(text, source);
   struct ClearSetNodes {
     ClearSetNodes() { t_set_nodes.clear(); }
     ~ClearSetNodes() { t_set_nodes.clear(); }
@@ -786,22 +880,9 @@ std::string scenario_toml(std::string_view text, const std::string& source,
 }
 
 Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides) {
-  // Only a regular file: a directory would read as an empty document, and a
-  // device or FIFO (/dev/zero, /dev/stdin) would never end.
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (std::filesystem::is_directory(st))
-    throw ScenarioError(path, 0, 0, "", "is a directory, expected a scenario file (TOML)");
-  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st))
-    throw ScenarioError(path, 0, 0, "", "is not a regular file, expected a scenario file (TOML)");
-  if (std::filesystem::exists(st) && std::filesystem::file_size(path, ec) > (std::uintmax_t{16} << 20))
-    throw ScenarioError(path, 0, 0, "", "is larger than 16 MiB, expected a scenario file (TOML)");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path, 0, 0, "", "cannot open the file (missing or unreadable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw ScenarioError(path, 0, 0, "", "cannot read the file");
-  return load_scenario_string(ss.str(), path, overrides);
+  // The one door in: only a regular file within the size limit (a directory
+  // would read as an empty document; /dev/zero or a FIFO would never end).
+  return load_scenario_string(io::read_input(path, io::kScenarioFile), path, overrides);
 }
 
 }  // namespace eostab

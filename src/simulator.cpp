@@ -10,7 +10,43 @@
 
 namespace eostab {
 
+const char* run_status_name(RunStatus status) noexcept {
+  switch (status) {
+    case RunStatus::kOk: return "ok";
+    case RunStatus::kDiverged: return "diverged";
+    case RunStatus::kNonFinite: return "non-finite";
+  }
+  return "?";
+}
+
 namespace {
+
+/// Ends a run on a non-finite value at time t (outside the hot loop).
+[[gnu::noinline, gnu::cold]] void fail_non_finite(SimResult& result, double t, unsigned flags,
+                                                  const core::Status<double>& status,
+                                                  const core::Reference<double>& ref) {
+  result.diverged = true;
+  result.diverged_time_s = t;
+  result.status = RunStatus::kNonFinite;
+  result.signal = core::status_flag_signal(flags);
+  char what[160];
+  if (flags & core::kStatusNonFiniteReference)
+    std::snprintf(what, sizeof what, "non-finite reference (theta_ref = %g, omega_ref = %g, alpha_ref = %g)",
+                  ref.theta_rad, ref.omega_rad_s, ref.alpha_rad_s2);
+  else if (flags & core::kStatusNonFiniteMeasurement)
+    std::snprintf(what, sizeof what, "non-finite measurement of theta or omega");
+  else if (flags & core::kStatusNonFiniteObserver)
+    std::snprintf(what, sizeof what, "non-finite observer estimate d_hat (the NDOB kept %g)", status.d_hat);
+  else if (flags & core::kStatusNonFiniteSurface)
+    std::snprintf(what, sizeof what, "non-finite sliding variable s (s = %g)", status.s);
+  else if (flags & core::kStatusNonFiniteGain)
+    std::snprintf(what, sizeof what, "non-finite switching gain gamma (gamma = %g)", status.gamma);
+  else std::snprintf(what, sizeof what, "non-finite command u (0 V was sent instead)");
+  char buf[320];
+  std::snprintf(buf, sizeof buf, "controller %s failed at t = %.6g s: %s", result.controller.c_str(), t, what);
+  result.message = buf;
+}
+
 std::int64_t ratio_steps(double period_s, double dt_s) {
   const auto n = static_cast<std::int64_t>(std::llround(period_s / dt_s));
   return n < 1 ? 1 : n;
@@ -137,6 +173,10 @@ void time_loop(Loop& L) {
       const core::Measurement<double> y =
           L.ideal_sensors ? core::Measurement<double>{x0, x1} : L.sensors.sample(x0, x1);
       status = L.ctrl.step(y, ref, control_dt);
+      if (status.flags != 0) [[unlikely]] {
+        fail_non_finite(L.result, t, status.flags, status, ref);
+        break;
+      }
       double cmd = status.u_V;
       if (L.comp_delay > 0) cmd = L.command_line.push(cmd);  // computed at k, applied at k + d
       u = L.ideal_actuator ? cmd : sc.actuator.apply(cmd);   // held until the next control tick (ZOH)
@@ -148,6 +188,10 @@ void time_loop(Loop& L) {
     const double b1 = b_next;
     const double k1 = accel(x1, b1, e1);
     if (log_tick) {
+      if (!(std::fabs(ref.theta_rad) <= DBL_MAX)) [[unlikely]] {  // a log tick between control ticks
+        fail_non_finite(L.result, t, core::kStatusNonFiniteReference, status, ref);
+        break;
+      }
       const std::size_t j = logged++;
       col_t[j] = t;
       col_theta[j] = x0;
@@ -196,6 +240,8 @@ void time_loop(Loop& L) {
       const bool finite = std::isfinite(x0) && std::isfinite(x1) && std::isfinite(z);
       SimResult& result = L.result;
       result.diverged = true;
+      result.status = RunStatus::kDiverged;
+      result.signal = !std::isfinite(x1) && std::isfinite(x0) ? "omega" : (std::isfinite(z) ? "theta" : "z");
       result.diverged_time_s = static_cast<double>(i + 1) * dt;
       char buf[256];
       std::snprintf(buf, sizeof buf, "controller %s diverged at t = %.6g s: %s (|theta| bound %.6g rad)",
@@ -252,6 +298,8 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
   result.diverged = false;
   result.diverged_time_s = 0.0;
   result.message.clear();
+  result.status = RunStatus::kOk;
+  result.signal.clear();
   for (std::vector<double>* c : {&result.trace.t_s, &result.trace.theta_rad, &result.trace.theta_ref_rad,
                                  &result.trace.error_rad, &result.trace.omega_rad_s, &result.trace.u_V, &result.trace.s,
                                  &result.trace.d, &result.trace.d_hat, &result.trace.gamma})
@@ -268,6 +316,7 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
   if (ctrl.init(spec.params) != core::ParamError::kOk) {
     // Scenarios are validated at load; this is an internal invariant.
     result.diverged = true;
+    result.status = RunStatus::kNonFinite;
     result.message = "controller " + spec.name + ": invalid parameters";
     return;
   }

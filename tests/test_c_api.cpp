@@ -217,7 +217,7 @@ TEST(CApi, NullAndUninitialisedAreHarmless) {
   EXPECT_EQ(eostab_ctrl_step(nullptr, 1.0f, 1.0f, 0.0f, 0.0f, 0.0f), 0.0f);
   eostab_ctrl_reset(nullptr);
   eostab_ctrl ctrl{};
-  eostab_ctrl_status st{1, 1, 1, 1, 1};
+  eostab_ctrl_status st{1, 1, 1, 1, 1, 1};
   EXPECT_EQ(eostab_ctrl_step_status(&ctrl, 1.0f, 1.0f, 0.0f, 0.0f, 0.0f, &st), 0.0f);
   EXPECT_EQ(st.u_V, 0.0f);
   EXPECT_EQ(st.d_hat, 0.0f);

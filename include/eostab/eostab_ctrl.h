@@ -155,6 +155,16 @@ typedef struct eostab_ctrl {
   int initialised; /* 1 after a successful eostab_ctrl_init() */
 } eostab_ctrl;
 
+/* Bits of eostab_ctrl_status.flags: what was not finite in one step. The
+ * command is still finite (0 V when the law's is not) and D̂ keeps its last
+ * finite value; firmware should treat any bit as a fault. */
+#define EOSTAB_CTRL_FLAG_MEASUREMENT 0x01u /* θ or ω measured */
+#define EOSTAB_CTRL_FLAG_REFERENCE 0x02u   /* reference or its derivatives */
+#define EOSTAB_CTRL_FLAG_OBSERVER 0x04u    /* the new D̂ (rejected) */
+#define EOSTAB_CTRL_FLAG_SURFACE 0x08u     /* s */
+#define EOSTAB_CTRL_FLAG_GAIN 0x10u        /* γ */
+#define EOSTAB_CTRL_FLAG_COMMAND 0x20u     /* the law's command (replaced by 0) */
+
 /* What one step reports besides the command. */
 typedef struct eostab_ctrl_status {
   float u_V;   /* command, after the output limit [V] */
@@ -162,6 +172,7 @@ typedef struct eostab_ctrl_status {
   float gamma; /* γ (0 when unused) [rad/s^2] */
   float d_hat; /* observer estimate D̂ [rad/s^2] */
   float sigma; /* σ(D̂), 0 or 1 */
+  unsigned int flags; /* EOSTAB_CTRL_FLAG_* bits, 0 when every value was finite */
 } eostab_ctrl_status;
 
 /* Fill *params with the defaults for `kind`: the paper's motor (a ≈ -1.5444,

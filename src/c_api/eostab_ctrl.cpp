@@ -28,6 +28,12 @@ static_assert(std::is_standard_layout_v<eostab_ctrl> && std::is_trivial_v<eostab
 
 // The C enums and the core's enums are the same numbers.
 static_assert(static_cast<int>(core::ControllerKind::kINftsmc) == EOSTAB_CTRL_I_NFTSMC);
+static_assert(core::kStatusNonFiniteMeasurement == EOSTAB_CTRL_FLAG_MEASUREMENT &&
+              core::kStatusNonFiniteReference == EOSTAB_CTRL_FLAG_REFERENCE &&
+              core::kStatusNonFiniteObserver == EOSTAB_CTRL_FLAG_OBSERVER &&
+              core::kStatusNonFiniteSurface == EOSTAB_CTRL_FLAG_SURFACE &&
+              core::kStatusNonFiniteGain == EOSTAB_CTRL_FLAG_GAIN &&
+              core::kStatusNonFiniteCommand == EOSTAB_CTRL_FLAG_COMMAND);
 static_assert(static_cast<int>(core::ControllerKind::kNftsmcFixed) == EOSTAB_CTRL_NFTSMC_FIXED);
 static_assert(static_cast<int>(core::ControllerKind::kSmc) == EOSTAB_CTRL_SMC);
 static_assert(static_cast<int>(core::ControllerKind::kPid) == EOSTAB_CTRL_PID);
@@ -161,13 +167,13 @@ void eostab_ctrl_reset(eostab_ctrl* ctrl) {
 float eostab_ctrl_step_status(eostab_ctrl* ctrl, float theta_meas_rad, float omega_meas_rad_s, float ref_rad,
                               float ref_dot_rad_s, float ref_ddot_rad_s2, eostab_ctrl_status* status) {
   if (ctrl == nullptr || ctrl->initialised != 1) {
-    if (status != nullptr) *status = eostab_ctrl_status{0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+    if (status != nullptr) *status = eostab_ctrl_status{0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0u};
     return 0.0f;
   }
   const core::Measurement<float> y{theta_meas_rad, omega_meas_rad_s};
   const core::Reference<float> r{ref_rad, ref_dot_rad_s, ref_ddot_rad_s2};
   const core::Status<float> st = core_of(ctrl)->step(y, r, ctrl->control_period_s);
-  if (status != nullptr) *status = eostab_ctrl_status{st.u_V, st.s, st.gamma, st.d_hat, st.sigma};
+  if (status != nullptr) *status = eostab_ctrl_status{st.u_V, st.s, st.gamma, st.d_hat, st.sigma, st.flags};
   return st.u_V;
 }
 

@@ -1,12 +1,13 @@
 #include "eostab/io/output.hpp"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
-
-#include <unistd.h>
 
 namespace eostab {
 
@@ -27,24 +28,15 @@ void check_output_dir(const std::string& dir) {
     throw OutputError(dir + ": " + p.string() + " is not a directory");
 }
 
-void make_output_dir(const std::string& dir) {
-  check_output_dir(dir);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw OutputError(dir + ": cannot create the output directory: " + ec.message());
-}
-
 void write_file_atomic(const std::string& path, const std::string& content) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw OutputError(path + ": cannot write (" + std::strerror(errno) + ")");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw OutputError(path + ": write failed");
-    }
+  try {
+    io::OutputFile f(tmp, path);
+    f.write(content);
+    f.close();
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
@@ -54,7 +46,10 @@ void write_file_atomic(const std::string& path, const std::string& content) {
 }
 
 namespace {
-nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+nlohmann::json opt(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 }  // namespace
 
 nlohmann::json metrics_json(const ControllerRun& run) {
@@ -66,19 +61,21 @@ nlohmann::json metrics_json(const ControllerRun& run) {
   j["peak_rad"] = opt(m.peak_rad);
   j["peak_time_s"] = opt(m.peak_time_s);
   j["convergence_time_s"] = opt(m.convergence_time_s);
-  j["iae_rad_s"] = m.iae;
-  j["ise_rad2_s"] = m.ise;
-  j["itae_rad_s2"] = m.itae;
-  j["rms_error_rad"] = m.rms_error_rad;
-  j["max_abs_error_rad"] = m.max_abs_error_rad;
-  j["max_observer_error_rad_s2"] = m.max_observer_error;
-  j["chattering_V_per_s"] = m.chattering_V_per_s;
-  j["control_rms_V"] = m.control_rms_V;
-  j["max_abs_u_V"] = m.max_abs_u_V;
+  j["iae_rad_s"] = num(m.iae);
+  j["ise_rad2_s"] = num(m.ise);
+  j["itae_rad_s2"] = num(m.itae);
+  j["rms_error_rad"] = num(m.rms_error_rad);
+  j["max_abs_error_rad"] = num(m.max_abs_error_rad);
+  j["max_observer_error_rad_s2"] = num(m.max_observer_error);
+  j["chattering_V_per_s"] = num(m.chattering_V_per_s);
+  j["control_rms_V"] = num(m.control_rms_V);
+  j["max_abs_u_V"] = num(m.max_abs_u_V);
   j["diverged"] = run.result.diverged;
   j["diverged_time_s"] = run.result.diverged ? nlohmann::json(run.result.diverged_time_s) : nlohmann::json(nullptr);
   j["message"] = run.result.message;
-  j["samples"] = run.result.trace.size();
+  j["status"] = run_status_name(run.result.status);
+  j["signal"] = run.result.signal.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.result.signal);
+  j["samples"] = run.result.trace.empty() ? run.samples : run.result.trace.size();
   return j;
 }
 
@@ -93,11 +90,33 @@ nlohmann::json scenario_json(const ScenarioRun& run) {
   return j;
 }
 
+void write_trace_csv(const Trace& trace, io::OutputFile& file) {
+  std::string chunk = kTraceCsvHeader;
+  chunk += '\n';
+  constexpr std::size_t kRows = 4096;
+  for (std::size_t i = 0; i < trace.size(); i += kRows) {
+    append_trace_csv_rows(trace, i, i + kRows, chunk);
+    file.write(chunk);
+    chunk.clear();
+  }
+  if (!chunk.empty()) file.write(chunk);
+}
+
+std::string trace_file_name(const ControllerRun& run) { return run.result.controller + ".csv"; }
+
+void add_run_outputs(const ScenarioRun& run, io::OutputTransaction& out) {
+  for (const ControllerRun& r : run.runs) {
+    io::OutputFile& f = out.open_file(trace_file_name(r));
+    write_trace_csv(r.result.trace, f);
+    f.close();
+  }
+  out.write_file("metrics.json", scenario_json(run).dump(2) + "\n");
+}
+
 void write_run_outputs(const ScenarioRun& run, const std::string& dir) {
-  make_output_dir(dir);
-  for (const ControllerRun& r : run.runs)
-    write_file_atomic((fs::path(dir) / (r.result.controller + ".csv")).string(), trace_to_csv(r.result.trace));
-  write_file_atomic((fs::path(dir) / "metrics.json").string(), scenario_json(run).dump(2) + "\n");
+  io::OutputTransaction tx(dir);
+  add_run_outputs(run, tx);
+  tx.commit();
 }
 
 }  // namespace eostab

@@ -1,116 +1,268 @@
 #include "eostab/io/plot.hpp"
 
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
-#include "eostab/io/output.hpp"
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
 
 namespace eostab {
 
 namespace fs = std::filesystem;
 
-bool have_gnuplot() { return std::system("gnuplot --version > /dev/null 2>&1") == 0; }
+std::string find_gnuplot() {
+  const char* path = std::getenv("PATH");
+  const std::string dirs = path != nullptr ? path : "/usr/bin:/bin";
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t colon = dirs.find(':', start);
+    const std::string dir = dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+    const std::string exe = (dir.empty() ? std::string(1, '.') : dir) + "/gnuplot";
+    struct stat st {};
+    if (::stat(exe.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(exe.c_str(), X_OK) == 0) return exe;
+    if (colon == std::string::npos) return "";
+    start = colon + 1;
+  }
+}
+
+bool have_gnuplot() { return !find_gnuplot().empty(); }
 
 namespace {
 
+/// A gnuplot single-quoted string: '' is the only escape; control characters
+/// (which would end a command) become spaces.
 std::string quote(const std::string& s) {
-  std::string out = "\"";
+  std::string out = "'";
   for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
+    if (c == '\'') out += "''";
+    else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) out += ' ';
+    else out += c;
   }
-  return out + "\"";
+  return out + "'";
 }
 
-void run_gnuplot(const std::string& script_path) {
-  const std::string cmd = "gnuplot " + script_path + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (p == nullptr) throw OutputError("cannot start gnuplot");
-  std::string out;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
-  const int rc = ::pclose(p);
-  if (rc != 0) throw OutputError("gnuplot failed: " + out.substr(0, 400));
+std::string fold(std::string s) {
+  for (char& c : s)
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  return s;
+}
+
+/// Blocks SIGPIPE in this thread while it writes to gnuplot's stdin (a gnuplot
+/// that exits early then gives EPIPE instead of killing eostab), and discards
+/// a SIGPIPE left pending before the mask is restored.
+class SigpipeBlock {
+ public:
+  SigpipeBlock() {
+    sigemptyset(&pipe_);
+    sigaddset(&pipe_, SIGPIPE);
+    pthread_sigmask(SIG_BLOCK, &pipe_, &saved_);
+  }
+  ~SigpipeBlock() {
+    sigset_t pending;
+    sigemptyset(&pending);
+    if (sigpending(&pending) == 0 && sigismember(&pending, SIGPIPE) == 1) {
+      const timespec zero{0, 0};
+      (void)sigtimedwait(&pipe_, nullptr, &zero);
+    }
+    pthread_sigmask(SIG_SETMASK, &saved_, nullptr);
+  }
+  SigpipeBlock(const SigpipeBlock&) = delete;
+  SigpipeBlock& operator=(const SigpipeBlock&) = delete;
+
+ private:
+  sigset_t pipe_{};
+  sigset_t saved_{};
+};
+
+/// Runs gnuplot in `cwd` with `script` on stdin; throws OutputError naming `what`.
+void run_gnuplot(const std::string& script, const std::string& cwd, const std::string& what) {
+  const std::string exe = find_gnuplot();
+  if (exe.empty())
+    throw OutputError(what + ": gnuplot is not on the PATH (apt-get install gnuplot-nox); nothing was written");
+  int in[2] = {-1, -1};
+  int err[2] = {-1, -1};
+  if (::pipe2(in, O_CLOEXEC) != 0 || ::pipe2(err, O_CLOEXEC) != 0) {
+    const int e = errno;
+    for (int fd : {in[0], in[1], err[0], err[1]})
+      if (fd >= 0) ::close(fd);
+    throw OutputError(what + ": cannot start gnuplot (" + std::strerror(e) + ")");
+  }
+  char arg0[] = "gnuplot";
+  char* const argv[] = {arg0, nullptr};
+  const SigpipeBlock block;
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int e = errno;
+    for (int fd : {in[0], in[1], err[0], err[1]}) ::close(fd);
+    throw OutputError(what + ": cannot start gnuplot (" + std::strerror(e) + ")");
+  }
+  if (pid == 0) {
+    // Only async-signal-safe calls between fork and exec.
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, nullptr);
+    if (::chdir(cwd.c_str()) != 0) ::_exit(126);
+    ::dup2(in[0], STDIN_FILENO);
+    ::dup2(err[1], STDOUT_FILENO);
+    ::dup2(err[1], STDERR_FILENO);
+    ::execv(exe.c_str(), argv);
+    ::_exit(127);
+  }
+  ::close(in[0]);
+  ::close(err[1]);
+  (void)::fcntl(in[1], F_SETFL, O_NONBLOCK);
+  (void)::fcntl(err[0], F_SETFL, O_NONBLOCK);
+  std::string output;  // gnuplot's stderr and stdout (the tail is kept)
+  std::size_t sent = 0;
+  bool writing = true;
+  bool reading = true;
+  bool timed_out = false;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kGnuplotTimeoutS);
+  if (script.empty()) {
+    ::close(in[1]);
+    writing = false;
+  }
+  while (writing || reading) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd fds[2];
+    nfds_t nfds = 0;
+    int wi = -1;
+    int ri = -1;
+    if (writing) {
+      fds[nfds] = {in[1], POLLOUT, 0};
+      wi = static_cast<int>(nfds++);
+    }
+    if (reading) {
+      fds[nfds] = {err[0], POLLIN, 0};
+      ri = static_cast<int>(nfds++);
+    }
+    const int pr = ::poll(fds, nfds, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    if (pr < 0 && errno != EINTR) break;
+    if (pr <= 0) continue;
+    if (wi >= 0 && fds[wi].revents != 0) {
+      const ssize_t w = ::write(in[1], script.data() + sent, script.size() - sent);
+      if (w > 0) sent += static_cast<std::size_t>(w);
+      if ((w < 0 && errno != EAGAIN && errno != EINTR) || sent == script.size()) {
+        ::close(in[1]);  // EOF: gnuplot runs what it read and exits (EPIPE: it already exited)
+        writing = false;
+      }
+    }
+    if (ri >= 0 && fds[ri].revents != 0) {
+      char buf[4096];
+      const ssize_t r = ::read(err[0], buf, sizeof buf);
+      if (r > 0) {
+        output.append(buf, static_cast<std::size_t>(r));
+        if (output.size() > 8192) output.erase(0, output.size() - 8192);
+      } else if (r == 0 || (errno != EAGAIN && errno != EINTR)) {
+        reading = false;
+      }
+    }
+  }
+  if (writing) ::close(in[1]);
+  ::close(err[0]);
+  int wstatus = 0;
+  if (timed_out) {
+    ::kill(pid, SIGKILL);
+    while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
+    }
+    throw OutputError(what + ": gnuplot did not finish within " + std::to_string(kGnuplotTimeoutS) +
+                      " s and was killed" + (output.empty() ? std::string() : " (it said: " + fold(output) + ")"));
+  }
+  // gnuplot closed its output; give it the rest of the time to exit.
+  for (;;) {
+    const pid_t w = ::waitpid(pid, &wstatus, WNOHANG);
+    if (w == pid) break;
+    if (w < 0 && errno != EINTR) break;
+    if (std::chrono::steady_clock::now() > deadline) {
+      ::kill(pid, SIGKILL);
+      while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
+      }
+      throw OutputError(what + ": gnuplot did not exit within " + std::to_string(kGnuplotTimeoutS) +
+                        " s and was killed");
+    }
+    ::usleep(2000);
+  }
+  const std::string said = output.empty() ? std::string() : ": " + fold(output);
+  if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0) return;
+  if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 127)
+    throw OutputError(what + ": cannot run " + exe + " (exit status 127)" + said);
+  if (WIFEXITED(wstatus))
+    throw OutputError(what + ": gnuplot failed (exit status " + std::to_string(WEXITSTATUS(wstatus)) + ")" + said);
+  throw OutputError(what + ": gnuplot was killed by signal " + std::to_string(WTERMSIG(wstatus)) + said);
+}
+
+void data_block(std::ostringstream& os, const Series& s, std::size_t k, std::size_t max_points) {
+  os << "$d" << k << " << EOD\n";
+  const std::size_t n = std::min(s.x.size(), s.y.size());
+  const std::size_t stride = max_points > 0 && n > max_points ? (n + max_points - 1) / max_points : 1;
+  char line[96];
+  const auto put = [&](std::size_t i) {
+    if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) std::snprintf(line, sizeof line, "%.9g %.9g\n", s.x[i], s.y[i]);
+    else std::snprintf(line, sizeof line, "NaN NaN\n");
+    os << line;
+  };
+  for (std::size_t i = 0; i < n; i += stride) put(i);
+  if (n > 0 && (n - 1) % stride != 0) put(n - 1);
+  os << "EOD\n";
 }
 
 }  // namespace
 
-void write_figure(const Figure& fig, const std::string& stem, std::size_t max_points) {
-  if (!have_gnuplot()) throw OutputError("gnuplot not found (apt-get install gnuplot-nox) while writing " + stem);
-  const std::string tag = ".tmp." + std::to_string(::getpid());
-  const std::string data = stem + tag + ".dat";
-  const std::string script = stem + tag + ".gp";
-  {
-    std::ofstream d(data);
-    for (std::size_t k = 0; k < fig.series.size(); ++k) {
-      const Series& s = fig.series[k];
-      const std::size_t n = s.x.size();
-      const std::size_t stride = n > max_points ? (n + max_points - 1) / max_points : 1;
-      char line[96];
-      for (std::size_t i = 0; i < n; i += stride) {
-        std::snprintf(line, sizeof line, "%.9g %.9g\n", s.x[i], s.y[i]);
-        d << line;
-      }
-      if (n > 0 && (n - 1) % stride != 0) {
-        std::snprintf(line, sizeof line, "%.9g %.9g\n", s.x[n - 1], s.y[n - 1]);
-        d << line;
-      }
-      d << "\n\n";
-    }
-    if (!d) throw OutputError(data + ": cannot write");
-  }
+std::string figure_script(const Figure& fig, const std::string& stem_name, std::size_t max_points) {
+  std::ostringstream gp;
+  gp << "set encoding utf8\n";
+  for (std::size_t k = 0; k < fig.series.size(); ++k) data_block(gp, fig.series[k], k, max_points);
   const auto plot_cmd = [&] {
     std::string c = "plot ";
     for (std::size_t k = 0; k < fig.series.size(); ++k) {
       if (k) c += ", ";
-      c += quote(data) + " index " + std::to_string(k) + " using 1:2 with " +
+      c += "$d" + std::to_string(k) + " using 1:2 with " +
            (fig.series[k].style.empty() ? std::string("lines lw 2") : fig.series[k].style) + " title " +
            quote(fig.series[k].title);
     }
     return c + "\n";
   };
-  std::ostringstream gp;
-  gp << "set encoding utf8\n"
-     << "set title " << quote(fig.title) << "\n"
+  gp << "set title " << quote(fig.title) << "\n"
      << "set xlabel " << quote(fig.xlabel) << "\n"
      << "set ylabel " << quote(fig.ylabel) << "\n"
      << "set grid\nset key outside right top box\nset format y '%g'\n";
   if (fig.logscale_y) gp << "set logscale y\n";
   gp << "set terminal pngcairo size 1100,620 enhanced font 'DejaVu Sans,11' noenhanced\n"
-     << "set output " << quote(stem + tag + ".png") << "\n"
+     << "set output " << quote(stem_name + ".png") << "\n"
      << plot_cmd() << "unset output\n"
      << "set terminal svg size 1100,620 dynamic font 'DejaVu Sans,11' noenhanced\n"
-     << "set output " << quote(stem + tag + ".svg") << "\n"
+     << "set output " << quote(stem_name + ".svg") << "\n"
      << plot_cmd() << "unset output\n";
-  {
-    std::ofstream s(script);
-    s << gp.str();
-  }
-  try {
-    run_gnuplot(script);
-  } catch (...) {
-    std::remove(data.c_str());
-    std::remove(script.c_str());
-    std::remove((stem + tag + ".png").c_str());
-    std::remove((stem + tag + ".svg").c_str());
-    throw;
-  }
-  std::remove(data.c_str());
-  std::remove(script.c_str());
-  for (const char* ext : {".png", ".svg"}) {
-    if (std::rename((stem + tag + ext).c_str(), (stem + ext).c_str()) != 0)
-      throw OutputError(stem + ext + ": cannot rename the temporary figure");
-  }
+  return gp.str();
 }
 
-void write_comparison_figures(const ScenarioRun& run, const std::string& dir) {
-  make_output_dir(dir);
+void add_figure(const Figure& fig, io::OutputTransaction& out, const std::string& rel_stem, std::size_t max_points) {
+  const std::string png = out.staging_path(rel_stem + ".png");
+  (void)out.staging_path(rel_stem + ".svg");
+  const fs::path staged(png);
+  run_gnuplot(figure_script(fig, staged.stem().string(), max_points), staged.parent_path().string(),
+              out.shown(rel_stem + ".png"));
+}
+
+void add_comparison_figures(const ScenarioRun& run, io::OutputTransaction& out, const std::string& rel_dir,
+                            std::size_t max_points) {
+  const std::string prefix = rel_dir.empty() ? "" : rel_dir + "/";
   const auto make = [&](const std::string& name, const std::string& title, const std::string& ylabel, auto column,
                         bool with_ref) {
     Figure f;
@@ -125,7 +277,7 @@ void write_comparison_figures(const ScenarioRun& run, const std::string& dir) {
       const Trace& t = r.result.trace;
       f.series.push_back({r.result.controller, t.t_s, column(t), ""});
     }
-    write_figure(f, (fs::path(dir) / name).string());
+    add_figure(f, out, prefix + name, max_points);
   };
   make(
       "tracking", "angle tracking", "pitch angle θ [rad]", [](const Trace& t) { return t.theta_rad; }, true);
@@ -143,6 +295,19 @@ void write_comparison_figures(const ScenarioRun& run, const std::string& dir) {
         return v;
       },
       false);
+}
+
+void write_figure(const Figure& fig, const std::string& stem, std::size_t max_points) {
+  const fs::path p(stem);
+  io::OutputTransaction tx(p.has_parent_path() ? p.parent_path().string() : std::string("."));
+  add_figure(fig, tx, p.filename().string(), max_points);
+  tx.commit();
+}
+
+void write_comparison_figures(const ScenarioRun& run, const std::string& dir) {
+  io::OutputTransaction tx(dir);
+  add_comparison_figures(run, tx);
+  tx.commit();
 }
 
 }  // namespace eostab

@@ -9,7 +9,10 @@
 
 #include <toml++/toml.h>
 
+#include "eostab/io/input.hpp"
+#include "eostab/io/limits.hpp"
 #include "eostab/io/output.hpp"
+#include "eostab/io/parse.hpp"
 #include "eostab/io/plot.hpp"
 
 namespace eostab {
@@ -93,14 +96,7 @@ bool get_num(const toml::table& t, const std::string& file, const std::string& w
 }
 
 ClaimsFile load_claims(const std::string& path) {
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw ScenarioError(path, static_cast<int>(b.line), static_cast<int>(b.column), "",
-                        "malformed TOML: " + std::string(e.description()));
-  }
+  const toml::table root = io::parse_toml(io::read_input(path, io::kClaimsFile), path);
   ClaimsFile cf;
   check_keys(root, path, "paper", {"scenarios", "figure", "claim"});
   cf.scenario_files = get_str_list(root, path, "paper", "scenarios", true);
@@ -111,6 +107,11 @@ ClaimsFile load_claims(const std::string& path) {
       check_keys(*t, path, "figure", {"id", "title", "scenario", "signal"});
       FigureSpec f{get_str(*t, path, "figure", "id", true), get_str(*t, path, "figure", "title", true),
                    get_str(*t, path, "figure", "scenario", true), get_str(*t, path, "figure", "signal", true)};
+      // The id names the figure's files.
+      if (const std::string why = name_problem(f.id, true); !why.empty())
+        fail(*t->get("id"), path, "figure.id", why + " (got " + quoted_text(f.id) + ")");
+      for (const FigureSpec& other : cf.figures)
+        if (other.id == f.id) fail(*t->get("id"), path, "figure.id", "duplicate figure id " + quoted_text(f.id));
       static const std::set<std::string> signals{"tracking", "error", "observer_error", "control", "sliding"};
       if (!signals.count(f.signal))
         fail(*t->get("signal"), path, "figure.signal",
@@ -199,8 +200,6 @@ std::optional<double> metric_of(const ControllerRun& r, const std::string& metri
 
 PaperSummary run_paper(const PaperOptions& opt) {
   const std::string claims_path = (fs::path(opt.scenario_dir) / "paper.toml").string();
-  if (!fs::is_regular_file(claims_path))
-    throw ScenarioError(claims_path, 0, 0, "", "cannot open the claims file (missing or unreadable)");
   const ClaimsFile cf = load_claims(claims_path);
 
   // 1. Load every scenario and variant (validation before anything runs or is written).
@@ -233,7 +232,37 @@ PaperSummary run_paper(const PaperOptions& opt) {
   for (const FigureSpec& f : cf.figures)
     if (!by_name.count(f.scenario))
       throw ScenarioError(claims_path, 0, 0, "figure.scenario", "no scenario named \"" + f.scenario + "\"");
-  check_output_dir(opt.out_dir);
+
+  // The output folder: checked and locked before anything runs; every file is
+  // staged and published together at the end (io/transaction.hpp).
+  io::OutputTransaction tx(opt.out_dir);
+  {
+    // Every trace is kept for the figures and the report.
+    io::Estimate e;
+    std::uint64_t held = 0;
+    std::uint64_t csv = 0;
+    std::string biggest;
+    std::uint64_t most = 0;
+    for (const Scenario& sc : scenarios) {
+      const std::uint64_t samples = trace_samples(sc);
+      const std::uint64_t bytes = io::sat_mul(io::sat_mul(samples, io::kTraceSampleBytes), sc.controllers.size());
+      held = io::sat_add(held, bytes);
+      if (bytes > most) {
+        most = bytes;
+        biggest = sc.name;
+      }
+      if (by_name.count(sc.name) && by_name.at(sc.name) == static_cast<std::size_t>(&sc - scenarios.data()))
+        csv = io::sat_add(csv, io::sat_mul(io::sat_mul(samples, io::kTraceCsvRowBytes), sc.controllers.size()));
+    }
+    e.memory_bytes = held;
+    e.memory_what = "trace memory for the " + std::to_string(scenarios.size()) +
+                    " runs of the paper (every trace is kept for the figures; the largest is " + biggest + ")";
+    e.memory_remedy = "raise simulation.log_period_s or shorten duration_s (--set applies to every scenario)";
+    e.disk_bytes = io::sat_add(csv, io::sat_add(io::sat_mul(2 * cf.figures.size(), io::kFigureFileBytes), io::kMiB));
+    e.disk_what = "the trace CSVs, " + std::to_string(2 * cf.figures.size()) + " figure files, metrics.json and report.md";
+    e.disk_remedy = "raise simulation.log_period_s or shorten duration_s";
+    io::check_estimate(e, &tx);
+  }
 
   // 2. Run.
   PaperSummary sum;
@@ -355,8 +384,7 @@ PaperSummary run_paper(const PaperOptions& opt) {
   }
   sum.report_markdown = md;
 
-  // 5. Write.
-  make_output_dir(opt.out_dir);
+  // 5. Write (into the transaction: nothing is published unless all of it is written).
   nlohmann::json all;
   all["scenarios"] = nlohmann::json::object();
   for (std::size_t i = 0; i < sum.runs.size(); ++i) {
@@ -366,10 +394,11 @@ PaperSummary run_paper(const PaperOptions& opt) {
       if (vi == i) label = k;
     all["scenarios"][label] = scenario_json(run);
     if (label != run.scenario.name) continue;  // variants: metrics only
-    const std::string dir = (fs::path(opt.out_dir) / run.scenario.name).string();
-    make_output_dir(dir);
-    for (const ControllerRun& r : run.runs)
-      write_file_atomic((fs::path(dir) / (r.result.controller + ".csv")).string(), trace_to_csv(r.result.trace));
+    for (const ControllerRun& r : run.runs) {
+      io::OutputFile& f = tx.open_file(run.scenario.name + "/" + trace_file_name(r));
+      write_trace_csv(r.result.trace, f);
+      f.close();
+    }
   }
   nlohmann::json claims_json = nlohmann::json::array();
   for (const ClaimRow& r : sum.rows)
@@ -381,10 +410,8 @@ PaperSummary run_paper(const PaperOptions& opt) {
                            {"holds", r.held},
                            {"reason", r.reason}});
   all["claims"] = claims_json;
-  write_file_atomic((fs::path(opt.out_dir) / "metrics.json").string(), all.dump(2) + "\n");
+  tx.write_file("metrics.json", all.dump(2) + "\n");
   if (opt.figures) {
-    const std::string fig_dir = (fs::path(opt.out_dir) / "figures").string();
-    make_output_dir(fig_dir);
     for (const FigureSpec& f : cf.figures) {
       const ScenarioRun& run = sum.runs[by_name.at(f.scenario)];
       Figure fig;
@@ -416,10 +443,11 @@ PaperSummary run_paper(const PaperOptions& opt) {
         }
         fig.series.push_back({r.result.controller, t.t_s, y, ""});
       }
-      write_figure(fig, (fs::path(fig_dir) / f.id).string());
+      add_figure(fig, tx, "figures/" + f.id);
     }
   }
-  write_file_atomic((fs::path(opt.out_dir) / "report.md").string(), md);
+  tx.write_file("report.md", md);
+  tx.commit();
   return sum;
 }
 

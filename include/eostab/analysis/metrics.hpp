@@ -1,6 +1,7 @@
 // eostab: performance metrics computed from a Trace alone.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 
 #include "eostab/sim/trace.hpp"
@@ -34,8 +35,14 @@ struct Metrics {
   double chattering_V_per_s{0};  ///< Σ|Δu| / duration
   double control_rms_V{0};
   double max_abs_u_V{0};
+  /// Samples holding a non-finite value in a column the metrics read (t, θ,
+  /// θ_ref, e, u, D, D̂). When > 0 every metric is NaN (undefined: written as
+  /// null in JSON, "nan" in tables), never a 0 computed around the bad samples.
+  std::size_t non_finite_samples{0};
 };
 
+/// The metrics of a trace. A trace with non-finite samples has NaN metrics
+/// (see Metrics::non_finite_samples).
 [[nodiscard]] Metrics compute_metrics(const Trace& trace, const MetricsOptions& options);
 
 }  // namespace eostab

@@ -1,9 +1,13 @@
 // eostab: run every controller of a scenario and compute its metrics.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "eostab/analysis/metrics.hpp"
+#include "eostab/io/limits.hpp"
 #include "eostab/sim/simulator.hpp"
 
 namespace eostab {
@@ -11,19 +15,49 @@ namespace eostab {
 struct ControllerRun {
   SimResult result;
   Metrics metrics;
+  std::size_t samples{0};  ///< logged samples (kept when the trace itself was released)
 };
 
 struct ScenarioRun {
   Scenario scenario;
   std::vector<ControllerRun> runs;  ///< in the scenario's controller order
-  [[nodiscard]] bool any_diverged() const noexcept;
+  [[nodiscard]] bool any_diverged() const noexcept;  ///< any failed run (diverged or non-finite)
+  [[nodiscard]] bool any_non_finite() const noexcept;
 };
 
 /// The metric options a scenario asks for (step metrics when the reference is a step).
 [[nodiscard]] MetricsOptions metrics_options(const Scenario& sc) noexcept;
 
+/// How run_scenario runs.
+struct ScenarioRunOptions {
+  unsigned jobs{0};  ///< threads, 0 = hardware threads; the result does not depend on it
+  /// Called once per controller as soon as its trace and metrics are complete,
+  /// from the worker thread that ran it (calls are serialized): e.g. to stream
+  /// the trace to a file. May be empty. An exception stops the run and is
+  /// rethrown by run_scenario.
+  std::function<void(ControllerRun&)> on_done;
+  /// false: each trace is released after on_done, so that at most one trace
+  /// per thread is in memory (metrics, result and `samples` are kept).
+  bool keep_traces{true};
+};
+
 /// Simulate all controllers, on up to `jobs` threads (0 = hardware threads).
-/// The result does not depend on `jobs`.
+/// The result does not depend on `jobs`. An exception in a worker thread
+/// (std::bad_alloc, an error of on_done) is rethrown here after every thread
+/// stopped.
 [[nodiscard]] ScenarioRun run_scenario(const Scenario& sc, unsigned jobs = 0);
+[[nodiscard]] ScenarioRun run_scenario(const Scenario& sc, const ScenarioRunOptions& options);
+
+/// Threads run_scenario uses for `controllers` controllers.
+[[nodiscard]] unsigned run_threads(unsigned jobs, std::size_t controllers) noexcept;
+
+/// Samples the simulator allocates for one controller's trace.
+[[nodiscard]] std::uint64_t trace_samples(const Scenario& sc) noexcept;
+
+/// What running `sc` needs: `held_traces` traces in memory at once; on disk
+/// (with `csv`) one trace CSV per controller, metrics.json and `figure_files`
+/// figure files.
+[[nodiscard]] io::Estimate estimate_run(const Scenario& sc, std::size_t held_traces, bool csv,
+                                        std::size_t figure_files);
 
 }  // namespace eostab

@@ -6,6 +6,12 @@
 // come from that seed alone, so run i is the same whatever --jobs, --shard or
 // --resume do. Results are streamed to OUT/results.jsonl in run order as runs
 // finish (a small reorder window keeps memory flat), then summarized.
+//
+// Outputs (docs/sweeps.md, "Outputs and what survives a failure"): the output
+// folder is locked for the whole sweep (io::OutputLock); sweep.json and
+// results.jsonl are the journal, written in place so that a killed sweep can
+// --resume; everything derived from the journal (results.csv, summary.json,
+// summary.md, figures/) is one io::OutputTransaction, published together.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +21,8 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "eostab/io/transaction.hpp"
 
 namespace eostab::sweep {
 
@@ -52,7 +60,9 @@ struct SweepSpec {
   std::vector<std::string> metrics;      ///< metrics to plot (histograms); empty = every numeric metric
   std::vector<std::string> controllers;  ///< controller names of the base scenario
   double transient_s{0};                 ///< the base scenario's [metrics] transient_s (steady-state envelope plot)
-  std::string hash;                      ///< FNV-1a of the sweep and scenario texts (resume/merge check)
+  std::string hash;  ///< FNV-1a of the sweep file, the scenario and every file a run reads (resume/merge check)
+  std::vector<std::string> input_files;  ///< the other files the runs read (base-rate CSVs), in the hash
+  std::uint64_t max_trace_samples{0};    ///< the longest trace of the probed runs (memory estimate)
 };
 
 /// Loads and checks a sweep file (every varied key is tried against the
@@ -63,6 +73,7 @@ struct SweepSpec {
 /// Seed of run `index`: derive_seed(sweep seed, index) truncated to 53 bits
 /// (so that it is exact in JSON and TOML).
 [[nodiscard]] std::uint64_t run_seed(const SweepSpec& spec, std::uint64_t index) noexcept;
+[[nodiscard]] std::uint64_t run_seed(std::uint64_t sweep_seed, std::uint64_t index) noexcept;
 
 /// The sampled values of run `index` as (key, TOML text) pairs.
 [[nodiscard]] std::vector<std::pair<std::string, std::string>> sample_run(const SweepSpec& spec, std::uint64_t index);
@@ -103,7 +114,8 @@ struct SweepOutcome {
 SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& options);
 
 /// Joins shard folders into `out_dir` (checks they are the same sweep, complete
-/// and cover every run once), then writes the summary and figures.
+/// and cover every run once, and every record's run index and seed), then
+/// writes the summary and figures; all of it as one transaction.
 void merge(const std::vector<std::string>& dirs, const std::string& out_dir, bool figures = true);
 
 // ---- statistics -------------------------------------------------------------
@@ -126,8 +138,12 @@ struct Stat {
 /// The manifest OUT/sweep.json of a sweep shard: what resume and merge check.
 [[nodiscard]] nlohmann::json manifest(const SweepSpec& spec, Shard shard);
 
-/// Reads OUT/results.jsonl (the runs of `manifest`) and writes results.csv,
-/// summary.json, summary.md and (when `figures`) figures/. Returns the summary.
+/// Reads the journal `results_jsonl` (the runs of `manifest`) and adds
+/// results.csv, summary.json, summary.md and (when `figures`) figures/ to the
+/// transaction (not committed). Returns the summary.
+nlohmann::json summarize(const nlohmann::json& manifest, const std::string& results_jsonl, io::OutputTransaction& out,
+                         bool figures);
+/// The same for OUT/results.jsonl, published into OUT.
 nlohmann::json summarize(const nlohmann::json& manifest, const std::string& out_dir, bool figures);
 
 }  // namespace eostab::sweep

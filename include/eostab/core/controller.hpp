@@ -91,10 +91,17 @@ class Controller {
   }
 
   /// One control tick. dt_s is the control period (time since the last call).
+  /// Whatever the inputs, the command is finite (0 V when the law's is not);
+  /// status.flags says what was not finite (a handful of compares per tick).
   Status<T> step(const Measurement<T>& y, const Reference<T>& r, T dt_s) noexcept {
     Status<T> st{};
     if (!ready_) return st;
+    unsigned flags = 0;
+    if (!is_finite(y.theta_rad) || !is_finite(y.omega_rad_s)) flags |= kStatusNonFiniteMeasurement;
+    if (!is_finite(r.theta_rad) || !is_finite(r.omega_rad_s) || !is_finite(r.alpha_rad_s2))
+      flags |= kStatusNonFiniteReference;
     const T d_hat = params_.use_observer ? observer_.update(y.omega_rad_s, dt_s) : T(0);
+    if (params_.use_observer && observer_.rejected_last()) flags |= kStatusNonFiniteObserver;
     T u = T(0);
     switch (params_.kind) {
       case ControllerKind::kINftsmc:
@@ -102,11 +109,17 @@ class Controller {
       case ControllerKind::kSmc: u = smc_.step(y, r, d_hat, st); break;
       case ControllerKind::kPid: u = pid_.step(y, r, dt_s, params_.output_limit_V, st); break;
     }
+    if (!is_finite(st.s)) flags |= kStatusNonFiniteSurface;
+    if (!is_finite(st.gamma)) flags |= kStatusNonFiniteGain;
     u = clamp_symmetric(u, params_.output_limit_V);
-    if (!is_finite(u)) u = T(0);  // never emit NaN to an amplifier
+    if (!is_finite(u)) {
+      u = T(0);  // never emit NaN to an amplifier
+      flags |= kStatusNonFiniteCommand;
+    }
     if (params_.use_observer) observer_.set_applied_command(u);
     st.u_V = u;
     st.d_hat = d_hat;
+    st.flags = flags;
     return st;
   }
 

@@ -62,7 +62,9 @@ class Ndob {
   /// D̂ at this tick from the measured rate x2_k; `u_applied_prev` is the command
   /// that was held over the previous period. Returns D̂_k.
   T update(T x2, T dt_s) noexcept {
+    rejected_ = false;
     if (!state_.started) {
+      rejected_ = !is_finite(x2);
       state_.started = true;
       state_.d_hat = T(0);                  // D̂(0) = 0
       state_.p = -params_.gain_per_s * x2;  // P(0) = -l x2(0)
@@ -79,13 +81,18 @@ class Ndob {
                      l * (l * state_.x2_prev + model_.a_per_s * state_.x2_prev + model_.b_rad_s2_per_V * state_.u_prev);
       const T p_new = state_.p + dt_s * pdot;
       d_hat = p_new + l * x2;  // D̂ = P + l x2   (eq. 3)
-      if (is_finite(d_hat)) state_.p = p_new;
-      else d_hat = state_.d_hat;
+      if (is_finite(d_hat)) {
+        state_.p = p_new;
+      } else {
+        d_hat = state_.d_hat;
+        rejected_ = true;
+      }
     } else {
       // D_raw = (x2_k - φ x2_{k-1})/Γ - b u_{k-1};  D̂_k = e^(-lT) D̂_{k-1} + (1 - e^(-lT)) D_raw
       const T d_raw = (x2 - state_.phi * state_.x2_prev) * state_.inv_gamma - model_.b_rad_s2_per_V * state_.u_prev;
       const T next = state_.decay * state_.d_hat + (T(1) - state_.decay) * d_raw;
       if (is_finite(next)) d_hat = next;
+      else rejected_ = true;
     }
     state_.d_hat = d_hat;
     state_.x2_prev = x2;
@@ -96,9 +103,14 @@ class Ndob {
   void set_applied_command(T u_V) noexcept { state_.u_prev = u_V; }
 
   [[nodiscard]] T estimate() const noexcept { return state_.d_hat; }
+  /// Whether the last update() computed a non-finite D̂ and kept the previous one.
+  [[nodiscard]] bool rejected_last() const noexcept { return rejected_; }
   [[nodiscard]] const NdobState<T>& state() const noexcept { return state_; }
   [[nodiscard]] const NdobParams<T>& params() const noexcept { return params_; }
-  void reset() noexcept { state_ = NdobState<T>{}; }
+  void reset() noexcept {
+    state_ = NdobState<T>{};
+    rejected_ = false;
+  }
 
  private:
   void recompute(T dt_s) noexcept {
@@ -115,6 +127,7 @@ class Ndob {
   NdobParams<T> params_{};
   Model<T> model_{};
   NdobState<T> state_{};
+  bool rejected_{false};
 };
 
 }  // namespace eostab::core

@@ -26,14 +26,40 @@ struct Reference {
   T alpha_rad_s2{0};  ///< x_d'' [rad/s^2]
 };
 
+/// Status::flags: what was not finite in one step. The controller still sends
+/// a finite command (0 V when the law's own is not finite: never NaN to an
+/// amplifier) and keeps D̂ at its last finite value; the caller reads the flags
+/// to stop (the simulator ends the run) or to fault (firmware).
+enum StatusFlag : unsigned {
+  kStatusNonFiniteMeasurement = 1u << 0,  ///< θ or ω measured
+  kStatusNonFiniteReference = 1u << 1,    ///< x_d, x_d' or x_d''
+  kStatusNonFiniteObserver = 1u << 2,     ///< the NDOB's new D̂ (rejected, the last one kept)
+  kStatusNonFiniteSurface = 1u << 3,      ///< s (PID: the angle error)
+  kStatusNonFiniteGain = 1u << 4,         ///< γ
+  kStatusNonFiniteCommand = 1u << 5,      ///< the law's command (replaced by 0)
+};
+
+/// The signal a flag names, for messages: the first one set, in the order of
+/// the computation ("reference", "measurement", "d_hat", "s", "gamma", "u"); "" for 0.
+[[nodiscard]] constexpr const char* status_flag_signal(unsigned flags) noexcept {
+  if (flags & kStatusNonFiniteReference) return "reference";
+  if (flags & kStatusNonFiniteMeasurement) return "measurement";
+  if (flags & kStatusNonFiniteObserver) return "d_hat";
+  if (flags & kStatusNonFiniteSurface) return "s";
+  if (flags & kStatusNonFiniteGain) return "gamma";
+  if (flags & kStatusNonFiniteCommand) return "u";
+  return "";
+}
+
 /// What a controller reports after each step (PX4-style status, no logging).
 template <class T>
 struct Status {
-  T u_V{0};    ///< command sent to the amplifier, after the output limit [V]
-  T s{0};      ///< sliding variable (PID: angle error) [rad or rad-equivalent]
-  T gamma{0};  ///< time-varying switching gain γ (0 when not used) [rad/s^2]
-  T d_hat{0};  ///< observer estimate D̂ (0 without observer) [rad/s^2]
-  T sigma{0};  ///< σ(D̂) of eq. (10), 0 or 1
+  T u_V{0};           ///< command sent to the amplifier, after the output limit [V]
+  T s{0};             ///< sliding variable (PID: angle error) [rad or rad-equivalent]
+  T gamma{0};         ///< time-varying switching gain γ (0 when not used) [rad/s^2]
+  T d_hat{0};         ///< observer estimate D̂ (0 without observer) [rad/s^2]
+  T sigma{0};         ///< σ(D̂) of eq. (10), 0 or 1
+  unsigned flags{0};  ///< StatusFlag bits: what was not finite in this step (0 = all finite)
 };
 
 /// Every way a parameter set can be invalid. One code per parameter so that the

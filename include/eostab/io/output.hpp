@@ -1,9 +1,8 @@
-// eostab: writing results. Every file is written atomically (a temporary file
-// in the same folder, then rename), so an interrupted run never leaves a
-// half-written CSV or JSON that looks complete.
+// eostab: the outputs of a run (metrics.json, one trace CSV per controller),
+// written through an io::OutputTransaction (eostab/io/transaction.hpp): staged,
+// checked, and published together.
 #pragma once
 
-#include <stdexcept>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -13,21 +12,29 @@
 
 namespace eostab {
 
-/// Throws OutputError if `dir` exists and is not a directory, or if it cannot
-/// be created when it does not exist; does not create anything.
+/// Throws OutputError if `dir` exists and is not a directory, or if its first
+/// existing ancestor is not a directory; does not create anything.
 void check_output_dir(const std::string& dir);
-/// Creates `dir` (and parents) if missing; throws OutputError.
-void make_output_dir(const std::string& dir);
-/// Writes `content` to `path` via "path.tmp.<pid>" and rename().
+/// Writes one file on its own: staged beside it, checked, fsynced, renamed
+/// into place (for a file that is not part of a set, like a sweep's manifest).
 void write_file_atomic(const std::string& path, const std::string& content);
 
-/// JSON of one controller's metrics (null for undefined step metrics), plus
-/// "diverged", "diverged_time_s", "message".
+/// JSON of one controller's metrics (null for undefined step metrics and for
+/// NaN), plus "diverged", "diverged_time_s", "message", "status" ("ok",
+/// "diverged", "non-finite"), "signal" (null when ok) and "samples".
 [[nodiscard]] nlohmann::json metrics_json(const ControllerRun& run);
-/// {"scenario": name, "source": file, "controllers": {name: metrics_json}}
+/// {"scenario": name, "source": file, "duration_s", "controllers": {name: metrics_json}}
 [[nodiscard]] nlohmann::json scenario_json(const ScenarioRun& run);
 
-/// `eostab run` outputs: DIR/metrics.json and DIR/<controller>.csv.
+/// A trace as CSV (header and rows) into a checked stream, in pieces.
+void write_trace_csv(const Trace& trace, io::OutputFile& file);
+/// The file name of a controller's trace: "<controller>.csv".
+[[nodiscard]] std::string trace_file_name(const ControllerRun& run);
+
+/// `eostab run` outputs into a transaction: metrics.json and <controller>.csv
+/// (the traces must be kept).
+void add_run_outputs(const ScenarioRun& run, io::OutputTransaction& out);
+/// The same as one transaction on `dir`, committed.
 void write_run_outputs(const ScenarioRun& run, const std::string& dir);
 
 }  // namespace eostab

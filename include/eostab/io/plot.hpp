@@ -1,12 +1,21 @@
 // eostab: figures through gnuplot (Debian's gnuplot-nox), as PNG and SVG.
+//
+// gnuplot runs with fork/exec (no shell: a path with a space or a quote is
+// data, never code) in the staging folder of an io::OutputTransaction, with
+// the whole script (data included, as datablocks) on its stdin, killed after
+// kGnuplotTimeoutS, and its stderr is the message when it fails.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "eostab/analysis/run.hpp"
+#include "eostab/io/transaction.hpp"
 
 namespace eostab {
+
+/// Seconds one gnuplot run (one figure, PNG + SVG) may take before it is killed.
+inline constexpr int kGnuplotTimeoutS = 60;
 
 struct Series {
   std::string title;
@@ -23,15 +32,27 @@ struct Figure {
   bool logscale_y{false};
 };
 
-/// Writes STEM.png and STEM.svg (atomically). Throws OutputError when gnuplot
-/// is missing or fails. Long series are decimated to at most `max_points`.
-void write_figure(const Figure& fig, const std::string& stem, std::size_t max_points = 4000);
-
-/// Overlay figures of every controller of a run, in DIR: tracking, error,
-/// control (u), sliding variable (s), observer error (D - D̂).
-void write_comparison_figures(const ScenarioRun& run, const std::string& dir);
-
-/// Whether a usable gnuplot is on the PATH.
+/// The gnuplot executable found on the PATH, or "" when there is none.
+[[nodiscard]] std::string find_gnuplot();
+/// Whether a gnuplot executable is on the PATH (it is not run to find out).
 [[nodiscard]] bool have_gnuplot();
+
+/// The gnuplot script of a figure writing STEM_NAME.png and STEM_NAME.svg in
+/// gnuplot's working folder; long series are decimated to at most max_points.
+[[nodiscard]] std::string figure_script(const Figure& fig, const std::string& stem_name, std::size_t max_points);
+
+/// Adds REL_STEM.png and REL_STEM.svg ("figures/fig2") to the transaction.
+/// Throws OutputError when gnuplot is missing, fails, or times out.
+void add_figure(const Figure& fig, io::OutputTransaction& out, const std::string& rel_stem,
+                std::size_t max_points = 4000);
+
+/// Overlay figures of every controller of a run: tracking, error, control (u),
+/// sliding variable (s), observer error (D - D̂); REL_DIR/NAME.{png,svg}.
+void add_comparison_figures(const ScenarioRun& run, io::OutputTransaction& out, const std::string& rel_dir = "",
+                            std::size_t max_points = 4000);
+
+/// Standalone forms: one transaction on the folder, committed.
+void write_figure(const Figure& fig, const std::string& stem, std::size_t max_points = 4000);
+void write_comparison_figures(const ScenarioRun& run, const std::string& dir);
 
 }  // namespace eostab

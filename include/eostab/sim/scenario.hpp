@@ -60,6 +60,9 @@ struct Scenario {
   SensorSpec sensors;          ///< [sensors]: ideal unless set
   ActuatorSpec actuator;       ///< [actuator]: ideal unless set
   BaseMotionSpec base_motion;  ///< [base_motion]: fixed base unless set
+  /// Every other file the load read (a base-rate profile CSV), as opened:
+  /// what a sweep hashes so that --resume and merge notice a change.
+  std::vector<std::string> input_files;
 };
 
 /// A configuration error with its location. what() is the one-line message
@@ -94,6 +97,21 @@ class ScenarioError : public std::runtime_error {
 /// tuned scenario, an exported page state) without a serializer per field.
 [[nodiscard]] std::string scenario_toml(std::string_view text, const std::string& source,
                                         const std::vector<std::string>& overrides = {});
+
+/// Longest name that becomes a file or folder name [bytes].
+inline constexpr std::size_t kMaxNameBytes = 100;
+
+/// Names that become file or folder names (controller names, scenario names,
+/// sweep names, figure ids) must be 1 to kMaxNameBytes characters from
+/// A-Z a-z 0-9 - _ + (and '.' when `allow_dot`), starting with a letter or a
+/// digit: no NUL, '/', "..", control characters or spaces. Returns "" for a
+/// valid name, else the expectation, for a message.
+[[nodiscard]] std::string name_problem(const std::string& name, bool allow_dot = false);
+
+/// A string for a one-line message: in double quotes, with '"', '\\' and
+/// control characters escaped as in TOML ("a\u0000x"), and text longer than 80
+/// bytes shortened to its first 60 ("..." and the length).
+[[nodiscard]] std::string quoted_text(const std::string& text);
 
 /// Number of integration steps in duration_s (rounded to the nearest step).
 [[nodiscard]] std::int64_t step_count(const Scenario& sc) noexcept;

@@ -24,17 +24,31 @@ struct SimOptions {
   std::vector<ControlTick>* ticks{nullptr};  ///< if set, every control tick is appended
 };
 
+/// How a run ended.
+enum class RunStatus : int {
+  kOk = 0,
+  kDiverged = 1,   ///< |θ| beyond simulation.divergence_bound_rad, or a non-finite plant state
+  kNonFinite = 2,  ///< a non-finite reference, measurement, D̂, s, γ or command u (core::Status::flags)
+};
+
+/// "ok", "diverged", "non-finite".
+[[nodiscard]] const char* run_status_name(RunStatus status) noexcept;
+
 struct SimResult {
   std::string controller;  ///< ControllerSpec::name
   Trace trace;
-  bool diverged{false};
-  double diverged_time_s{0.0};  ///< time of the first bad state
-  std::string message;          ///< "controller X diverged at t = ... s: ..." when diverged
+  bool diverged{false};         ///< true for every failed run (status != kOk)
+  double diverged_time_s{0.0};  ///< time of the failure (the first bad state or value)
+  std::string message;          ///< "controller X diverged at t = ... s: ..." / "controller X failed at t = ..."
+  RunStatus status{RunStatus::kOk};
+  std::string signal;  ///< the signal at fault: theta, omega, z, reference, measurement, d_hat, s, gamma, u
 };
 
 /// Simulate one controller of the scenario. Never throws for numerical
-/// trouble: a non-finite state or |θ| > divergence_bound_rad stops the run and
-/// is reported in the result, with the trace kept up to that point.
+/// trouble: a non-finite state or |θ| > divergence_bound_rad (kDiverged), or a
+/// non-finite value inside the controller (kNonFinite, checked once per
+/// control tick from core::Status::flags) stops the run and is reported in the
+/// result, with the trace kept up to the last finite sample.
 [[nodiscard]] SimResult simulate(const Scenario& scenario, const ControllerSpec& controller,
                                  const SimOptions& options = {});
 

@@ -30,6 +30,12 @@ inline constexpr const char* kTraceCsvHeader = "t_s,theta_rad,theta_ref_rad,erro
 
 /// CSV text of a trace with the header above, full double precision (%.17g).
 [[nodiscard]] std::string trace_to_csv(const Trace& trace);
+/// Appends the CSV rows [begin, end) of a trace (no header) to `out`: for
+/// writers that stream a long trace in pieces (eostab::write_trace_csv).
+void append_trace_csv_rows(const Trace& trace, std::size_t begin, std::size_t end, std::string& out);
+/// Every `stride`-th sample and the last one, with stride = ceil(n / max_points)
+/// (the decimation of the figures), for keeping a plot's worth of a long trace.
+[[nodiscard]] Trace decimate(const Trace& trace, std::size_t max_points);
 /// Parse a trace CSV (same header, finite values, increasing t_s, >= 2 rows);
 /// throws eostab::ScenarioError naming the file, line and column.
 [[nodiscard]] Trace trace_from_csv(const std::string& text, const std::string& source_name);

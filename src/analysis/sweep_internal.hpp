@@ -1,0 +1,62 @@
+// What the parts of the sweep implementation share (not a public header):
+// src/analysis/sweep_load.cpp (the sweep file), sweep_run.cpp (sampling, the
+// runner, resume), sweep_merge.cpp (shards), sweep_summary.cpp (statistics,
+// summary, figures).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "eostab/analysis/sweep.hpp"
+#include "eostab/io/limits.hpp"
+
+namespace eostab::sweep::detail {
+
+/// Shortest text that reads back to the same double (std::to_chars).
+[[nodiscard]] std::string num17(double v);
+
+/// FNV-1a, continuing from `h`.
+[[nodiscard]] std::uint64_t fnv1a(const std::string& s, std::uint64_t h = 1469598103934665603ULL);
+
+/// The numeric metrics of a run record, in record order (what results.csv,
+/// the statistics and `metrics = [...]` may name).
+[[nodiscard]] const std::vector<std::string>& metric_names();
+
+/// A manifest read back (sweep.json): the fields resume, merge and the summary use, type-checked.
+struct Manifest {
+  nlohmann::json json;
+  std::string hash;
+  std::uint64_t runs{0};
+  std::uint64_t seed{0};
+  std::uint64_t begin{0}, end{0};  ///< this shard's runs
+  std::uint64_t shard_index{0}, shard_count{1};
+};
+/// Reads DIR/sweep.json through the input door; throws SweepError/ScenarioError.
+[[nodiscard]] Manifest read_manifest(const std::string& dir);
+/// Type-checks a manifest's JSON (`where` names it in messages).
+[[nodiscard]] Manifest check_manifest(const nlohmann::json& j, const std::string& where);
+
+/// The complete, verified leading records of a journal (results.jsonl) for
+/// runs begin, begin+1, ... of a sweep with seed `seed`: each line parses,
+/// has the next run index and that run's seed. A torn last line (no '\n')
+/// ends the scan; any other bad line throws SweepError with its line number.
+struct JournalScan {
+  std::uint64_t count{0};  ///< complete valid records
+  std::uint64_t bytes{0};  ///< their length, newlines included
+  bool torn_tail{false};   ///< a last line without '\n' was found (and is not counted)
+};
+[[nodiscard]] JournalScan scan_journal(const std::string& path, std::uint64_t begin, std::uint64_t end,
+                                       std::uint64_t seed);
+
+/// Upper bounds of one results.jsonl line and one results.csv row of `spec`.
+[[nodiscard]] std::uint64_t record_bytes_bound(const SweepSpec& spec);
+[[nodiscard]] std::uint64_t csv_row_bytes_bound(const SweepSpec& spec);
+
+/// Memory and disk of summarizing `runs` records (results.csv, statistics,
+/// envelope, figures) of `spec`-shaped records.
+[[nodiscard]] io::Estimate summary_estimate(const SweepSpec& spec, std::uint64_t runs, bool figures);
+
+}  // namespace eostab::sweep::detail
