@@ -25,9 +25,19 @@ fi
 
 # The recorder runs on the host: firmware/CMakeLists.txt builds it with the host
 # compiler through ExternalProject (in $build/host-tools) unless
-# EOSTAB_REPLAY_RECORDER points at an already built one.
+# EOSTAB_REPLAY_RECORDER points at an already built one. In CI the Release stage
+# has built it already (build/firmware-tools/eostab_record_replay): reused, so
+# the host library is not compiled a second time.
+host_recorder="${EOSTAB_BUILD:-$root/build}/firmware-tools/eostab_record_replay"
+if [[ -z "${EOSTAB_REPLAY_RECORDER:-}" && -x "$host_recorder" ]]; then
+  EOSTAB_REPLAY_RECORDER="$host_recorder"
+  echo "firmware.sh: reusing the Release build's recorder $host_recorder"
+fi
 cfg=(-S "$root/firmware" -B "$build" --toolchain "$root/cmake/arm-none-eabi.cmake"
      -DCMAKE_BUILD_TYPE=Release)
+if command -v ccache > /dev/null; then
+  cfg+=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
 [[ -n "${EOSTAB_REPLAY_RECORDER:-}" ]] && cfg+=("-DEOSTAB_REPLAY_RECORDER=$EOSTAB_REPLAY_RECORDER")
 cmake "${cfg[@]}"
 cmake --build "$build" -j "$jobs"

@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
-# Build the scenario-loader fuzzer with clang (libFuzzer + ASan + UBSan) in its
-# own build directory and run it for 60 s on a seed corpus of the shipped
-# scenarios. Fails on a crash, a sanitizer report, a timeout (hang), an
-# uncaught exception or an accepted scenario that breaks a validation
-# invariant (see fuzz/fuzz_scenario.cpp). Installs what it needs (idempotent).
+# Build the libFuzzer targets with clang (libFuzzer + ASan + UBSan) in their own
+# build directory and run each for EOSTAB_FUZZ_SECONDS (60 s in CI):
+#   fuzz_scenario  the scenario loader (+ --set), seeds: scenarios/, fuzz/seeds/
+#   fuzz_sweep     the sweep-file loader, seeds: fuzz/seeds-sweep/ (base: fuzz/sweep-base/)
+#   fuzz_trace     the trace-CSV reader and the metrics, seeds: fuzz/seeds-csv/
+# Fails on a crash, a sanitizer report, a timeout (hang), an uncaught
+# exception or an accepted input that breaks the target's invariants (see the
+# targets' comments). Installs what it needs (idempotent).
 #
-#   bash .ci/fuzz.sh                       # from anywhere
-#   EOSTAB_FUZZ_SECONDS=600 bash .ci/fuzz.sh
+#   bash .ci/fuzz.sh                            # CI: 60 s per target
+#   EOSTAB_FUZZ_SECONDS=3600 bash .ci/fuzz.sh   # the longer run before a release (1 h per target)
+#   EOSTAB_FUZZ_TARGETS="fuzz_trace" bash .ci/fuzz.sh
 #   EOSTAB_FUZZ_BUILD=/tmp/bf bash .ci/fuzz.sh
 set -euo pipefail
 
@@ -14,6 +18,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${EOSTAB_FUZZ_BUILD:-$root/build-fuzz}"
 jobs="${EOSTAB_JOBS:-2}"
 seconds="${EOSTAB_FUZZ_SECONDS:-60}"
+targets="${EOSTAB_FUZZ_TARGETS:-fuzz_scenario fuzz_sweep fuzz_trace}"
 
 need=()
 for pkg in clang libclang-rt-14-dev cmake make libtomlplusplus-dev libcli11-dev nlohmann-json3-dev; do
@@ -27,24 +32,24 @@ if ((${#need[@]})); then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${need[@]}"
 fi
 
+launcher=()
+if command -v ccache > /dev/null; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+fi
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DEOSTAB_FUZZ=ON -DEOSTAB_BUILD_TESTS=OFF -DEOSTAB_BUILD_BENCH=OFF
-cmake --build "$build" -j "$jobs" --target fuzz_scenario
-
-# A fresh working corpus each run, seeded from the shipped scenarios and the
-# hand-written seeds, so the source tree never collects fuzzer output.
-corpus="$build/fuzz-corpus"
-artifacts="$build/fuzz-artifacts"
-rm -rf "$corpus" "$artifacts"
-mkdir -p "$corpus" "$artifacts"
-cp "$root"/scenarios/*.toml "$root"/fuzz/seeds/*.toml "$corpus"/
+  -DEOSTAB_FUZZ=ON -DEOSTAB_BUILD_TESTS=OFF -DEOSTAB_BUILD_BENCH=OFF -DEOSTAB_SANITIZE=OFF "${launcher[@]}"
+# shellcheck disable=SC2086
+cmake --build "$build" -j "$jobs" --target $targets
 
 # Dictionary: every key, type and choice of the key table (via the generated
-# docs/scenario-format.md) plus TOML punctuation.
+# docs/scenario-format.md) plus TOML punctuation and the sweep file's own keys.
 dict="$build/scenario.dict"
 {
-  for tok in '[' ']' '[[' ']]' '=' '"' '.' '#set ' 'true' 'false' 'inf' 'nan' '-inf' '1e-4' '0x1' '1_000'; do
+  for tok in '[' ']' '[[' ']]' '=' '"' '.' '#set ' 'true' 'false' 'inf' 'nan' '-inf' '1e-4' '0x1' '1_000' \
+             '[sweep]' '[[vary]]' 'name' 'scenario' 'mode' 'runs' 'seed' 'set' 'envelope_points' 'metrics' \
+             'key' 'distribution' 'values' 'min' 'max' 'relative' 'absolute' 'mean' 'std' 'relative_std' \
+             'grid' 'monte-carlo' 'uniform' 'normal' 'base.toml'; do
     printf '"%s"\n' "${tok//\"/\\\"}"
   done
   echo '"\x0A"'
@@ -53,20 +58,44 @@ dict="$build/scenario.dict"
     grep -o 'one of: [^|]*' "$root/docs/scenario-format.md" | sed 's/one of: //' | tr ',' '\n' | sed 's/^ *//;s/ *$//'
   } | LC_ALL=C grep -v '[^ -~]' | grep -v '^$' | sort -u | sed 's/\\/\\\\/g; s/"/\\"/g; s/.*/"&"/'
 } > "$dict"
+csv_dict="$build/csv.dict"
+{
+  for tok in 't_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma' ',' '\r' '-' '.' 'e' 'E' \
+             'e-308' 'e308' 'inf' 'nan' '0x1p' '1e-4'; do
+    printf '"%s"\n' "$tok"
+  done
+  echo '"\x0A"'
+} > "$csv_dict"
 
-log="$build/fuzz.log"
-set +e
-(cd "$build" && ./fuzz/fuzz_scenario -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
-  -dict="$dict" -artifact_prefix="$artifacts/" -print_final_stats=1 "$corpus") >"$log" 2>&1
-rc=$?
-set -e
-
-execs="$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)"
-crashes="$(find "$artifacts" -type f | wc -l)"
-echo "fuzz.sh: ${seconds} s, ${execs:-?} executions, ${crashes} crash/timeout/leak artifacts, exit ${rc}"
-if ((rc != 0 || crashes != 0)); then
-  tail -n 60 "$log"
-  echo "fuzz.sh: FAILED; reproduce with: $build/fuzz/fuzz_scenario $artifacts/<file>"
-  exit 1
-fi
-grep -E '^#[0-9]+ +DONE|stat::' "$log" || true
+failed=0
+summary=()
+for target in $targets; do
+  corpus="$build/corpus-$target"
+  artifacts="$build/artifacts-$target"
+  rm -rf "$corpus" "$artifacts"
+  mkdir -p "$corpus" "$artifacts"
+  # A fresh working corpus each run, so the source tree never collects fuzzer output.
+  case "$target" in
+    fuzz_scenario) cp "$root"/scenarios/*.toml "$root"/fuzz/seeds/*.toml "$corpus"/; d="$dict"; max_len=8192 ;;
+    fuzz_sweep) cp "$root"/fuzz/seeds-sweep/*.toml "$corpus"/; d="$dict"; max_len=4096 ;;
+    fuzz_trace) cp "$root"/fuzz/seeds-csv/*.csv "$corpus"/; d="$csv_dict"; max_len=8192 ;;
+  esac
+  log="$build/$target.log"
+  set +e
+  (cd "$build" && "./fuzz/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len="$max_len" \
+    -dict="$d" -artifact_prefix="$artifacts/" -print_final_stats=1 "$corpus") > "$log" 2>&1
+  rc=$?
+  set -e
+  execs="$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)"
+  crashes="$(find "$artifacts" -type f | wc -l)"
+  line="$target: ${seconds} s, ${execs:-?} executions, ${crashes} crash/timeout/leak artifacts, exit ${rc}"
+  echo "fuzz.sh: $line"
+  summary+=("$line")
+  if ((rc != 0 || crashes != 0)); then
+    tail -n 60 "$log"
+    echo "fuzz.sh: $target FAILED; reproduce with: $build/fuzz/$target $artifacts/<file>"
+    failed=1
+  fi
+done
+printf 'fuzz.sh: %s\n' "${summary[@]}"
+exit "$failed"

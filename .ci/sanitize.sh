@@ -26,7 +26,12 @@ if ((${#need[@]})); then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${need[@]}"
 fi
 
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEOSTAB_SANITIZE=ON -DEOSTAB_BUILD_BENCH=OFF
+launcher=()
+if command -v ccache > /dev/null; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+fi
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEOSTAB_SANITIZE=ON -DEOSTAB_BUILD_TESTS=ON \
+  -DEOSTAB_BUILD_BENCH=OFF -DEOSTAB_FUZZ=OFF "${launcher[@]}"
 cmake --build "$build" -j "$jobs"
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}"
@@ -39,6 +44,8 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 # goes on this list, with its reason.
 nonfinite_tests="CApi.EachInvalidParameterHasItsOwnCode:SignCorrectPowers.NegativeInputsKeepTheSign"
 nonfinite_tests+=":FloatCore.NeverNaNForFiniteInputs:Controller.NeverEmitsNaNForHugeErrors"
+# Issue 8: a NaN reference, an infinite surface, NaN samples in a trace, on purpose.
+nonfinite_tests+=":NonFinite.*"
 export EOSTAB_TRAP_FPE="${EOSTAB_TRAP_FPE-*-$nonfinite_tests}"
 echo "sanitize.sh: ASan+UBSan, FP traps in: ${EOSTAB_TRAP_FPE:-<none>}"
-ctest --test-dir "$build" --output-on-failure -j "$jobs"
+ctest --test-dir "$build" --output-on-failure --no-tests=error -j "$jobs"

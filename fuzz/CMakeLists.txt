@@ -13,8 +13,12 @@ target_compile_options(eostab PRIVATE -fsanitize=fuzzer-no-link,${EOSTAB_FUZZ_SA
                        -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
 target_link_options(eostab INTERFACE -fsanitize=${EOSTAB_FUZZ_SANITIZERS})
 
-add_executable(fuzz_scenario fuzz_scenario.cpp)
-target_compile_options(fuzz_scenario PRIVATE ${EOSTAB_WARNINGS}
-                       -fsanitize=fuzzer,${EOSTAB_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
-target_link_options(fuzz_scenario PRIVATE -fsanitize=fuzzer,${EOSTAB_FUZZ_SANITIZERS})
-target_link_libraries(fuzz_scenario PRIVATE eostab)
+# One target per input format: the scenario loader, the sweep-file loader, the
+# trace-CSV reader (with the metrics of what it accepts).
+foreach(target fuzz_scenario fuzz_sweep fuzz_trace)
+  add_executable(${target} ${target}.cpp)
+  target_compile_options(${target} PRIVATE ${EOSTAB_WARNINGS}
+                         -fsanitize=fuzzer,${EOSTAB_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer,${EOSTAB_FUZZ_SANITIZERS})
+  target_link_libraries(${target} PRIVATE eostab)
+endforeach()

@@ -23,8 +23,7 @@ std::size_t count_non_finite(const Trace& tr) {
 Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
   Metrics m;
   const std::size_t n = tr.size();
-  if (n == 0) return m;
-  if (const std::size_t bad = count_non_finite(tr); bad > 0) {
+  if (const std::size_t bad = count_non_finite(tr); bad > 0 || n == 0) {
     // Undefined, not 0: a max or an RMS around NaN samples would read as a perfect run.
     const double nan = std::nan("");
     m.iae = m.ise = m.itae = nan;

@@ -98,8 +98,8 @@ io::Estimate estimate_run(const Scenario& sc, std::size_t held_traces, bool csv,
   const std::uint64_t per_trace = io::sat_mul(samples, io::kTraceSampleBytes);
   e.memory_bytes = io::sat_mul(per_trace, held_traces);
   e.memory_what = "trace memory for " + std::to_string(held_traces) +
-                  (held_traces == 1 ? " controller" : " controllers") + " at once (" + io::count_text(samples) +
-                  " samples x 10 columns x 8 bytes each)";
+                  (held_traces == 1 ? " controller" : " controllers") + " at once, " + io::count_text(samples) +
+                  " samples x 10 columns x 8 bytes each";
   e.memory_remedy = "raise simulation.log_period_s, shorten duration_s or lower --jobs";
   if (csv) {
     const std::uint64_t per_csv = io::sat_add(io::sat_mul(samples, io::kTraceCsvRowBytes), 128);

@@ -39,8 +39,7 @@ std::string name_problem(const std::string& name, bool allow_dot) {
                           " characters from A-Z a-z 0-9 - _ +" + (allow_dot ? " ." : "") +
                           ", starting with a letter or a digit";
   if (name.empty()) return "expected a name of " + set + " (got an empty name)";
-  if (name.size() > kMaxNameBytes)
-    return "expected a name of " + set + " (got " + std::to_string(name.size()) + " bytes)";
+  if (name.size() > kMaxNameBytes) return "expected a name of " + set;
   const auto alnum = [](unsigned char c) {
     return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
   };

@@ -80,6 +80,7 @@ struct CliChild {
   pid_t pid{-1};
   std::string out_path;
   std::string err_path;
+  bool captured_out{true};  ///< false: stdout went to CliOptions::stdout_path (not read back)
   std::shared_ptr<TempDir> capture;
 };
 
@@ -89,6 +90,7 @@ inline CliChild start_cli(const fs::path& cwd, const std::vector<std::string>& a
   CliChild c;
   c.capture = std::make_shared<TempDir>();
   c.out_path = opt.stdout_path.empty() ? (*c.capture / "stdout").string() : opt.stdout_path;
+  c.captured_out = opt.stdout_path.empty();
   c.err_path = (*c.capture / "stderr").string();
   std::vector<std::string> argv_s{EOSTAB_CLI_PATH};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
@@ -124,7 +126,7 @@ inline CliResult wait_cli(const CliChild& c) {
   }
   CliResult r;
   r.status = WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : 128 + WTERMSIG(wstatus);
-  r.out = read_text(c.out_path);
+  if (c.captured_out) r.out = read_text(c.out_path);
   r.err = read_text(c.err_path);
   return r;
 }

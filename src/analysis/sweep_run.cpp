@@ -417,7 +417,8 @@ SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
                         ": cannot resume, it holds a different sweep or shard, or the sweep file, its scenario or a "
                         "file they read changed since (sweep.json hash " +
                         old.hash + ", this sweep " + spec.hash + ")");
-    const detail::JournalScan scan = detail::scan_journal(results, begin, end, spec.seed);
+    // Messages name the journal as the user gave the folder.
+    const detail::JournalScan scan = detail::scan_journal(shown_results, begin, end, spec.seed);
     start = begin + scan.count;
     keep_bytes = scan.bytes;
     have_journal = true;

@@ -398,7 +398,10 @@ json summarize(const json& man_json, const std::string& results, io::OutputTrans
           }
         se = std::move(kept);
       }
-      queue.emplace_back(std::move(steady), (fig / "envelope_steady").string());
+      // Runs shorter than the transient window have no steady state to draw.
+      const bool any = std::any_of(steady.series.begin(), steady.series.end(),
+                                   [](const Series& se) { return !se.x.empty(); });
+      if (any) queue.emplace_back(std::move(steady), (fig / "envelope_steady").string());
     }
     render_figures(queue, out);
   }

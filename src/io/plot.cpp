@@ -38,6 +38,15 @@ std::string find_gnuplot() {
 
 bool have_gnuplot() { return !find_gnuplot().empty(); }
 
+int gnuplot_timeout_s() {
+  const char* v = std::getenv("EOSTAB_GNUPLOT_TIMEOUT_S");
+  if (v == nullptr || *v == '\0') return kGnuplotTimeoutS;
+  char* end = nullptr;
+  const long s = std::strtol(v, &end, 10);
+  if (end == nullptr || *end != '\0' || s < 1 || s > 3600) return kGnuplotTimeoutS;
+  return static_cast<int>(s);
+}
+
 namespace {
 
 /// A gnuplot single-quoted string: '' is the only escape; control characters
@@ -52,11 +61,21 @@ std::string quote(const std::string& s) {
   return out + "'";
 }
 
-std::string fold(std::string s) {
-  for (char& c : s)
-    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
-  while (!s.empty() && s.back() == ' ') s.pop_back();
-  return s;
+/// gnuplot's output on one line: whitespace runs folded to one space, at most
+/// 600 characters (its first complaint is the one that matters).
+std::string fold(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    const bool space = c == '\n' || c == '\r' || c == '\t' || c == ' ';
+    if (space) {
+      if (!out.empty() && out.back() != ' ') out += ' ';
+    } else if (static_cast<unsigned char>(c) >= 0x20) {
+      out += c;
+    }
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  if (out.size() > 600) out = out.substr(0, 600) + " ...";
+  return out;
 }
 
 /// Blocks SIGPIPE in this thread while it writes to gnuplot's stdin (a gnuplot
@@ -129,7 +148,8 @@ void run_gnuplot(const std::string& script, const std::string& cwd, const std::s
   bool writing = true;
   bool reading = true;
   bool timed_out = false;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(kGnuplotTimeoutS);
+  const int timeout_s = gnuplot_timeout_s();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
   if (script.empty()) {
     ::close(in[1]);
     writing = false;
@@ -167,8 +187,7 @@ void run_gnuplot(const std::string& script, const std::string& cwd, const std::s
       char buf[4096];
       const ssize_t r = ::read(err[0], buf, sizeof buf);
       if (r > 0) {
-        output.append(buf, static_cast<std::size_t>(r));
-        if (output.size() > 8192) output.erase(0, output.size() - 8192);
+        if (output.size() < 8192) output.append(buf, static_cast<std::size_t>(std::min<ssize_t>(r, 8192)));
       } else if (r == 0 || (errno != EAGAIN && errno != EINTR)) {
         reading = false;
       }
@@ -181,7 +200,7 @@ void run_gnuplot(const std::string& script, const std::string& cwd, const std::s
     ::kill(pid, SIGKILL);
     while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
     }
-    throw OutputError(what + ": gnuplot did not finish within " + std::to_string(kGnuplotTimeoutS) +
+    throw OutputError(what + ": gnuplot did not finish within " + std::to_string(timeout_s) +
                       " s and was killed" + (output.empty() ? std::string() : " (it said: " + fold(output) + ")"));
   }
   // gnuplot closed its output; give it the rest of the time to exit.
@@ -193,7 +212,7 @@ void run_gnuplot(const std::string& script, const std::string& cwd, const std::s
       ::kill(pid, SIGKILL);
       while (::waitpid(pid, &wstatus, 0) < 0 && errno == EINTR) {
       }
-      throw OutputError(what + ": gnuplot did not exit within " + std::to_string(kGnuplotTimeoutS) +
+      throw OutputError(what + ": gnuplot did not exit within " + std::to_string(timeout_s) +
                         " s and was killed");
     }
     ::usleep(2000);

@@ -361,6 +361,21 @@ void OutputTransaction::commit() {
     ::close(fd);
     for (const std::string& f : folder_prefixes(rel)) folders.insert(f);
   }
+  // Only the registered files are published: anything else a program left in
+  // the staging folder (a temporary file of gnuplot's) is removed first.
+  {
+    std::error_code ec;
+    std::vector<fs::path> stray;
+    for (auto it = fs::recursive_directory_iterator(staging_, ec); !ec && it != fs::recursive_directory_iterator();
+         it.increment(ec)) {
+      const std::string rel = fs::relative(it->path(), staging_, ec).string();
+      if (it->is_directory(ec) && !it->is_symlink(ec) ? folders.count(rel) == 0 : files_.count(rel) == 0) {
+        stray.push_back(it->path());
+        if (it->is_directory(ec)) it.disable_recursion_pending();
+      }
+    }
+    for (const fs::path& p : stray) fs::remove_all(p, ec);
+  }
   for (const std::string& f : folders) sync_dir(f.empty() ? staging_ : staging_ + "/" + f);
 
   struct stat st {};

@@ -256,7 +256,7 @@ PaperSummary run_paper(const PaperOptions& opt) {
     }
     e.memory_bytes = held;
     e.memory_what = "trace memory for the " + std::to_string(scenarios.size()) +
-                    " runs of the paper (every trace is kept for the figures; the largest is " + biggest + ")";
+                    " runs of the paper, all kept for the figures, the largest being " + biggest;
     e.memory_remedy = "raise simulation.log_period_s or shorten duration_s (--set applies to every scenario)";
     e.disk_bytes = io::sat_add(csv, io::sat_add(io::sat_mul(2 * cf.figures.size(), io::kFigureFileBytes), io::kMiB));
     e.disk_what = "the trace CSVs, " + std::to_string(2 * cf.figures.size()) + " figure files, metrics.json and report.md";

@@ -41,8 +41,9 @@ struct Metrics {
   std::size_t non_finite_samples{0};
 };
 
-/// The metrics of a trace. A trace with non-finite samples has NaN metrics
-/// (see Metrics::non_finite_samples).
+/// The metrics of a trace. A trace with non-finite samples, or none (a run
+/// that failed before its first sample), has NaN metrics (see
+/// Metrics::non_finite_samples): undefined, never 0.
 [[nodiscard]] Metrics compute_metrics(const Trace& trace, const MetricsOptions& options);
 
 }  // namespace eostab

@@ -14,8 +14,12 @@
 
 namespace eostab {
 
-/// Seconds one gnuplot run (one figure, PNG + SVG) may take before it is killed.
+/// Seconds one gnuplot run (one figure, PNG + SVG) may take before it is
+/// killed; the environment variable EOSTAB_GNUPLOT_TIMEOUT_S (1 to 3600)
+/// overrides it, for a slow machine.
 inline constexpr int kGnuplotTimeoutS = 60;
+/// The timeout in use (kGnuplotTimeoutS or EOSTAB_GNUPLOT_TIMEOUT_S).
+[[nodiscard]] int gnuplot_timeout_s();
 
 struct Series {
   std::string title;
@@ -38,7 +42,8 @@ struct Figure {
 [[nodiscard]] bool have_gnuplot();
 
 /// The gnuplot script of a figure writing STEM_NAME.png and STEM_NAME.svg in
-/// gnuplot's working folder; long series are decimated to at most max_points.
+/// gnuplot's working folder; long series are decimated to at most max_points
+/// (0: every point).
 [[nodiscard]] std::string figure_script(const Figure& fig, const std::string& stem_name, std::size_t max_points);
 
 /// Adds REL_STEM.png and REL_STEM.svg ("figures/fig2") to the transaction.
