@@ -60,11 +60,12 @@ dict="$build/scenario.dict"
 } > "$dict"
 csv_dict="$build/csv.dict"
 {
-  for tok in 't_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma' ',' '\r' '-' '.' 'e' 'E' \
+  for tok in 't_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma' ',' '-' '.' 'e' 'E' \
              'e-308' 'e308' 'inf' 'nan' '0x1p' '1e-4'; do
     printf '"%s"\n' "$tok"
   done
   echo '"\x0A"'
+  echo '"\x0D"'
 } > "$csv_dict"
 
 failed=0

@@ -175,6 +175,17 @@ TEST(Hardening3AllOrNothing, ADirectoryNamedLikeAnOutputChangesNothing) {
   EXPECT_EQ(snapshot(d.path()), before);
 }
 
+TEST(Hardening3AllOrNothing, AFolderNameTooLongIsFoundBeforeTheRun) {
+  const TempDir d;
+  write_text(d / "s.toml", kSmall);
+  const auto before = snapshot(d.path());
+  const std::string name(300, 'n');
+  const CliResult r = run_cli(d.path(), {"run", "s.toml", "--out", "a/" + name});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "eostab: a/" + name + ": cannot create the output folder (File name too long)\n");
+  EXPECT_EQ(snapshot(d.path()), before);  // not even a/
+}
+
 TEST(Hardening3AllOrNothing, AFailingGnuplotLeavesThePreviousOutputsUntouched) {
   const TempDir d;
   write_text(d / "s.toml", kSmall);

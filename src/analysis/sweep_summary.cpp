@@ -90,8 +90,9 @@ std::string param_text(const json& params) {
 
 namespace {
 // Renders the figures (one gnuplot process each, ~0.15 s) on up to all hardware
-// threads; each figure has its own temporary files, so the order does not matter.
-// The first error is rethrown once every thread has stopped.
+// threads, into the transaction's staging folder (each figure has its own
+// files, so the order does not matter). The first error is rethrown once every
+// thread has stopped.
 void render_figures(const std::vector<std::pair<Figure, std::string>>& queue, io::OutputTransaction& out) {
   const unsigned threads =
       std::min<unsigned>(std::max(1u, std::thread::hardware_concurrency()), static_cast<unsigned>(queue.size()));
@@ -110,7 +111,10 @@ void render_figures(const std::vector<std::pair<Figure, std::string>>& queue, io
     }
   };
   std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  try {
+    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  } catch (...) {  // no thread to be had: the ones started still finish (and are joined)
+  }
   worker();
   for (std::thread& th : pool) th.join();
   if (error) std::rethrow_exception(error);
