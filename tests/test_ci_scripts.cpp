@@ -145,7 +145,16 @@ TEST(CiScripts, CiRunsExactlyTheTestCommandAndTheStageListNamesEveryStage) {
     EXPECT_TRUE(fs::exists(kRoot / name)) << name;
     stages.push_back(name);
   }
-  EXPECT_EQ(stages, (std::vector<std::string>{".ci/release.sh", ".ci/sanitize.sh", ".ci/fuzz.sh", ".ci/firmware.sh"}));
+  // The Release stage first (the firmware stage reuses its build); every stage script of .ci/ is listed once.
+  ASSERT_FALSE(stages.empty());
+  EXPECT_EQ(stages.front(), ".ci/release.sh");
+  std::vector<std::string> scripts;
+  for (const auto& entry : fs::directory_iterator(kRoot / ".ci"))
+    if (entry.path().extension() == ".sh") scripts.push_back(".ci/" + entry.path().filename().string());
+  std::sort(scripts.begin(), scripts.end());
+  std::vector<std::string> listed = stages;
+  std::sort(listed.begin(), listed.end());
+  EXPECT_EQ(listed, scripts);
 }
 
 }  // namespace
