@@ -13,6 +13,7 @@
 #include <toml++/toml.h>
 
 #include "eostab/io/schema.hpp"
+#include "eostab/sim/replay.hpp"
 
 namespace eostab {
 
@@ -70,10 +71,14 @@ struct Where {
 /// overridden value are located by this table (filled by apply_override,
 /// valid while one load_scenario_string runs on this thread).
 thread_local std::map<const toml::node*, std::string> t_set_nodes;
+/// Nodes copied in from a plant file (`[plant] from = ...`), with their place
+/// in that file (the copies lose their source regions, like --set nodes).
+thread_local std::map<const toml::node*, Where> t_imported_nodes;
 
 Where where_of(const toml::node* n, const std::string& file) {
   if (n == nullptr) return {file, 0, 0};
   if (const auto it = t_set_nodes.find(n); it != t_set_nodes.end()) return {"--set " + it->second, 0, 0};
+  if (const auto it = t_imported_nodes.find(n); it != t_imported_nodes.end()) return it->second;
   const toml::source_region& src = n->source();
   if (src.path && src.path->rfind("--set ", 0) == 0) return {*src.path, 0, 0};
   return {file, static_cast<int>(src.begin.line), static_cast<int>(src.begin.column)};
@@ -164,6 +169,7 @@ class Reader {
     return *n->value<bool>();
   }
   [[nodiscard]] const toml::table& table() const { return t_; }
+  [[nodiscard]] const std::string& file() const { return file_; }
 
  private:
   const Param& param(const std::string& key) const {
@@ -207,17 +213,73 @@ const toml::table* sub_table(const toml::table& root, const std::string& key, co
   return n->as_table();
 }
 
-MotorConstants read_motor(const Reader& r, const MotorConstants& defaults) {
+/// "FILE:LINE:COL" of a node, for messages that point at a second place.
+std::string place_of(const toml::node* n, const std::string& file) {
+  const Where w = where_of(n, file);
+  return w.line > 0 ? w.file + ":" + std::to_string(w.line) + ":" + std::to_string(w.column) : w.file;
+}
+
+/// [plant] (defaults = the key table's constants) or [plant.actual] (defaults
+/// = the nominal plant). The model is either the physical constants or a and b
+/// given directly; the two forms are never mixed in one plant.
+MotorConstants read_motor(const Reader& r, const MotorConstants& defaults, bool actual) {
   MotorConstants m = defaults;
   const auto get = [&](const char* key, double& field) {
     if (r.has(key)) field = r.real(key);
   };
-  get("resistance_ohm", m.resistance_ohm);
-  get("torque_constant_Nm_per_A", m.torque_constant_Nm_per_A);
-  get("back_emf_V_s_per_rad", m.back_emf_V_s_per_rad);
-  get("amplifier_gain", m.amplifier_gain);
-  get("inertia_kg_m2", m.inertia_kg_m2);
+  static const char* const kElectrical[] = {"resistance_ohm", "torque_constant_Nm_per_A", "back_emf_V_s_per_rad",
+                                            "amplifier_gain"};
+  const bool has_a = r.has("a_per_s");
+  const bool has_b = r.has("b_rad_s2_per_V");
+  if (has_a || has_b) {
+    const char* given = has_a ? "a_per_s" : "b_rad_s2_per_V";
+    for (const char* k : kElectrical)
+      if (r.has(k))
+        r.fail(k, std::string("give the model either as a_per_s and b_rad_s2_per_V or as the physical constants, "
+                              "not both (") +
+                      given + " is given at " + place_of(r.table().get(given), r.file()) + ")");
+    if (!actual && !(has_a && has_b))
+      r.fail(given, std::string("a model given directly needs both a_per_s and b_rad_s2_per_V (") +
+                        (has_a ? "b_rad_s2_per_V" : "a_per_s") + " is missing)");
+    m.direct_a_per_s = has_a ? r.real("a_per_s") : defaults.a_per_s();
+    m.direct_b_rad_s2_per_V = has_b ? r.real("b_rad_s2_per_V") : defaults.b_rad_s2_per_V();
+    if (has_b && m.direct_b_rad_s2_per_V == 0.0)
+      r.fail("b_rad_s2_per_V", "expected a nonzero number: the command must act on the axis (got 0)");
+    if (!defaults.direct && !actual) {
+      // [plant] with a, b: J is known only if given (it then converts torques).
+      m.inertia_known = r.has("inertia_kg_m2");
+      m.inertia_kg_m2 = m.inertia_known ? r.real("inertia_kg_m2") : 1.0;
+    } else {
+      get("inertia_kg_m2", m.inertia_kg_m2);
+      if (r.has("inertia_kg_m2")) m.inertia_known = true;
+    }
+    m.direct = true;
+  } else if (defaults.direct) {
+    for (const char* k : kElectrical)
+      if (r.has(k))
+        r.fail(k,
+               "the [plant] model is given as a_per_s and b_rad_s2_per_V: give [plant.actual] the same way, not as "
+               "physical constants");
+    if (r.has("inertia_kg_m2")) {
+      m.inertia_kg_m2 = r.real("inertia_kg_m2");
+      m.inertia_known = true;
+    }
+  } else {
+    get("resistance_ohm", m.resistance_ohm);
+    get("torque_constant_Nm_per_A", m.torque_constant_Nm_per_A);
+    get("back_emf_V_s_per_rad", m.back_emf_V_s_per_rad);
+    get("amplifier_gain", m.amplifier_gain);
+    get("inertia_kg_m2", m.inertia_kg_m2);
+  }
+  get("input_delay_s", m.input_delay_s);
   return m;
+}
+
+/// The message for a torque-valued key when the plant has no inertia.
+std::string needs_inertia(const std::string& what) {
+  return what +
+         " needs the inertia to become an acceleration, and the plant is given as a_per_s and b_rad_s2_per_V "
+         "without inertia_kg_m2: give [plant] inertia_kg_m2";
 }
 
 std::string type_of(const toml::table& t, const std::string& family, const std::string& key_path,
@@ -283,6 +345,13 @@ const char* key_of(core::ParamError e) {
   }
 }
 
+/// A path in a scenario, relative to the scenario file's folder.
+std::filesystem::path resolve_relative(const std::string& rel, const std::string& file) {
+  std::filesystem::path path(rel);
+  if (path.is_relative() && file != "<string>") path = std::filesystem::path(file).parent_path() / path;
+  return path;
+}
+
 ControllerSpec read_controller(const toml::table& t, std::size_t index, const MotorConstants& nominal,
                                const std::string& file) {
   const std::string type = type_of(t, "controller", "controller." + std::to_string(index), file, nullptr);
@@ -301,6 +370,23 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
   core::ControllerParams<double>& p = c.params;
   p.model = nominal.model();
   p.output_limit_V = r.real("output_limit_V");
+  if (type == "replay") {
+    // Open loop: the command comes from a file; the core's parameters stay at
+    // their (valid) defaults and are not used.
+    const std::string rel = r.str("file");
+    if (rel.empty()) r.fail("file", "expected the path of a command CSV (got \"\")");
+    const std::filesystem::path path = resolve_relative(rel, file);
+    try {
+      c.replay = std::make_shared<const CommandProfile>(
+          read_command_profile(path.string(), r.has("time_column") ? r.str("time_column") : "t_s",
+                               r.has("command_column") ? r.str("command_column") : "u_V"));
+    } catch (const ScenarioError& e) {
+      r.fail("file", std::string("the command file: ") + e.what());
+    }
+    p.kind = core::ControllerKind::kPid;
+    p.use_observer = false;
+    return c;
+  }
   if (type == "i-nftsmc" || type == "nftsmc-fixed") {
     p.kind = type == "i-nftsmc" ? core::ControllerKind::kINftsmc : core::ControllerKind::kNftsmcFixed;
     core::NftsmcParams<double>& n = p.nftsmc;
@@ -361,10 +447,13 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
   return c;
 }
 
-Disturbance read_disturbance(const toml::table& t, std::size_t index, const std::string& file) {
+Disturbance read_disturbance(const toml::table& t, std::size_t index, const std::string& file, bool inertia_known) {
   const std::string prefix = "disturbance." + std::to_string(index);
   const std::string type = type_of(t, "disturbance", prefix, file, nullptr);
   const Reader r(t, schema::section("disturbance." + type), prefix, file);
+  if (!inertia_known && (type == "torque-sine" || type == "torque-constant"))
+    r.fail("type", needs_inertia("a torque disturbance (\"" + type + "\")") +
+                       ", or use the acceleration types \"sine\" and \"constant\"");
   Disturbance d;
   d.start_time_s = r.real("start_time_s");
   if (type == "sine") {
@@ -476,13 +565,15 @@ Scenario build(const toml::table& root, const std::string& file) {
   // [plant] and [plant.actual]
   if (const toml::table* pt = sub_table(root, "plant", file)) {
     const Reader r(*pt, schema::section("plant"), "plant", file);
-    sc.nominal = read_motor(r, MotorConstants{});
+    if (r.has("from"))  // resolved by import_plant_file before the build; only --set can bring it back
+      r.fail("from", "the plant file cannot be changed by --set after loading; edit the scenario");
+    sc.nominal = read_motor(r, MotorConstants{}, false);
     sc.initial_angle_rad = r.real("initial_angle_rad");
     sc.initial_rate_rad_s = r.real("initial_rate_rad_s");
     sc.actual = sc.nominal;
     if (const toml::table* at = sub_table(*pt, "actual", file)) {
       const Reader ra(*at, schema::section("plant.actual"), "plant.actual", file);
-      sc.actual = read_motor(ra, sc.nominal);
+      sc.actual = read_motor(ra, sc.nominal, true);
     }
   } else {
     sc.actual = sc.nominal;
@@ -497,15 +588,34 @@ Scenario build(const toml::table& root, const std::string& file) {
               : model == "stribeck"      ? FrictionModel::kStribeck
               : model == "lugre"         ? FrictionModel::kLuGre
                                          : FrictionModel::kNone;
-    f.coulomb_Nm = r.real("coulomb_Nm");
-    f.static_Nm = r.real("static_Nm");
+    // Torque levels, or accelerations (Tc/J, Ts/J) converted with the true plant's J.
+    const bool j_known = sc.actual.inertia_known;
+    for (const char* k : {"coulomb_Nm", "static_Nm", "viscous_Nm_s_per_rad"})
+      if (!j_known && r.has(k))
+        r.fail(k, needs_inertia("a friction torque") + ", or give the level as an acceleration (coulomb_rad_s2, "
+                                                       "static_rad_s2; viscous friction is part of a_per_s)");
+    if (!j_known && f.model == FrictionModel::kLuGre)
+      r.fail("model", needs_inertia("the LuGre model (its bristle constants are torques)"));
+    const auto level = [&](const char* torque_key, const char* accel_key) {
+      if (!r.has(accel_key)) return r.real(torque_key);
+      if (r.has(torque_key))
+        r.fail(accel_key, std::string("give ") + torque_key + " or " + accel_key + ", not both");
+      return r.real(accel_key) * sc.actual.inertia_kg_m2;
+    };
+    f.coulomb_Nm = level("coulomb_Nm", "coulomb_rad_s2");
+    f.static_Nm = level("static_Nm", "static_rad_s2");
     f.stribeck_velocity_rad_s = r.real("stribeck_velocity_rad_s");
     f.viscous_Nm_s_per_rad = r.real("viscous_Nm_s_per_rad");
     f.smoothing_rad_s = r.real("smoothing_rad_s");
     f.lugre_stiffness_Nm_per_rad = r.real("lugre_stiffness_Nm_per_rad");
     f.lugre_damping_Nm_s_per_rad = r.real("lugre_damping_Nm_s_per_rad");
-    if ((f.model == FrictionModel::kStribeck || f.model == FrictionModel::kLuGre) && f.static_Nm < f.coulomb_Nm)
+    if ((f.model == FrictionModel::kStribeck || f.model == FrictionModel::kLuGre) && f.static_Nm < f.coulomb_Nm) {
+      if (r.has("static_rad_s2") || r.has("coulomb_rad_s2"))
+        r.fail(r.has("static_rad_s2") ? "static_rad_s2" : "static_Nm",
+               "expected a static level >= the Coulomb level (got " + num(f.static_Nm / sc.actual.inertia_kg_m2) +
+                   " < " + num(f.coulomb_Nm / sc.actual.inertia_kg_m2) + " rad/s²)");
       r.fail("static_Nm", "expected >= coulomb_Nm = " + num(f.coulomb_Nm) + " (got " + num(f.static_Nm) + ")");
+    }
     if (f.model == FrictionModel::kLuGre && !(f.coulomb_Nm > 0.0))
       r.fail("coulomb_Nm", "expected > 0 for the LuGre model (got " + num(f.coulomb_Nm) + ")");
   }
@@ -534,7 +644,7 @@ Scenario build(const toml::table& root, const std::string& file) {
   // [[disturbance]]
   if (const toml::array* arr = array_of_tables(root, "disturbance", file)) {
     for (std::size_t i = 0; i < arr->size(); ++i)
-      sc.disturbances.push_back(read_disturbance(*arr->get(i)->as_table(), i, file));
+      sc.disturbances.push_back(read_disturbance(*arr->get(i)->as_table(), i, file, sc.actual.inertia_known));
   }
 
   // [simulation]
@@ -549,6 +659,7 @@ Scenario build(const toml::table& root, const std::string& file) {
     s.integrator = r.choice("integrator") == "euler" ? Integrator::kEuler : Integrator::kRk4;
     s.divergence_bound_rad = r.real("divergence_bound_rad");
     s.computation_delay_samples = static_cast<int>(r.integer("computation_delay_samples"));
+    s.measured_log = r.boolean("measured_log");
     check_multiple(r, "control_period_s", s.control_period_s, s.dt_s);
     check_multiple(r, "log_period_s", s.log_period_s, s.dt_s);
     if (sc.duration_s < s.dt_s)
@@ -744,10 +855,111 @@ void apply_override(toml::table& root, const std::string& arg) {
   record(*target->get(leaf), record);
 }
 
-}  // namespace
+// ---- [plant] from = "identified.toml" ---------------------------------------
 
-Scenario load_scenario_string(std::string_view text, const std::string& source,
-                              const std::vector<std::string>& overrides) {
+/// Records, for a copy of a plant-file node and everything inside it, where
+/// the original stands in that file.
+void record_imported(const toml::node& copy, const toml::node& orig, const std::string& file) {
+  const toml::source_region& src = orig.source();
+  t_imported_nodes[&copy] = {file, static_cast<int>(src.begin.line), static_cast<int>(src.begin.column)};
+  if (const toml::table* t = copy.as_table())
+    for (auto&& [k, child] : *t) record_imported(child, *orig.as_table()->get(k.str()), file);
+  if (const toml::array* a = copy.as_array())
+    for (std::size_t i = 0; i < a->size(); ++i) record_imported(*a->get(i), *orig.as_array()->get(i), file);
+}
+
+/// Copies `node` into `parent[key]`, remembering its place in `file`.
+void insert_imported(toml::table& parent, const std::string& key, const toml::node& node, const std::string& file) {
+  parent.insert_or_assign(key, node);
+  record_imported(*parent.get(key), node, file);
+}
+
+/// Resolves `[plant] from = "FILE"`: FILE (relative to the scenario's folder)
+/// holds [plant], [friction] and [[disturbance]] only (what `eostab identify`
+/// writes). Its [plant] and [friction] keys are merged in, the scenario's own
+/// keys winning; its disturbances are appended after the scenario's. `from`
+/// is removed, so the result is a self-contained scenario.
+void import_plant_file(toml::table& root, const std::string& source) {
+  toml::node* pn = root.get("plant");
+  if (pn == nullptr || !pn->is_table()) return;
+  toml::table& plant = *pn->as_table();
+  const toml::node* fn = plant.get("from");
+  if (fn == nullptr) return;
+  if (!fn->is_string()) fail_at(fn, source, "plant.from", "expected a file name (got " + describe(*fn) + ")");
+  const std::string rel = *fn->value<std::string>();
+  if (rel.empty()) fail_at(fn, source, "plant.from", "expected a file name (got \"\")");
+  std::filesystem::path path(rel);
+  if (path.is_relative() && source != "<string>") path = std::filesystem::path(source).parent_path() / path;
+  const std::string ps = path.string();
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(st)) fail_at(fn, source, "plant.from", "cannot open the plant file " + ps + " (missing)");
+  if (!std::filesystem::is_regular_file(st))
+    fail_at(fn, source, "plant.from", "the plant file " + ps + " is not a regular file");
+  if (std::filesystem::file_size(path, ec) > (std::uintmax_t{1} << 20))
+    fail_at(fn, source, "plant.from", "the plant file " + ps + " is larger than 1 MiB");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (!in) fail_at(fn, source, "plant.from", "cannot read the plant file " + ps);
+  toml::table frag;
+  try {
+    frag = toml::parse(ss.str(), ps);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw ScenarioError(ps, static_cast<int>(b.line), static_cast<int>(b.column), "",
+                        "malformed TOML: " + std::string(e.description()));
+  }
+  for (auto&& [k, node] : frag) {
+    const std::string key(k.str());
+    if (key != "plant" && key != "friction" && key != "disturbance")
+      fail_at(&node, ps, key, "a plant file holds only [plant], [friction] and [[disturbance]] (written by `eostab identify`)");
+  }
+  if (const toml::node* fp = frag.get("plant")) {
+    if (!fp->is_table()) fail_at(fp, ps, "plant", "expected a table [plant] (got " + describe(*fp) + ")");
+    for (auto&& [k, node] : *fp->as_table()) {
+      const std::string key(k.str());
+      if (key == "from" || key == "actual")
+        fail_at(&node, ps, "plant." + key,
+                key == "from" ? "a plant file cannot name another plant file"
+                              : "a plant file holds one plant; give [plant.actual] in the scenario");
+      if (plant.get(key) == nullptr) insert_imported(plant, key, node, ps);
+    }
+  }
+  if (const toml::node* ff = frag.get("friction")) {
+    if (!ff->is_table()) fail_at(ff, ps, "friction", "expected a table [friction] (got " + describe(*ff) + ")");
+    toml::node* sf = root.get("friction");
+    if (sf == nullptr) {
+      insert_imported(root, "friction", *ff, ps);
+    } else {
+      if (!sf->is_table()) fail_at(sf, source, "friction", "expected a table [friction] (got " + describe(*sf) + ")");
+      for (auto&& [k, node] : *ff->as_table())
+        if (sf->as_table()->get(k.str()) == nullptr) insert_imported(*sf->as_table(), std::string(k.str()), node, ps);
+    }
+  }
+  if (const toml::node* fd = frag.get("disturbance")) {
+    if (!fd->is_array_of_tables())
+      fail_at(fd, ps, "disturbance", "expected an array of tables [[disturbance]] (got " + describe(*fd) + ")");
+    toml::node* sd = root.get("disturbance");
+    if (sd == nullptr) {
+      insert_imported(root, "disturbance", *fd, ps);
+    } else {
+      if (!sd->is_array())
+        fail_at(sd, source, "disturbance", "expected an array of tables [[disturbance]] (got " + describe(*sd) + ")");
+      toml::array& arr = *sd->as_array();
+      for (const toml::node& d : *fd->as_array()) {
+        arr.push_back(d);
+        record_imported(*arr.get(arr.size() - 1), d, ps);
+      }
+    }
+  }
+  plant.erase("from");
+}
+
+/// Parse, apply the overrides and resolve the plant file, in the order that
+/// lets --set change the plant file (plant.from first) and override what it
+/// brought in (every other --set after the import).
+toml::table prepared_root(std::string_view text, const std::string& source, const std::vector<std::string>& overrides) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -756,29 +968,46 @@ Scenario load_scenario_string(std::string_view text, const std::string& source,
     throw ScenarioError(source, static_cast<int>(b.line), static_cast<int>(b.column), "",
                         "malformed TOML: " + std::string(e.description()));
   }
-  struct ClearSetNodes {
-    ClearSetNodes() { t_set_nodes.clear(); }
-    ~ClearSetNodes() { t_set_nodes.clear(); }
-  } clear_set_nodes;
-  for (const std::string& o : overrides) apply_override(root, o);
+  const auto is_from = [](const std::string& o) {
+    const std::size_t eq = o.find('=');
+    std::string key = o.substr(0, eq == std::string::npos ? o.size() : eq);
+    return key == "plant.from";
+  };
+  for (const std::string& o : overrides)
+    if (is_from(o)) apply_override(root, o);
+  import_plant_file(root, source);
+  for (const std::string& o : overrides)
+    if (!is_from(o)) apply_override(root, o);
+  return root;
+}
+
+/// Clears the location side tables around one load.
+struct ClearSideTables {
+  ClearSideTables() {
+    t_set_nodes.clear();
+    t_imported_nodes.clear();
+  }
+  ~ClearSideTables() {
+    t_set_nodes.clear();
+    t_imported_nodes.clear();
+  }
+  ClearSideTables(const ClearSideTables&) = delete;
+  ClearSideTables& operator=(const ClearSideTables&) = delete;
+};
+
+}  // namespace
+
+Scenario load_scenario_string(std::string_view text, const std::string& source,
+                              const std::vector<std::string>& overrides) {
+  const ClearSideTables clear;
+  const toml::table root = prepared_root(text, source, overrides);
   return build(root, source);
 }
 
 std::string scenario_toml(std::string_view text, const std::string& source,
                           const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw ScenarioError(source, static_cast<int>(b.line), static_cast<int>(b.column), "",
-                        "malformed TOML: " + std::string(e.description()));
-  }
-  struct ClearSetNodes {
-    ClearSetNodes() { t_set_nodes.clear(); }
-    ~ClearSetNodes() { t_set_nodes.clear(); }
-  } clear_set_nodes;
-  for (const std::string& o : overrides) apply_override(root, o);
+  const ClearSideTables clear;
+  const toml::table root = prepared_root(text, source, overrides);
   (void)build(root, source);  // the same validation as a load: only a valid scenario is written out
   std::ostringstream os;
   os << toml::toml_formatter(root);

@@ -107,6 +107,21 @@ std::vector<Param> motor_keys(bool actual) {
       positive("amplifier_gain", "V/V", 11.0, "PWM power amplifier gain Ku" + suffix),
       positive("inertia_kg_m2", "kg·m²", 0.6, "load moment of inertia J (the paper's I)" + suffix),
   };
+  // The model of eq. (2) given directly (what `eostab identify` estimates),
+  // instead of R, Km, Ce and Ku; the loader checks that the two forms are not mixed.
+  v.push_back(real("a_per_s", "1/s", 0.0,
+                   "a of eq. (2) given directly, x2' = a x2 + b U + ...; instead of R, Km, Ce, Ku (J optional: it then "
+                   "only converts torques)" +
+                       suffix));
+  v.push_back(real("b_rad_s2_per_V", "rad/s²/V", 0.0,
+                   "b of eq. (2) given directly, nonzero; with a_per_s, instead of R, Km, Ce, Ku" + suffix));
+  v.push_back(real("input_delay_s", "s", 0.0,
+                   "pure input delay: the torque follows the applied command this late (rounded to dt_s; the "
+                   "controllers do not model it)" +
+                       suffix,
+                   0.0, false, 10.0, false));
+  v[5].default_text = actual ? "[plant] value" : "from R, Km, Ce, J";
+  v[6].default_text = actual ? "[plant] value" : "from R, Km, Ku, J";
   if (actual)
     for (Param& p : v) p.default_text = "[plant] value";
   return v;
@@ -179,9 +194,15 @@ std::vector<Section> build() {
   s.push_back({"plant",
                "[plant]",
                "nominal motor constants (eq. 1-2): what the controller and observer use, and the true plant unless "
-               "[plant.actual] says otherwise",
-               cat(motor_keys(false), std::vector<Param>{real("initial_angle_rad", "rad", 0.0, "θ(0)"),
-                                                         real("initial_rate_rad_s", "rad/s", 0.0, "θ'(0)")}),
+               "[plant.actual] says otherwise. Either the five physical constants or a_per_s and b_rad_s2_per_V "
+               "(an identified model, docs/identify.md)",
+               cat(std::vector<Param>{string("from", "\"\"",
+                                             "plant model file written by `eostab identify` (identified.toml), relative "
+                                             "to this scenario's folder: its [plant] keys, [friction] and [[disturbance]] "
+                                             "are used; [plant] keys given here override its [plant] keys")},
+                   motor_keys(false),
+                   std::vector<Param>{real("initial_angle_rad", "rad", 0.0, "θ(0)"),
+                                      real("initial_rate_rad_s", "rad/s", 0.0, "θ'(0)")}),
                {"actual"}});
   s.push_back({"plant.actual",
                "[plant.actual]",
@@ -194,6 +215,10 @@ std::vector<Section> build() {
                {choice("model", {"none", "coulomb-viscous", "stribeck", "lugre"}, "none", "friction model"),
                 nonneg("coulomb_Nm", "N·m", 0.0, "Coulomb level Tc"),
                 nonneg("static_Nm", "N·m", 0.0, "static (breakaway) level Ts, Stribeck and LuGre"),
+                nonneg("coulomb_rad_s2", "rad/s²", 0.0,
+                       "Coulomb level as an acceleration Tc/J (what `eostab identify` estimates); instead of coulomb_Nm"),
+                nonneg("static_rad_s2", "rad/s²", 0.0,
+                       "static (breakaway) level as an acceleration Ts/J, Stribeck; instead of static_Nm"),
                 positive("stribeck_velocity_rad_s", "rad/s", 0.01, "Stribeck velocity ωs"),
                 nonneg("viscous_Nm_s_per_rad", "N·m·s/rad", 0.0, "viscous coefficient Bv"),
                 nonneg("smoothing_rad_s", "rad/s", 1e-3, "φ of tanh(ω/φ) replacing sgn(ω); 0 = discontinuous sign"),
@@ -262,7 +287,11 @@ std::vector<Section> build() {
         positive("divergence_bound_rad", "rad", 1e3,
                  "|θ| beyond this (or a non-finite state) stops the run as diverged"),
         integer("computation_delay_samples", "control periods", 0,
-                "computation delay: the command computed at a control tick is applied this many ticks later", 0, 64)},
+                "computation delay: the command computed at a control tick is applied this many ticks later", 0, 64),
+        boolean("measured_log", false,
+                "`eostab run` also writes <controller>.measured.csv (t_s,theta_ref_rad,theta_rad,omega_rad_s,u_V): "
+                "what the controller measured and commanded at each log tick, sensor noise, quantization and delays "
+                "included (a simulated bench log for `eostab identify`)")},
        {}});
   s.push_back(
       {"sensors",
@@ -344,13 +373,22 @@ std::vector<Section> build() {
         {}};
     s.push_back(std::move(pid));
   }
+  s.push_back({"controller.replay",
+               "[[controller]] type = \"replay\"",
+               "open loop: plays a command file (a recorded or `eostab excite` sequence), each row held from its time "
+               "to the next (the last row for its own spacing), 0 V outside the file; sampled at the control ticks",
+               cat(controller_common("replay"),
+                   std::vector<Param>{required(string("file", "", "command CSV, relative to the scenario's folder")),
+                                      string("time_column", "t_s", "column of the time [s]"),
+                                      string("command_column", "u_V", "column of the command [V]")}),
+               {}});
   return s;
 }
 
 }  // namespace
 
 std::vector<std::string> types_of(std::string_view family) {
-  if (family == "controller") return {"i-nftsmc", "nftsmc-fixed", "smc", "pid"};
+  if (family == "controller") return {"i-nftsmc", "nftsmc-fixed", "smc", "pid", "replay"};
   if (family == "disturbance") return {"sine", "constant", "torque-sine", "torque-constant"};
   if (family == "reference") return {"step", "sine", "ramp"};
   return {};

@@ -1,6 +1,7 @@
 #include "eostab/sim/simulator.hpp"
 
 #include <cfloat>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -40,6 +41,35 @@ struct Loop {
   double control_dt;
   std::int64_t n, m, r;
   SimResult& result;
+  const CommandProfile* replay;  ///< open-loop command instead of the controller, or nullptr
+  double replay_limit_V;         ///< the replay's output_limit_V (0 = none)
+  std::int64_t input_delay_steps;  ///< the plant's input delay in integration steps (0 = none)
+};
+
+/// Applied commands waiting out the plant's input delay: (step at which it
+/// takes effect, value), first in first out, in storage sized before the run.
+class PendingCommands {
+ public:
+  explicit PendingCommands(std::size_t capacity) : buf_(capacity + 1) {}
+  void push(std::int64_t step, double value) noexcept {
+    buf_[tail_] = {step, value};
+    tail_ = tail_ + 1 == buf_.size() ? 0 : tail_ + 1;
+  }
+  /// The value due at `step`, if any (the last one due when several are).
+  bool pop_due(std::int64_t step, double& value) noexcept {
+    bool any = false;
+    while (head_ != tail_ && buf_[head_].first <= step) {
+      value = buf_[head_].second;
+      head_ = head_ + 1 == buf_.size() ? 0 : head_ + 1;
+      any = true;
+    }
+    return any;
+  }
+
+ private:
+  std::vector<std::pair<std::int64_t, double>> buf_;
+  std::size_t head_{0};
+  std::size_t tail_{0};
 };
 
 // The time loop, specialized at compile time on what the run uses, so that the
@@ -116,6 +146,18 @@ void time_loop(Loop& L) {
   double* const col_dhat = tr.d_hat.data();
   double* const col_gamma = tr.gamma.data();
   std::size_t logged = 0;
+  // [simulation] measured_log: the controller's view at each log tick.
+  MeasuredLog* const measured = sc.simulation.measured_log ? &L.result.measured : nullptr;
+  std::vector<double>* const measured_columns[] = {&L.result.measured.t_s, &L.result.measured.theta_ref_rad,
+                                                   &L.result.measured.theta_rad, &L.result.measured.omega_rad_s,
+                                                   &L.result.measured.u_V};
+  if (measured != nullptr)
+    for (std::vector<double>* c : measured_columns) c->resize(capacity);
+  core::Measurement<double> y_last{};
+  // The plant's input delay: each applied command waits input_delay_steps steps.
+  const std::int64_t delay_steps = L.input_delay_steps;
+  PendingCommands pending(delay_steps > 0 ? static_cast<std::size_t>(delay_steps / L.m + 2) : 0);
+  std::size_t replay_cursor = 0;
   // The time-only inputs at the step's start. Every input time is an integer
   // step count times dt (t + h/2 aside), so the inputs at (i + 1) dt, evaluated
   // for RK4's last stage, are the next step's first-stage inputs: one D_ext and
@@ -136,12 +178,21 @@ void time_loop(Loop& L) {
     if (control_tick) {
       const core::Measurement<double> y =
           L.ideal_sensors ? core::Measurement<double>{x0, x1} : L.sensors.sample(x0, x1);
-      status = L.ctrl.step(y, ref, control_dt);
+      if (L.replay != nullptr) {  // open loop: the file's command, limited like a controller's output
+        status = core::Status<double>{};
+        status.u_V = core::clamp_symmetric(L.replay->at(t, replay_cursor), L.replay_limit_V);
+      } else {
+        status = L.ctrl.step(y, ref, control_dt);
+      }
+      y_last = y;
       double cmd = status.u_V;
       if (L.comp_delay > 0) cmd = L.command_line.push(cmd);  // computed at k, applied at k + d
-      u = L.ideal_actuator ? cmd : sc.actuator.apply(cmd);   // held until the next control tick (ZOH)
+      const double applied = L.ideal_actuator ? cmd : sc.actuator.apply(cmd);
+      if (delay_steps > 0) pending.push(i + delay_steps, applied);  // reaches the motor delay_steps later
+      else u = applied;                                                // held until the next control tick (ZOH)
       if (L.options.ticks != nullptr) L.options.ticks->push_back({t, y, ref, status});
     }
+    if (delay_steps > 0) (void)pending.pop_due(i, u);  // u = the command applied input_delay_s ago (0 before)
     // The first stage: x' at (t, x) with this period's u, which is also the
     // logged sample's derivative (for D).
     const double e1 = e_next;
@@ -160,6 +211,13 @@ void time_loop(Loop& L) {
       col_d[j] = k1 - L.nominal.a_per_s * x1 - L.nominal.b_rad_s2_per_V * u;
       col_dhat[j] = status.d_hat;
       col_gamma[j] = status.gamma;
+      if (measured != nullptr) {
+        measured->t_s[j] = t;
+        measured->theta_ref_rad[j] = ref.theta_rad;
+        measured->theta_rad[j] = y_last.theta_rad;
+        measured->omega_rad_s[j] = y_last.omega_rad_s;
+        measured->u_V[j] = status.u_V;
+      }
     }
     if (i >= n) break;
     const double t1 = static_cast<double>(i + 1) * dt;  // the step's end, t + h
@@ -207,6 +265,8 @@ void time_loop(Loop& L) {
     }
   }
   for (std::vector<double>* c : columns) c->resize(logged);
+  if (measured != nullptr)
+    for (std::vector<double>* c : measured_columns) c->resize(logged);
 }
 
 // Euler is the comparison integrator: one generic instantiation per model.
@@ -256,6 +316,9 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
                                  &result.trace.error_rad, &result.trace.omega_rad_s, &result.trace.u_V, &result.trace.s,
                                  &result.trace.d, &result.trace.d_hat, &result.trace.gamma})
     c->clear();
+  for (std::vector<double>* c : {&result.measured.t_s, &result.measured.theta_ref_rad, &result.measured.theta_rad,
+                                 &result.measured.omega_rad_s, &result.measured.u_V})
+    c->clear();
   const SimulationSpec& sim = sc.simulation;
   const double dt = sim.dt_s;
   const std::int64_t n = step_count(sc);
@@ -265,7 +328,7 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
 
   const Plant plant(sc.actual, sc.friction, sc.disturbances);
   core::Controller<double> ctrl;
-  if (ctrl.init(spec.params) != core::ParamError::kOk) {
+  if (spec.replay == nullptr && ctrl.init(spec.params) != core::ParamError::kOk) {
     // Scenarios are validated at load; this is an internal invariant.
     result.diverged = true;
     result.message = "controller " + spec.name + ": invalid parameters";
@@ -296,7 +359,10 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
             n,
             m,
             r,
-            result};
+            result,
+            spec.replay.get(),
+            spec.params.output_limit_V,
+            std::llround(sc.actual.input_delay_s / dt)};
 
   Ext ext = Ext::kGeneric;
   const std::vector<Disturbance>& dist = plant.disturbances();
@@ -311,6 +377,24 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
     case FrictionModel::kStribeck: dispatch_sign<FrictionModel::kStribeck>(loop, ext); break;
     case FrictionModel::kLuGre: dispatch_sign<FrictionModel::kLuGre>(loop, ext); break;
   }
+}
+
+std::string measured_log_to_csv(const MeasuredLog& log) {
+  std::string out;
+  out.reserve(log.size() * 90 + 64);
+  out += kMeasuredCsvHeader;
+  out += '\n';
+  const std::vector<double>* const cols[] = {&log.t_s, &log.theta_ref_rad, &log.theta_rad, &log.omega_rad_s, &log.u_V};
+  char buf[40];
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    for (std::size_t c = 0; c < 5; ++c) {
+      if (c) out += ',';
+      const auto res = std::to_chars(buf, buf + sizeof buf, (*cols[c])[i]);  // shortest round-trip text
+      out.append(buf, res.ptr);
+    }
+    out += '\n';
+  }
+  return out;
 }
 
 }  // namespace eostab

@@ -12,19 +12,35 @@
 namespace eostab {
 
 /// Motor and load constants of eq. (1). Units in the names.
+///
+/// The model of eq. (2) is either computed from the five physical constants or
+/// given directly as a and b (`[plant] a_per_s`, `b_rad_s2_per_V`: what
+/// `eostab identify` estimates, since a log identifies a and b but not R, Km,
+/// Ce, Ku and J separately). With a direct model the electrical constants are
+/// unused; J then only converts torques (friction, torque disturbances) into
+/// accelerations, and is 1 kg·m² when the scenario does not give it
+/// (inertia_known false: the loader then refuses every torque-valued key, so
+/// the 1 never shows).
 struct MotorConstants {
   double resistance_ohm{7.77};           ///< R
   double torque_constant_Nm_per_A{6.0};  ///< Km
   double back_emf_V_s_per_rad{1.2};      ///< Ce
   double amplifier_gain{11.0};           ///< Ku [V/V]
   double inertia_kg_m2{0.6};             ///< J (the paper's I in eq. 1)
+  bool direct{false};                    ///< a and b given directly (below), not from R, Km, Ce, Ku, J
+  double direct_a_per_s{0.0};            ///< a when direct [1/s]
+  double direct_b_rad_s2_per_V{0.0};     ///< b when direct [rad/s^2 per V]
+  bool inertia_known{true};              ///< false: direct model without J (inertia_kg_m2 = 1, unused)
+  double input_delay_s{0.0};             ///< pure input delay of this plant (applied command -> torque) [s]
 
-  /// a = -Km Ce / (J R)   (eq. 2) [1/s]
+  /// a = -Km Ce / (J R)   (eq. 2) [1/s], or the direct value
   [[nodiscard]] double a_per_s() const noexcept {
+    if (direct) return direct_a_per_s;
     return -torque_constant_Nm_per_A * back_emf_V_s_per_rad / (inertia_kg_m2 * resistance_ohm);
   }
-  /// b = Ku Km / (J R)   (eq. 2) [rad/s^2 per V]
+  /// b = Ku Km / (J R)   (eq. 2) [rad/s^2 per V], or the direct value
   [[nodiscard]] double b_rad_s2_per_V() const noexcept {
+    if (direct) return direct_b_rad_s2_per_V;
     return amplifier_gain * torque_constant_Nm_per_A / (inertia_kg_m2 * resistance_ohm);
   }
   [[nodiscard]] core::Model<double> model() const noexcept { return {a_per_s(), b_rad_s2_per_V()}; }

@@ -95,8 +95,13 @@ nlohmann::json scenario_json(const ScenarioRun& run) {
 
 void write_run_outputs(const ScenarioRun& run, const std::string& dir) {
   make_output_dir(dir);
-  for (const ControllerRun& r : run.runs)
+  for (const ControllerRun& r : run.runs) {
     write_file_atomic((fs::path(dir) / (r.result.controller + ".csv")).string(), trace_to_csv(r.result.trace));
+    // [simulation] measured_log: NAME.measured.csv (a name cannot hold a dot, so it never meets another's NAME.csv)
+    if (run.scenario.simulation.measured_log)
+      write_file_atomic((fs::path(dir) / (r.result.controller + ".measured.csv")).string(),
+                        measured_log_to_csv(r.result.measured));
+  }
   write_file_atomic((fs::path(dir) / "metrics.json").string(), scenario_json(run).dump(2) + "\n");
 }
 

@@ -32,7 +32,8 @@ void write_file_atomic(const std::string& path, const std::string& content);
 /// {"scenario": name, "source": file, "controllers": {name: metrics_json}}
 [[nodiscard]] nlohmann::json scenario_json(const ScenarioRun& run);
 
-/// `eostab run` outputs: DIR/metrics.json and DIR/<controller>.csv.
+/// `eostab run` outputs: DIR/metrics.json and DIR/<controller>.csv (and
+/// DIR/<controller>.measured.csv when the scenario asks for measured_log).
 void write_run_outputs(const ScenarioRun& run, const std::string& dir);
 
 }  // namespace eostab

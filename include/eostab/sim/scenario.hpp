@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -14,6 +15,7 @@
 #include "eostab/sim/actuator.hpp"
 #include "eostab/sim/base_motion.hpp"
 #include "eostab/sim/reference.hpp"
+#include "eostab/sim/replay.hpp"
 #include "eostab/sim/sensors.hpp"
 
 namespace eostab {
@@ -27,6 +29,7 @@ struct SimulationSpec {
   Integrator integrator{Integrator::kRk4};
   double divergence_bound_rad{1e3};  ///< |θ| beyond this stops the run [rad]
   int computation_delay_samples{0};  ///< the command of tick k is applied at tick k + d
+  bool measured_log{false};          ///< `eostab run` also writes <controller>.measured.csv
 };
 
 struct MetricsSpec {
@@ -37,8 +40,10 @@ struct MetricsSpec {
 
 struct ControllerSpec {
   std::string name;  ///< `name` key, else the type
-  std::string type;  ///< "i-nftsmc", "nftsmc-fixed", "smc", "pid"
-  core::ControllerParams<double> params;
+  std::string type;  ///< "i-nftsmc", "nftsmc-fixed", "smc", "pid", "replay"
+  core::ControllerParams<double> params;  ///< unused by "replay"
+  /// "replay": the command file played open loop (shared, immutable).
+  std::shared_ptr<const CommandProfile> replay;
 };
 
 struct Scenario {

@@ -24,9 +24,29 @@ struct SimOptions {
   std::vector<ControlTick>* ticks{nullptr};  ///< if set, every control tick is appended
 };
 
+/// What the controller measured and commanded at each log tick
+/// ([simulation] measured_log): the latest control tick's measurement (sensor
+/// noise, quantization and sample delay included) and the command it computed
+/// (before the computation delay, the amplifier and the plant's input delay):
+/// the log a bench recording of the firmware would hold.
+struct MeasuredLog {
+  std::vector<double> t_s;
+  std::vector<double> theta_ref_rad;
+  std::vector<double> theta_rad;    ///< measured θ_m
+  std::vector<double> omega_rad_s;  ///< measured ω_m
+  std::vector<double> u_V;          ///< commanded U
+  [[nodiscard]] std::size_t size() const noexcept { return t_s.size(); }
+};
+
+/// The CSV header of a measured log.
+inline constexpr const char* kMeasuredCsvHeader = "t_s,theta_ref_rad,theta_rad,omega_rad_s,u_V";
+/// CSV text of a measured log (shortest round-trip number text).
+[[nodiscard]] std::string measured_log_to_csv(const MeasuredLog& log);
+
 struct SimResult {
   std::string controller;  ///< ControllerSpec::name
   Trace trace;
+  MeasuredLog measured;  ///< filled when the scenario's [simulation] measured_log is true, else empty
   bool diverged{false};
   double diverged_time_s{0.0};  ///< time of the first bad state
   std::string message;          ///< "controller X diverged at t = ... s: ..." when diverged
