@@ -342,7 +342,10 @@ SweepSpec load_sweep_string(const std::string& text, const std::string& source) 
   }
   toml::table scen_root;
   try {
-    scen_root = toml::parse(s.scenario_text, s.scenario_path);
+    // With `[plant] from = FILE` the base values live in that file: read the
+    // scenario with it resolved (scenario_toml inlines it, and throws the
+    // located error of an invalid scenario).
+    scen_root = toml::parse(scenario_toml(s.scenario_text, s.scenario_path), s.scenario_path);
   } catch (const toml::parse_error&) {
     (void)load_scenario_string(s.scenario_text, s.scenario_path);  // throws the located error
   }

@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
     const double period_s = sc.simulation.control_period_s;
     std::vector<Case> cases;
     for (const auto& spec : sc.controllers) {
+      if (spec.replay) continue;  // an open-loop command file, not a firmware controller
       std::vector<eostab::ControlTick> ticks;
       eostab::SimOptions opt{};
       opt.ticks = &ticks;

@@ -43,16 +43,18 @@ std::string g6(double v) {
 constexpr std::size_t kSamplesPerParameter = 10;
 constexpr std::size_t kMinValidationSamples = 10;
 
-/// RK4 steps per sample interval: at most 0.25 ms (a zero crossing of the
-/// rate through the tanh(ω/φ) layer then spans few steps) and at most 0.1/λ,
-/// λ = |a| + (c + s)/φ the fastest rate of the model (the friction slope at
-/// ω = 0), with the start's λ doubled as a margin.
+/// RK4 steps per sample interval: h λ <= 0.5, λ = |a| + 2 (c + s)/φ the
+/// fastest rate of the model (the friction slope at ω = 0, doubled as a margin
+/// on the start's values), well inside RK4's stability limit h λ < 2.78. At
+/// 1 kHz and the paper's friction (c/φ = 139/s) that is one step per sample;
+/// finer steps move the estimates by far less than their standard errors
+/// (docs/identify.md).
 int substeps_for(double period_s, const Params<double>& p, const Shape& s, int forced) {
   if (forced > 0) return forced;
   double lambda = std::fabs(p.a);
   if (s.friction != FrictionForm::kNone) lambda += 2.0 * (std::max(p.c, 0.0) + std::max(p.ds, 0.0)) / s.phi;
-  const double h = std::min(2.5e-4, lambda > 0.0 ? 0.1 / lambda : 2.5e-4);
-  return static_cast<int>(std::clamp(std::ceil(period_s / h - 1e-9), 1.0, 256.0));
+  if (!(lambda > 0.0)) return 1;
+  return static_cast<int>(std::clamp(std::ceil(period_s * lambda / 0.5 - 1e-9), 1.0, 256.0));
 }
 
 double fit_over(const std::vector<double>& y, const std::vector<double>& yhat, std::size_t b, std::size_t e) {
@@ -347,13 +349,44 @@ IdentResult identify(const std::vector<LogData>& logs, const IdentOptions& optio
 
   // Equation-error start, then the output-error fit (with enough RK4 steps
   // for the fitted dynamics: re-fitted once when the solution needs more).
-  const detail::EquationError start = detail::equation_error(prep, shape, free, options);
+  // Sticking: the rate inside a few φ for much of the log means the command
+  // rarely beats the friction (the smoothed model is then a guess).
+  double stuck_fraction = 0.0;
+  {
+    std::size_t stuck = 0, total = 0;
+    for (const Prepared& P : prep) {
+      if (!P.estimation) continue;
+      for (std::size_t k = P.first; k < P.split; ++k, ++total)
+        if (std::fabs(P.rate[k]) < 5.0 * options.smoothing_rad_s) ++stuck;
+    }
+    if (total > 0) stuck_fraction = static_cast<double>(stuck) / static_cast<double>(total);
+  }
+  const std::string stuck_text = "the rate stays within 5 φ = " + g6(5.0 * options.smoothing_rad_s) +
+                                 " rad/s of zero in " + g6(100.0 * stuck_fraction) +
+                                 " % of the estimation samples: the axis sticks";
+  const auto with_hint = [&](const ScenarioError& e) {
+    if (!(stuck_fraction > 0.3)) return e;
+    return ScenarioError(e.file(), e.line(), e.column(), e.key(),
+                         std::string(e.what()).substr(std::string(e.what()).find(": ") + 2) + " (" + stuck_text +
+                             "; raise the excitation amplitude above the friction breakaway)");
+  };
+  detail::EquationError start;
+  try {
+    start = detail::equation_error(prep, shape, free, options);
+  } catch (const ScenarioError& e) {
+    throw with_hint(e);
+  }
   res.initial.clear();
   for (const KeyInfo& k : kKeys)
     if (free.global[static_cast<std::size_t>(k.index)])
       res.initial.push_back({k.key, k.unit, param_value(start.p, k.index), kNaN, false});
   for (Prepared& P : prep) P.substeps = substeps_for(P.period_s, start.p, shape, options.substeps);
-  detail::OutputError oe = detail::output_error(prep, shape, free, start, options);
+  detail::OutputError oe;
+  try {
+    oe = detail::output_error(prep, shape, free, start, options);
+  } catch (const ScenarioError& e) {
+    throw with_hint(e);
+  }
   {
     bool refit = false;
     for (Prepared& P : prep) {
@@ -524,21 +557,8 @@ IdentResult identify(const std::vector<LogData>& logs, const IdentOptions& optio
   if (model.a_per_s > 0.0)
     W.push_back("a_per_s = " + g6(model.a_per_s) + " > 0: the identified axis is unstable in open loop (back-EMF "
                                                     "and viscous friction make a < 0 on a real motor)");
-  if (options.friction != FrictionForm::kNone) {
-    // Sticking: the rate inside a few φ for much of the log means the
-    // command rarely beats the friction (the smoothed model is then a guess).
-    std::size_t stuck = 0, total = 0;
-    for (const Prepared& P : prep) {
-      if (!P.estimation) continue;
-      for (std::size_t k = P.first; k < P.split; ++k, ++total)
-        if (std::fabs(P.rate[k]) < 5.0 * options.smoothing_rad_s) ++stuck;
-    }
-    if (total > 0 && static_cast<double>(stuck) > 0.3 * static_cast<double>(total))
-      W.push_back("the rate stays within 5 φ = " + g6(5.0 * options.smoothing_rad_s) + " rad/s of zero in " +
-                  g6(100.0 * static_cast<double>(stuck) / static_cast<double>(total)) +
-                  " % of the estimation samples: the axis sticks; raise the excitation amplitude above the friction "
-                  "breakaway");
-  }
+  if (options.friction != FrictionForm::kNone && stuck_fraction > 0.3)
+    W.push_back(stuck_text + "; raise the excitation amplitude above the friction breakaway");
   if (std::isfinite(res.validation_rate_pct) && res.fitted != FitOutput::kAngle && res.validation_rate_pct < 80.0)
     W.push_back("the validation fit of the rate is only " + g6(res.validation_rate_pct) +
                 " %: the model does not explain the held-out data (other dynamics, a wrong friction form, or drift)");

@@ -75,6 +75,9 @@ struct OutputError {
                                                       const Params<double>& p, std::array<double, 2> start,
                                                       double sigma_rate, double sigma_angle);
 
+/// Keeps glog (Ceres' logger) to fatal errors; identify() reports the rest.
+void quiet_solver_logging();
+
 /// The parameter names of the ParamIndex values, for messages.
 [[nodiscard]] const char* param_name(int index);
 

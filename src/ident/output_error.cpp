@@ -10,6 +10,7 @@
 // scaled problem is the parameters' covariance (Ceres assumes unit variance).
 #include <ceres/ceres.h>
 #include <ceres/jet.h>
+#include <glog/logging.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -211,11 +212,11 @@ ceres::Solver::Options solver_options(const IdentOptions& o) {
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = o.max_iterations;
   so.num_threads = 1;
-  so.function_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-12;
+  so.function_tolerance = 1e-9;  // relative cost change: a step of 0.01 σ changes more (docs/identify.md)
+  so.parameter_tolerance = 1e-10;
   so.gradient_tolerance = 1e-14;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
+  so.logging_type = std::getenv("EOSTAB_TRACE") ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  so.minimizer_progress_to_stdout = std::getenv("EOSTAB_TRACE") != nullptr;
   std::string why;
   if (!so.IsValid(&why)) throw std::logic_error("identify: invalid Ceres options: " + why);
   return so;
@@ -266,8 +267,19 @@ double noise_guess(const std::vector<Prepared>& logs, bool angle) {
 
 }  // namespace
 
+void quiet_solver_logging() {
+  // Ceres reports through glog what identify() reports itself (a failed
+  // covariance, a rejected step); keep glog to fatal errors, once per process.
+  static const bool once = [] {
+    FLAGS_minloglevel = google::GLOG_FATAL;
+    return true;
+  }();
+  (void)once;
+}
+
 OutputError output_error(const std::vector<Prepared>& logs, const Shape& shape, const Free& free,
                          const EquationError& start, const IdentOptions& options) {
+  quiet_solver_logging();
   const std::string source = [&] {
     for (const Prepared& L : logs)
       if (L.estimation) return L.log->source;
@@ -412,6 +424,11 @@ OutputError output_error(const std::vector<Prepared>& logs, const Shape& shape, 
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::DENSE_SVD;
   co.num_threads = 1;
+  // Ceres tests the raw Jacobian, whose columns carry the parameters' units
+  // (1/s, s, rad/s² ...): its default limit would refuse a well-posed problem
+  // with small-unit parameters. The identifiability test is the scaled
+  // condition number above; here only true rank deficiency fails.
+  co.min_reciprocal_condition_number = 1e-24;
   ceres::Covariance cov(co);
   if (!cov.Compute(cblocks, &pr)) unidentifiable("the covariance is rank-deficient");
   std::vector<double> flat(np * np, 0.0);

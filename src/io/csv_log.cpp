@@ -38,6 +38,12 @@ std::string num(double v) {
   return buf;
 }
 
+/// "512 MiB", or bytes below 1 MiB.
+std::string size_text(std::size_t bytes) {
+  if (bytes >= (std::size_t{1} << 20) && bytes % (std::size_t{1} << 20) == 0) return std::to_string(bytes >> 20) + " MiB";
+  return std::to_string(bytes) + " bytes";
+}
+
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
@@ -110,7 +116,7 @@ const std::string& CsvLog::name_of(std::string_view role) const {
 CsvLog read_csv_log(std::string_view text, const std::string& source, const CsvLogSpec& spec) {
   if (text.size() > spec.max_bytes)
     throw ScenarioError(source, 0, 0, "",
-                        "is larger than the limit of " + std::to_string(spec.max_bytes >> 20) + " MiB for a log");
+                        "is larger than the limit of " + size_text(spec.max_bytes) + " for a log");
   CsvLog log;
   log.source = source;
   const std::size_t nc = spec.columns.size();
@@ -226,7 +232,7 @@ CsvLog read_csv_log_file(const std::string& path, const CsvLogSpec& spec) {
   const std::uintmax_t size = std::filesystem::file_size(path, ec);
   if (!ec && size > spec.max_bytes)
     throw ScenarioError(path, 0, 0, "",
-                        "is larger than the limit of " + std::to_string(spec.max_bytes >> 20) + " MiB for a log");
+                        "is larger than the limit of " + size_text(spec.max_bytes) + " for a log");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path, 0, 0, "", "cannot open the file (unreadable)");
   std::ostringstream ss;

@@ -11,10 +11,13 @@ double CommandProfile::end_s() const noexcept {
 }
 
 double CommandProfile::at(double t, std::size_t& cursor) const noexcept {
+  // A tick at i·dt and a row written as decimal text may differ by a few ulps
+  // where they mean the same instant: times within kSameInstant_s are equal.
+  const double tt = t + kSameInstant_s;
   const std::size_t n = t_s.size();
-  if (n == 0 || t < t_s[0] || t >= end_s()) return 0.0;
-  if (cursor >= n || t_s[cursor] > t) cursor = 0;  // time went back: search from the start
-  while (cursor + 1 < n && t_s[cursor + 1] <= t) ++cursor;
+  if (n == 0 || tt < t_s[0] || tt >= end_s()) return 0.0;
+  if (cursor >= n || t_s[cursor] > tt) cursor = 0;  // time went back: search from the start
+  while (cursor + 1 < n && t_s[cursor + 1] <= tt) ++cursor;
   return u_V[cursor];
 }
 

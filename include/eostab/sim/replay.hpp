@@ -12,7 +12,10 @@ namespace eostab {
 /// A command sequence held between its samples (zero-order hold): row k holds
 /// over [t_k, t_k+1), the last row over [t_N-1, t_N-1 + (t_N-1 - t_N-2)) (its
 /// own spacing, as a player at that rate would), and the command is 0 V before
-/// the first row and after the last.
+/// the first row and after the last (times within kSameInstant_s count as equal).
+/// Times closer than this are the same instant (a tick i·dt against a row's decimal time) [s].
+inline constexpr double kSameInstant_s = 1e-9;
+
 struct CommandProfile {
   std::vector<double> t_s;  ///< strictly increasing, at least two rows
   std::vector<double> u_V;
