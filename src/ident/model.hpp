@@ -91,11 +91,12 @@ inline void rk4_piece(const Params<T>& p, const Shape& s, const T& h, double u, 
 /// is held over [t_k, t_k+1) and reaches the axis τ later: with τ = m T + δ
 /// (0 <= δ < T), interval k sees u[k-m-1] for its first δ and u[k-m] for the
 /// rest, integrated as two pieces, so the output is exact for the held command
-/// and differentiable in τ (u before sample 0 is u[0]). Returns false when
+/// and differentiable in τ (the command before sample 0 is u_before; the
+/// fit starts past the longest delay, so it never needs it). Returns false when
 /// the state leaves the bounds (the outputs after that are not written).
 template <class T>
 bool simulate(const Params<T>& p, const Shape& s, double period, int substeps, const double* u, std::size_t n,
-              std::size_t first, const T& w0, const T& th0, T* w_out, T* th_out) {
+              std::size_t first, const T& w0, const T& th0, T* w_out, T* th_out, double u_before = 0.0) {
   long m = 0;
   T delta = T(0.0);
   if (s.delay) {
@@ -103,7 +104,7 @@ bool simulate(const Params<T>& p, const Shape& s, double period, int substeps, c
     if (m < 0) m = 0;
     delta = p.tau - static_cast<double>(m) * period;
   }
-  const auto u_at = [&](long j) { return u[j < 0 ? 0 : static_cast<std::size_t>(j)]; };
+  const auto u_at = [&](long j) { return j < 0 ? u_before : u[static_cast<std::size_t>(j)]; };
   T w = w0;
   T th = th0;
   w_out[first] = w;
