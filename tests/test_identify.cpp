@@ -263,22 +263,33 @@ TEST(Identify, ConstantCommandIsRejectedWithALocatedMessage) {
 }
 
 TEST(Identify, TooWeakExcitationIsNotAConfidentAnswer) {
-  // ±5 mV against a breakaway c/b = 0.139/11.8 = 11.8 mV: the axis only creeps
-  // inside the tanh layer. The result must not be a confident wrong answer:
-  // it is refused as unidentifiable or carries the sticking warning.
+  // The breakaway command is c/b = 0.139/11.8 = 11.8 mV. At ±15 mV the axis
+  // barely leaves the friction layer: the log is refused, located at its rate
+  // column. At ±30 mV it moves a little: the answer comes with its warnings
+  // and with standard errors wide enough to hold the truth.
   const Truth t;
   const eostab::testing::TempDir dir;
-  const ident::LogData log = eostab::testing::simulated_log(t, eostab::testing::prbs(5.0, 0.005, 4), 4, dir.path(), "w");
+  const ident::LogData stuck =
+      eostab::testing::simulated_log(t, eostab::testing::prbs(5.0, 0.015, 4), 4, dir.path(), "w");
   try {
-    const ident::IdentResult r = ident::identify({log}, delay_options());
-    bool sticks = false;
-    for (const std::string& w : r.warnings) sticks = sticks || w.find("the axis sticks") != std::string::npos;
-    EXPECT_TRUE(sticks);
-    std::printf("weak excitation: identified with %zu warnings\n", r.warnings.size());
+    (void)ident::identify({stuck}, delay_options());
+    FAIL() << "a stuck axis identified a model";
   } catch (const ScenarioError& e) {
-    std::printf("weak excitation: refused: %s\n", e.what());
-    EXPECT_NE(std::string(e.what()).find("cannot identify"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("bench-w.csv: omega_rad_s: the rate stays within", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the axis sticks or is lost in the noise"), std::string::npos) << e.what();
   }
+  const ident::LogData weak =
+      eostab::testing::simulated_log(t, eostab::testing::prbs(5.0, 0.03, 4), 4, dir.path(), "w2");
+  const ident::IdentResult r = ident::identify({weak}, delay_options());
+  bool sticks = false, poor = false;
+  for (const std::string& w : r.warnings) {
+    sticks = sticks || w.find("the axis sticks") != std::string::npos;
+    poor = poor || w.find("a_per_s is poorly determined") != std::string::npos;
+  }
+  EXPECT_TRUE(sticks);
+  EXPECT_TRUE(poor);
+  EXPECT_NEAR(get(r, "a_per_s").value, t.a_per_s(), 3.0 * get(r, "a_per_s").std);
+  EXPECT_NEAR(get(r, "b_rad_s2_per_V").value, t.b_rad_s2_per_V(), 3.0 * get(r, "b_rad_s2_per_V").std);
 }
 
 TEST(Identify, BadLogsAreLocated) {

@@ -43,6 +43,10 @@ std::string g6(double v) {
 constexpr std::size_t kSamplesPerParameter = 10;
 constexpr std::size_t kMinValidationSamples = 10;
 
+/// The most RK4 steps per sample the automatic choice takes (a stiffer model
+/// gets a warning: raise --friction-smoothing or give --substeps).
+constexpr int kMaxAutoSubsteps = 64;
+
 /// RK4 steps per sample interval: h λ <= 0.5, λ = |a| + 2 (c + s)/φ the
 /// fastest rate of the model (the friction slope at ω = 0, doubled as a margin
 /// on the start's values), well inside RK4's stability limit h λ < 2.78. At
@@ -54,7 +58,7 @@ int substeps_for(double period_s, const Params<double>& p, const Shape& s, int f
   double lambda = std::fabs(p.a);
   if (s.friction != FrictionForm::kNone) lambda += 2.0 * (std::max(p.c, 0.0) + std::max(p.ds, 0.0)) / s.phi;
   if (!(lambda > 0.0)) return 1;
-  return static_cast<int>(std::clamp(std::ceil(period_s * lambda / 0.5 - 1e-9), 1.0, 256.0));
+  return static_cast<int>(std::clamp(std::ceil(period_s * lambda / 0.5 - 1e-9), 1.0, static_cast<double>(kMaxAutoSubsteps)));
 }
 
 double fit_over(const std::vector<double>& y, const std::vector<double>& yhat, std::size_t b, std::size_t e) {
@@ -349,21 +353,38 @@ IdentResult identify(const std::vector<LogData>& logs, const IdentOptions& optio
 
   // Equation-error start, then the output-error fit (with enough RK4 steps
   // for the fitted dynamics: re-fitted once when the solution needs more).
-  // Sticking: the rate inside a few φ for much of the log means the command
-  // rarely beats the friction (the smoothed model is then a guess).
-  double stuck_fraction = 0.0;
+  // Sticking: the rate inside the friction layer (5 φ) or the noise (3 σ,
+  // σ from the rate's second differences) for much of the log means the
+  // command rarely beats the friction. Nearly always: the axis did not move,
+  // and there is nothing to identify.
+  double stuck_fraction = 0.0, stuck_band = 5.0 * options.smoothing_rad_s;
+  const LogData* stuck_log = nullptr;
   {
-    std::size_t stuck = 0, total = 0;
+    double sq = 0.0;
+    std::size_t nd = 0, stuck = 0, total = 0;
+    for (const Prepared& P : prep) {
+      if (!P.estimation) continue;
+      if (stuck_log == nullptr) stuck_log = P.log;
+      for (std::size_t k = P.first + 1; k + 1 < P.split; ++k, ++nd) {
+        const double d2 = P.rate[k + 1] - 2.0 * P.rate[k] + P.rate[k - 1];
+        sq += d2 * d2;
+      }
+    }
+    if (nd > 0) stuck_band = std::max(stuck_band, 3.0 * std::sqrt(sq / static_cast<double>(nd) / 6.0));
     for (const Prepared& P : prep) {
       if (!P.estimation) continue;
       for (std::size_t k = P.first; k < P.split; ++k, ++total)
-        if (std::fabs(P.rate[k]) < 5.0 * options.smoothing_rad_s) ++stuck;
+        if (std::fabs(P.rate[k]) < stuck_band) ++stuck;
     }
     if (total > 0) stuck_fraction = static_cast<double>(stuck) / static_cast<double>(total);
   }
-  const std::string stuck_text = "the rate stays within 5 φ = " + g6(5.0 * options.smoothing_rad_s) +
-                                 " rad/s of zero in " + g6(100.0 * stuck_fraction) +
+  const std::string stuck_text = "the rate stays within " + g6(stuck_band) +
+                                 " rad/s of zero (5 φ or 3 noise σ) in " + g6(100.0 * stuck_fraction) +
                                  " % of the estimation samples: the axis sticks";
+  if (stuck_fraction > 0.95)
+    log_error(*stuck_log, stuck_log->omega_rad_s.empty() ? stuck_log->angle_column : stuck_log->rate_column,
+              stuck_text + " or is lost in the noise; there is nothing to identify: raise the excitation amplitude "
+                           "above the friction breakaway");
   const auto with_hint = [&](const ScenarioError& e) {
     if (!(stuck_fraction > 0.3)) return e;
     return ScenarioError(e.file(), e.line(), e.column(), e.key(),
@@ -557,6 +578,11 @@ IdentResult identify(const std::vector<LogData>& logs, const IdentOptions& optio
   if (model.a_per_s > 0.0)
     W.push_back("a_per_s = " + g6(model.a_per_s) + " > 0: the identified axis is unstable in open loop (back-EMF "
                                                     "and viscous friction make a < 0 on a real motor)");
+  if (options.substeps == 0 && res.substeps >= kMaxAutoSubsteps)
+    W.push_back("the friction layer is stiff (c/φ = " + g6(model.coulomb_rad_s2 / options.smoothing_rad_s) +
+                "/s): " + std::to_string(kMaxAutoSubsteps) +
+                " RK4 steps per sample, the most chosen automatically, may not resolve it; raise "
+                "--friction-smoothing or give --substeps");
   if (options.friction != FrictionForm::kNone && stuck_fraction > 0.3)
     W.push_back(stuck_text + "; raise the excitation amplitude above the friction breakaway");
   if (std::isfinite(res.validation_rate_pct) && res.fitted != FitOutput::kAngle && res.validation_rate_pct < 80.0)
