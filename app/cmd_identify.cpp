@@ -13,6 +13,7 @@
 #include "eostab/io/csv_log.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/plot.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -123,11 +124,12 @@ int identify_command(const IdentifyCmdOptions& o) {
                                 {"validation_logs", o.validate}};
   const std::string json_text = ident::identification_json(r, extra).dump(2) + "\n";
   const std::string toml_text = ident::identified_toml(r);
-  make_output_dir(o.out);
-  namespace fs = std::filesystem;
-  write_file_atomic((fs::path(o.out) / "identification.json").string(), json_text);
-  write_file_atomic((fs::path(o.out) / "identified.toml").string(), toml_text);
-  if (!o.no_figures) ident::write_identification_figures(r, o.out);
+  // Through the one door out: everything staged, then published at once.
+  io::OutputTransaction tx(o.out);
+  tx.write_file("identification.json", json_text);
+  tx.write_file("identified.toml", toml_text);
+  if (!o.no_figures) ident::write_identification_figures(r, tx);
+  tx.commit();
 
   std::printf("identified from %zu log%s (%s fitted, %zu residuals, %d iterations, noise σ = %s):\n", logs.size(),
               logs.size() == 1 ? "" : "s", r.fitted == ident::FitOutput::kAngle ? "angle"

@@ -12,6 +12,8 @@
 
 #include <toml++/toml.h>
 
+#include "eostab/io/input.hpp"
+#include "eostab/io/parse.hpp"
 #include "eostab/io/schema.hpp"
 #include "eostab/sim/replay.hpp"
 
@@ -891,25 +893,15 @@ void import_plant_file(toml::table& root, const std::string& source) {
   std::filesystem::path path(rel);
   if (path.is_relative() && source != "<string>") path = std::filesystem::path(source).parent_path() / path;
   const std::string ps = path.string();
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(st)) fail_at(fn, source, "plant.from", "cannot open the plant file " + ps + " (missing)");
-  if (!std::filesystem::is_regular_file(st))
-    fail_at(fn, source, "plant.from", "the plant file " + ps + " is not a regular file");
-  if (std::filesystem::file_size(path, ec) > (std::uintmax_t{1} << 20))
-    fail_at(fn, source, "plant.from", "the plant file " + ps + " is larger than 1 MiB");
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (!in) fail_at(fn, source, "plant.from", "cannot read the plant file " + ps);
-  toml::table frag;
+  // Through the one door in (io/input.hpp), with bounded TOML nesting (io/parse.hpp).
+  static constexpr io::InputKind kPlantFile{"a plant file (TOML)", io::kMaxTomlInputBytes};
+  std::string text;
   try {
-    frag = toml::parse(ss.str(), ps);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw ScenarioError(ps, static_cast<int>(b.line), static_cast<int>(b.column), "",
-                        "malformed TOML: " + std::string(e.description()));
+    text = io::read_input(ps, kPlantFile);
+  } catch (const ScenarioError& e) {
+    fail_at(fn, source, "plant.from", std::string("the plant file: ") + e.what());
   }
+  const toml::table frag = io::parse_toml(text, ps);
   for (auto&& [k, node] : frag) {
     const std::string key(k.str());
     if (key != "plant" && key != "friction" && key != "disturbance")
@@ -960,14 +952,7 @@ void import_plant_file(toml::table& root, const std::string& source) {
 /// lets --set change the plant file (plant.from first) and override what it
 /// brought in (every other --set after the import).
 toml::table prepared_root(std::string_view text, const std::string& source, const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    const auto& b = e.source().begin;
-    throw ScenarioError(source, static_cast<int>(b.line), static_cast<int>(b.column), "",
-                        "malformed TOML: " + std::string(e.description()));
-  }
+  toml::table root = io::parse_toml(text, source);  // bounded nesting, located parse errors
   const auto is_from = [](const std::string& o) {
     const std::size_t eq = o.find('=');
     std::string key = o.substr(0, eq == std::string::npos ? o.size() : eq);

@@ -155,7 +155,7 @@ TEST(CliIdentify, BadInputExitsTwoLocatedAndWritesNothing) {
        "(eostab excite) and log it\n"},
       {{"identify", "good.csv", "--out", "o", "--estimation-fraction", "1.5"},
        "eostab: --estimation-fraction: expected a fraction in (0, 1] (got 1.5)\n"},
-      {{"identify", "missing.csv", "--out", "o"}, "eostab: missing.csv: cannot open the file (missing)\n"},
+      {{"identify", "missing.csv", "--out", "o"}, "eostab: missing.csv: cannot open the file (missing or unreadable)\n"},
       {{"excite", "--out", "o.csv", "--band", "5:2"},
        "eostab: --band: expected LOW:HIGH with 0 < LOW < HIGH [Hz] (got 5:2)\n"},
       {{"excite", "--out", "o.csv", "--band", "fast"},

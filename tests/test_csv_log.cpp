@@ -107,7 +107,7 @@ TEST(CsvLog, FilesAreRegularAndReadable) {
     (void)read_csv_log_file((dir / "none.csv").string(), spec_rate());
     FAIL();
   } catch (const ScenarioError& e) {
-    EXPECT_EQ(std::string(e.what()), (dir / "none.csv").string() + ": cannot open the file (missing)");
+    EXPECT_EQ(std::string(e.what()), (dir / "none.csv").string() + ": cannot open the file (missing or unreadable)");
   }
   eostab::testing::write_text(dir / "ok.csv", "t_ms,u_V,gyro_dps\n0,1,2\n1,1,2\n");
   EXPECT_EQ(read_csv_log_file((dir / "ok.csv").string(), spec_rate()).rows(), 2u);

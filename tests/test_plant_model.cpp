@@ -144,7 +144,7 @@ TEST(Replay, CommandFileIsHeldBetweenRowsAndZeroOutside) {
   EXPECT_NE(error_of("name = \"r\"\nduration_s = 1.0\n[[controller]]\ntype = \"replay\"\nfile = \"missing.csv\"\n",
                      {}, (dir / "s.toml").string())
                 .find("controller.replay.file: the command file: " + (dir / "missing.csv").string() +
-                      ": cannot open the file (missing)"),
+                      ": cannot open the file (missing or unreadable)"),
             std::string::npos);
 }
 
@@ -217,7 +217,7 @@ TEST(PlantFrom, ErrorsPointIntoTheRightFile) {
   const std::string src = (dir / "s.toml").string();
   const std::string frag = (dir / "p.toml").string();
   const std::string text = "name = \"f\"\nduration_s = 1.0\n[plant]\nfrom = \"p.toml\"\n" + kTail;
-  EXPECT_EQ(error_of(text, {}, src), src + ":4:8: plant.from: cannot open the plant file " + frag + " (missing)");
+  EXPECT_EQ(error_of(text, {}, src), src + ":4:8: plant.from: the plant file: " + frag + ": cannot open the file (missing or unreadable)");
   write_text(dir / "p.toml", "[plant]\na_per_s = -1.0\nb_rad_s2_per_V = 2.0\nresistnce_ohm = 3.0\n");
   EXPECT_EQ(error_of(text, {}, src).rfind(frag + ":4:17: plant.resistnce_ohm: unknown key in [plant]; did you mean \"resistance_ohm\"?", 0), 0u)
       << error_of(text, {}, src);

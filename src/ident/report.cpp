@@ -226,7 +226,7 @@ std::string identified_toml(const IdentResult& r) {
   return t;
 }
 
-void write_identification_figures(const IdentResult& r, const std::string& dir) {
+void write_identification_figures(const IdentResult& r, io::OutputTransaction& tx) {
   namespace fs = std::filesystem;
   const bool angle = r.fitted == FitOutput::kAngle;
   const char* what = angle ? "angle θ [rad]" : "rate ω [rad/s]";
@@ -260,8 +260,12 @@ void write_identification_figures(const IdentResult& r, const std::string& dir) 
       fit.series.push_back({"validation starts" + tag, {ts, ts}, {lo, hi}, "lines lw 2 dt 2 lc rgb 'black'"});
     }
   }
-  write_figure(fit, (fs::path(dir) / "fit").string());
-  write_figure(res, (fs::path(dir) / "residuals").string());
+  // gnuplot writes the files itself: into the transaction's staging folder.
+  for (const auto& [fig, stem] : {std::pair<const Figure*, const char*>{&fit, "fit"}, {&res, "residuals"}}) {
+    const std::string png = tx.staging_path(std::string(stem) + ".png");
+    (void)tx.staging_path(std::string(stem) + ".svg");
+    write_figure(*fig, png.substr(0, png.size() - 4));
+  }
 }
 
 }  // namespace eostab::ident

@@ -3,11 +3,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
+#include "eostab/io/input.hpp"
 #include "eostab/io/schema.hpp"
 #include "eostab/sim/scenario.hpp"
 
@@ -223,22 +221,10 @@ CsvLog read_csv_log(std::string_view text, const std::string& source, const CsvL
 }
 
 CsvLog read_csv_log_file(const std::string& path, const CsvLogSpec& spec) {
-  // Only a regular file: a directory reads as nothing, a FIFO or device may never end.
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (!std::filesystem::exists(st)) throw ScenarioError(path, 0, 0, "", "cannot open the file (missing)");
-  if (std::filesystem::is_directory(st)) throw ScenarioError(path, 0, 0, "", "is a directory, expected a CSV log");
-  if (!std::filesystem::is_regular_file(st)) throw ScenarioError(path, 0, 0, "", "is not a regular file, expected a CSV log");
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (!ec && size > spec.max_bytes)
-    throw ScenarioError(path, 0, 0, "",
-                        "is larger than the limit of " + size_text(spec.max_bytes) + " for a log");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path, 0, 0, "", "cannot open the file (unreadable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw ScenarioError(path, 0, 0, "", "cannot read the file");
-  return read_csv_log(ss.str(), path, spec);
+  // Through the one door in: a regular file within the size limit, opened
+  // without blocking (io/input.hpp); then the text is parsed here.
+  const io::InputKind kind{"a CSV log", spec.max_bytes};
+  return read_csv_log(io::read_input(path, kind), path, spec);
 }
 
 }  // namespace eostab

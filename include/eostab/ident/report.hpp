@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "eostab/ident/identify.hpp"
+#include "eostab/io/transaction.hpp"
 
 namespace eostab::ident {
 
@@ -27,8 +28,9 @@ namespace eostab::ident {
 /// (std::logic_error otherwise: a bug).
 [[nodiscard]] std::string identified_toml(const IdentResult& r);
 
-/// DIR/fit.{png,svg} (measured and simulated rate, or angle, with the start of
-/// the validation part marked) and DIR/residuals.{png,svg}. Throws OutputError.
-void write_identification_figures(const IdentResult& r, const std::string& dir);
+/// fit.{png,svg} (measured and simulated rate, or angle, with the start of
+/// the validation part marked) and residuals.{png,svg}, staged in the output
+/// transaction `tx` (published by its commit()). Throws OutputError.
+void write_identification_figures(const IdentResult& r, io::OutputTransaction& tx);
 
 }  // namespace eostab::ident

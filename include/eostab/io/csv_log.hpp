@@ -42,7 +42,7 @@ struct LogColumnSpec {
   std::string hint;        ///< appended to a "missing column" message, e.g. "choose it with --rate COL"
 };
 
-inline constexpr std::size_t kDefaultCsvLogMaxBytes = std::size_t{512} << 20;  // 512 MiB
+inline constexpr std::size_t kDefaultCsvLogMaxBytes = std::size_t{1} << 30;  // 1 GiB, io::kMaxCsvInputBytes
 inline constexpr std::size_t kDefaultCsvLogMaxRows = 50'000'000;
 
 struct CsvLogSpec {
@@ -73,8 +73,9 @@ struct CsvLog {
 /// Parse `text` (named `source` in messages). Throws ScenarioError.
 [[nodiscard]] CsvLog read_csv_log(std::string_view text, const std::string& source, const CsvLogSpec& spec);
 
-/// Read a file: a regular file no larger than spec.max_bytes, then read_csv_log.
-/// Throws ScenarioError naming the path.
+/// Read a file through the input door (eostab/io/input.hpp: a regular file
+/// no larger than spec.max_bytes, "a CSV log" in its messages), then
+/// read_csv_log. Throws ScenarioError naming the path.
 [[nodiscard]] CsvLog read_csv_log_file(const std::string& path, const CsvLogSpec& spec);
 
 }  // namespace eostab
