@@ -175,6 +175,9 @@ std::optional<double> base_value(const toml::table& root, const std::vector<std:
   for (const schema::Section& s : schema::sections()) {
     if (s.path != section_path) continue;
     if (const schema::Param* p = schema::find(s, seg.back())) {
+      // a_per_s and b_rad_s2_per_V default to values derived from R, Km, Ce,
+      // Ku, J: the table has no number for them (its 0 would be a wrong base).
+      if (p->default_text.rfind("from ", 0) == 0) return std::nullopt;
       if (p->type == schema::Type::kReal || p->type == schema::Type::kInteger || p->type == schema::Type::kOddInteger)
         return p->default_value;
     }

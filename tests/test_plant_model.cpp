@@ -8,6 +8,7 @@
 
 #include "cli_harness.hpp"
 #include "eostab/sim/scenario.hpp"
+#include "eostab/analysis/sweep.hpp"
 #include "eostab/sim/simulator.hpp"
 
 using namespace eostab;
@@ -236,4 +237,30 @@ TEST(PlantFrom, ErrorsPointIntoTheRightFile) {
             src + ":5:18: plant.resistance_ohm: give the model either as a_per_s and b_rad_s2_per_V or as the "
                   "physical constants, not both (a_per_s is given at " +
                 frag + ":2:11)");
+}
+
+TEST(PlantFrom, SweepBaseValuesComeFromThePlantFile) {
+  // relative = 0.1 around the file's a = -1.25: the bounds are -1.375 .. -1.125.
+  const TempDir dir;
+  write_text(dir / "identified.toml", "[plant]\na_per_s = -1.25\nb_rad_s2_per_V = 11.5\n");
+  write_text(dir / "s.toml", "name = \"f\"\nduration_s = 0.1\n[plant]\nfrom = \"identified.toml\"\n" + kTail);
+  const std::string sweep = "[sweep]\nname = \"w\"\nscenario = \"s.toml\"\nmode = \"monte-carlo\"\nruns = 4\nseed = 1\n"
+                            "[[vary]]\nkey = \"plant.actual.a_per_s\"\ndistribution = \"uniform\"\nrelative = 0.1\n";
+  write_text(dir / "w.toml", sweep);
+  const sweep::SweepSpec spec = sweep::load_sweep_file((dir / "w.toml").string());
+  ASSERT_EQ(spec.vary.size(), 1u);
+  EXPECT_DOUBLE_EQ(spec.vary[0].min, -1.375);
+  EXPECT_DOUBLE_EQ(spec.vary[0].max, -1.125);
+  // On a physical plant a_per_s has no number in the table (it is derived from
+  // R, Km, Ce, J): a relative variation is refused rather than based on 0.
+  write_text(dir / "p.toml", "name = \"p\"\nduration_s = 0.1\n" + kTail);
+  write_text(dir / "w2.toml", "[sweep]\nname = \"w\"\nscenario = \"p.toml\"\nmode = \"monte-carlo\"\nruns = 4\n"
+                              "[[vary]]\nkey = \"plant.actual.a_per_s\"\ndistribution = \"uniform\"\nrelative = 0.1\n");
+  try {
+    (void)sweep::load_sweep_file((dir / "w2.toml").string());
+    FAIL();
+  } catch (const std::exception& e) {  // sweep::SweepError
+    EXPECT_NE(std::string(e.what()).find("no numeric base value for \"plant.actual.a_per_s\""), std::string::npos)
+        << e.what();
+  }
 }
