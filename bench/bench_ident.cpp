@@ -77,7 +77,7 @@ void BM_CoverageHeavy(benchmark::State& state) {
   o.delay = true;
   o.delay_max_s = 0.02;
   for (auto _ : state) {
-    std::map<std::string, double> within, z2;
+    std::map<std::string, double> within, z2, zsum;
     for (int i = 0; i < 100; ++i) {
       const eostab::ident::LogData log = eostab::testing::simulated_log(
           t, eostab::testing::prbs(30.0, 0.5, 5000u + i), 5000u + i, scratch(), "cov");
@@ -87,11 +87,13 @@ void BM_CoverageHeavy(benchmark::State& state) {
         const double z = (e->value - v) / e->std;
         within[k] += std::fabs(z) <= 2.0 ? 1.0 : 0.0;
         z2[k] += z * z;
+        zsum[k] += z;
       }
     }
     for (const auto& [k, v] : truth) {
       state.counters["within2std_" + k] = within[k];
       state.counters["zrms_" + k] = std::sqrt(z2[k] / 100.0);
+      state.counters["zmean_" + k] = zsum[k] / 100.0;  // its sampling spread is ±0.1
     }
   }
 }

@@ -46,19 +46,28 @@ constexpr std::size_t kMinValidationSamples = 10;
 /// The most RK4 steps per sample the automatic choice takes (a stiffer model
 /// gets a warning: raise --friction-smoothing or give --substeps).
 constexpr int kMaxAutoSubsteps = 64;
+/// The longest RK4 step with friction in the model [s].
+constexpr double kFrictionStep_s = 2.5e-4;
 
-/// RK4 steps per sample interval: h λ <= 0.5, λ = |a| + 2 (c + s)/φ the
-/// fastest rate of the model (the friction slope at ω = 0, doubled as a margin
-/// on the start's values), well inside RK4's stability limit h λ < 2.78. At
-/// 1 kHz and the paper's friction (c/φ = 139/s) that is one step per sample;
-/// finer steps move the estimates by far less than their standard errors
-/// (docs/identify.md).
+/// RK4 steps per sample interval. With friction: steps of at most 0.25 ms,
+/// since a zero crossing of the rate passes the tanh(ω/φ) layer in about
+/// φ/|ω'| (0.2 ms for the paper's axis) and a coarser step misplaces the
+/// friction's sign change (on 60 s logs one step per 1 ms sample biased a and
+/// c by about 0.5 standard errors; 4 and 10 steps agree, docs/identify.md);
+/// and h λ <= 0.5 for λ = |a| + 2 (c + s)/φ, the model's fastest rate (the
+/// friction slope at ω = 0, doubled as a margin on the start's values), well
+/// inside RK4's stability limit h λ < 2.78. Without friction only the latter.
 int substeps_for(double period_s, const Params<double>& p, const Shape& s, int forced) {
   if (forced > 0) return forced;
   double lambda = std::fabs(p.a);
-  if (s.friction != FrictionForm::kNone) lambda += 2.0 * (std::max(p.c, 0.0) + std::max(p.ds, 0.0)) / s.phi;
-  if (!(lambda > 0.0)) return 1;
-  return static_cast<int>(std::clamp(std::ceil(period_s * lambda / 0.5 - 1e-9), 1.0, static_cast<double>(kMaxAutoSubsteps)));
+  double h = std::numeric_limits<double>::infinity();
+  if (s.friction != FrictionForm::kNone) {
+    lambda += 2.0 * (std::max(p.c, 0.0) + std::max(p.ds, 0.0)) / s.phi;
+    h = kFrictionStep_s;
+  }
+  if (lambda > 0.0) h = std::min(h, 0.5 / lambda);
+  if (!std::isfinite(h)) return 1;
+  return static_cast<int>(std::clamp(std::ceil(period_s / h - 1e-9), 1.0, static_cast<double>(kMaxAutoSubsteps)));
 }
 
 double fit_over(const std::vector<double>& y, const std::vector<double>& yhat, std::size_t b, std::size_t e) {
