@@ -22,26 +22,11 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string g6(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+using detail::g6;
 
 [[noreturn]] void flag_error(const std::string& flag, const std::string& msg, double got) {
   throw ScenarioError(flag, 0, 0, "", msg + " (got " + g6(got) + ")");
 }
-
-/// A located error about a column of a log, at its first data row when the
-/// rows' lines are known.
-[[noreturn]] void log_error(const LogData& log, const std::string& column, const std::string& msg) {
-  const int line = log.lines.empty() ? 0 : log.lines.front();
-  throw ScenarioError(log.source, line, line > 0 ? 1 : 0, column, msg);
-}
-
-/// Samples of the estimation part needed per estimated parameter, at least.
-constexpr std::size_t kSamplesPerParameter = 10;
-constexpr std::size_t kMinValidationSamples = 10;
 
 /// The most RK4 steps per sample the automatic choice takes (a stiffer model
 /// gets a warning: raise --friction-smoothing or give --substeps).
@@ -219,185 +204,18 @@ IdentResult identify(const std::vector<LogData>& logs, const IdentOptions& optio
   IdentResult res;
   res.options = options;
 
-  // Which channels are fitted.
-  const auto all = [&](auto pred) {
-    bool ok = true;
-    for (const LogData& L : logs) ok = ok && pred(L);
-    return ok;
-  };
-  const auto has_rate = [](const LogData& L) { return !L.omega_rad_s.empty(); };
-  const auto has_angle = [](const LogData& L) { return !L.theta_rad.empty(); };
-  Free free;
-  switch (options.fit) {
-    case FitOutput::kAuto:
-      free.rate = all(has_rate);
-      free.angle = !free.rate && all(has_angle);
-      if (!free.rate && !free.angle) {
-        for (const LogData& L : logs)
-          if (!has_rate(L) && !has_angle(L))
-            log_error(L, L.rate_column, "the log has neither a rate nor an angle column to fit");
-        throw ScenarioError("--fit", 0, 0, "",
-                            "some logs have only a rate and others only an angle; choose --fit rate or --fit angle");
-      }
-      break;
-    case FitOutput::kRate:
-    case FitOutput::kBoth:
-      for (const LogData& L : logs)
-        if (!has_rate(L)) log_error(L, L.rate_column, "--fit rate/both needs a rate column in every log");
-      free.rate = true;
-      free.angle = options.fit == FitOutput::kBoth;
-      if (free.angle)
-        for (const LogData& L : logs)
-          if (!has_angle(L)) log_error(L, L.angle_column, "--fit both needs an angle column in every log");
-      break;
-    case FitOutput::kAngle:
-      for (const LogData& L : logs)
-        if (!has_angle(L)) log_error(L, L.angle_column, "--fit angle needs an angle column in every log");
-      free.angle = true;
-      break;
-  }
-  res.fitted = free.rate && free.angle ? FitOutput::kBoth : (free.rate ? FitOutput::kRate : FitOutput::kAngle);
-  free.global[detail::kA] = free.global[detail::kB] = true;
-  free.global[detail::kC] = options.friction != FrictionForm::kNone;
-  free.global[detail::kDs] = free.global[detail::kVs] = options.friction == FrictionForm::kCoulombStribeck;
-  free.global[detail::kD0] = options.offset;
-  free.global[detail::kTau] = options.delay;
-  std::size_t n_globals = 0;
-  for (bool b : free.global) n_globals += b ? 1 : 0;
-
-  Shape shape;
-  shape.friction = options.friction;
-  shape.phi = options.smoothing_rad_s;
-  shape.delay = options.delay;
-
-  // Prepare every log: uniform sampling, the parts, the rate to differentiate.
-  std::vector<Prepared> prep(logs.size());
-  bool any_estimation = false, any_exciting = false;
-  for (std::size_t l = 0; l < logs.size(); ++l) {
-    const LogData& L = logs[l];
-    Prepared& P = prep[l];
-    P.log = &L;
-    P.n = L.t_s.size();
-    P.estimation = !L.validation_only;
-    P.has_rate = has_rate(L);
-    P.has_angle = has_angle(L);
-    if (L.u_V.size() != P.n || (P.has_rate && L.omega_rad_s.size() != P.n) ||
-        (P.has_angle && L.theta_rad.size() != P.n))
-      throw std::logic_error("identify: columns of unequal length in " + L.source);
-    if (P.n < 3) log_error(L, L.time_column, "expected at least 3 samples (got " + std::to_string(P.n) + ")");
-    P.period_s = (L.t_s.back() - L.t_s.front()) / static_cast<double>(P.n - 1);
-    for (std::size_t k = 0; k + 1 < P.n; ++k) {
-      const double dt = L.t_s[k + 1] - L.t_s[k];
-      if (!(std::fabs(dt - P.period_s) <= options.max_jitter * P.period_s)) {
-        const int line = L.lines.size() == P.n ? L.lines[k + 1] : 0;
-        throw ScenarioError(L.source, line, line > 0 ? 1 : 0, L.time_column,
-                            "the spacing " + g6(dt) + " s differs from the sample period " + g6(P.period_s) +
-                                " s by more than " + g6(100.0 * options.max_jitter) +
-                                " % (identify needs uniform sampling: resample the log, or raise --max-jitter)");
-      }
-    }
-    P.first = options.delay ? static_cast<std::size_t>(std::ceil(options.delay_max_s / P.period_s)) + 1 : 0;
-    const std::size_t usable = P.n > P.first ? P.n - P.first : 0;
-    if (P.estimation) {
-      any_estimation = true;
-      P.split = options.estimation_fraction >= 1.0
-                    ? P.n
-                    : P.first + static_cast<std::size_t>(std::floor(static_cast<double>(usable) * options.estimation_fraction));
-      const std::size_t need = kSamplesPerParameter * (n_globals + 2);
-      if (P.split < P.first + need)
-        log_error(L, L.time_column,
-                  "too short: " + std::to_string(P.split > P.first ? P.split - P.first : 0) +
-                      " estimation samples for " + std::to_string(n_globals) + " parameters (need " +
-                      std::to_string(need) + (options.delay ? ", after the " + g6(options.delay_max_s) +
-                                                                  " s of --delay-max history"
-                                                            : std::string()) +
-                      ")");
-      if (P.split < P.n && P.n - P.split < kMinValidationSamples)
-        log_error(L, L.time_column,
-                  "the validation part has " + std::to_string(P.n - P.split) +
-                      " samples; lower --estimation-fraction or record longer");
-    } else {
-      P.split = P.first;
-      if (usable < kMinValidationSamples)
-        log_error(L, L.time_column, "too short for validation (" + std::to_string(usable) + " samples)");
-    }
-    // Excitation: the command must vary, the measured output must move.
-    const auto [umin, umax] = std::minmax_element(L.u_V.begin(), L.u_V.end());
-    const bool constant_u = !(*umax - *umin > 1e-12 * std::max(1.0, std::fabs(*umax)));
-    if (!constant_u && P.estimation) any_exciting = true;
-    if (constant_u && P.estimation && logs.size() > 1)
-      res.warnings.push_back(L.source + ": " + L.command_column + ": the command is constant (" + g6(*umin) +
-                             " V): this log informs a, the friction and the offset only");
-    if (P.estimation) {
-      const std::vector<double>& y = P.has_rate ? L.omega_rad_s : L.theta_rad;
-      const auto [ymin, ymax] = std::minmax_element(y.begin() + static_cast<long>(P.first), y.end());
-      if (!(*ymax - *ymin > 0.0))
-        log_error(L, P.has_rate ? L.rate_column : L.angle_column,
-                  "the measured " + std::string(P.has_rate ? "rate" : "angle") + " never changes (" + g6(*ymin) +
-                      "): the axis did not move; raise the excitation amplitude above the friction breakaway");
-    }
-    // The rate the equation-error stage differentiates.
-    if (P.has_rate) {
-      P.rate = L.omega_rad_s;
-    } else {
-      P.rate.resize(P.n);
-      const double T = P.period_s;
-      P.rate[0] = (L.theta_rad[1] - L.theta_rad[0]) / T;
-      P.rate[P.n - 1] = (L.theta_rad[P.n - 1] - L.theta_rad[P.n - 2]) / T;
-      for (std::size_t k = 1; k + 1 < P.n; ++k) P.rate[k] = (L.theta_rad[k + 1] - L.theta_rad[k - 1]) / (2.0 * T);
-    }
-  }
-  if (!any_estimation) throw ScenarioError(logs.front().source, 0, 0, "", "every log is for validation only");
-  if (!any_exciting) {
-    const LogData* L = nullptr;
-    for (const Prepared& P : prep)
-      if (P.estimation && L == nullptr) L = P.log;
-    const auto [umin, umax] = std::minmax_element(L->u_V.begin(), L->u_V.end());
-    (void)umax;
-    log_error(*L, L->command_column,
-              "the command is constant (" + g6(*umin) + " V on all " + std::to_string(L->u_V.size()) +
-                  " rows): a constant command cannot separate b from the friction and the offset, and does not "
-                  "excite the dynamics; play a varying command (eostab excite) and log it");
-  }
-
-  // Equation-error start, then the output-error fit (with enough RK4 steps
-  // for the fitted dynamics: re-fitted once when the solution needs more).
-  // Sticking: the rate inside the friction layer (5 φ) or the noise (3 σ,
-  // σ from the rate's second differences) for much of the log means the
-  // command rarely beats the friction. Nearly always: the axis did not move,
-  // and there is nothing to identify.
-  double stuck_fraction = 0.0, stuck_band = 5.0 * options.smoothing_rad_s;
-  const LogData* stuck_log = nullptr;
-  {
-    double sq = 0.0;
-    std::size_t nd = 0, stuck = 0, total = 0;
-    for (const Prepared& P : prep) {
-      if (!P.estimation) continue;
-      if (stuck_log == nullptr) stuck_log = P.log;
-      for (std::size_t k = P.first + 1; k + 1 < P.split; ++k, ++nd) {
-        const double d2 = P.rate[k + 1] - 2.0 * P.rate[k] + P.rate[k - 1];
-        sq += d2 * d2;
-      }
-    }
-    if (nd > 0) stuck_band = std::max(stuck_band, 3.0 * std::sqrt(sq / static_cast<double>(nd) / 6.0));
-    for (const Prepared& P : prep) {
-      if (!P.estimation) continue;
-      for (std::size_t k = P.first; k < P.split; ++k, ++total)
-        if (std::fabs(P.rate[k]) < stuck_band) ++stuck;
-    }
-    if (total > 0) stuck_fraction = static_cast<double>(stuck) / static_cast<double>(total);
-  }
-  const std::string stuck_text = "the rate stays within " + g6(stuck_band) +
-                                 " rad/s of zero (5 φ or 3 noise σ) in " + g6(100.0 * stuck_fraction) +
-                                 " % of the estimation samples: the axis sticks";
-  if (stuck_fraction > 0.95)
-    log_error(*stuck_log, stuck_log->omega_rad_s.empty() ? stuck_log->angle_column : stuck_log->rate_column,
-              stuck_text + " or is lost in the noise; there is nothing to identify: raise the excitation amplitude "
-                           "above the friction breakaway");
+  detail::Preparation prepared = detail::prepare_logs(logs, options);
+  std::vector<Prepared>& prep = prepared.logs;
+  const Free& free = prepared.free;
+  const Shape& shape = prepared.shape;
+  res.fitted = prepared.fitted;
+  res.warnings = prepared.warnings;
+  const double stuck_fraction = prepared.stuck_fraction;
+  const std::string& stuck_text = prepared.stuck_text;
   const auto with_hint = [&](const ScenarioError& e) {
     if (!(stuck_fraction > 0.3)) return e;
     return ScenarioError(e.file(), e.line(), e.column(), e.key(),
-                         std::string(e.what()).substr(std::string(e.what()).find(": ") + 2) + " (" + stuck_text +
+                         detail::message_of(e) + " (" + stuck_text +
                              "; raise the excitation amplitude above the friction breakaway)");
   };
   detail::EquationError start;

@@ -4,10 +4,12 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdio>
 #include <string>
 #include <vector>
 
 #include "eostab/ident/identify.hpp"
+#include "eostab/sim/scenario.hpp"
 #include "model.hpp"
 
 namespace eostab::ident::detail {
@@ -34,6 +36,31 @@ struct Free {
   bool rate{false};   ///< the rate is fitted
   bool angle{false};  ///< the angle is fitted
 };
+
+/// "%.6g", for messages.
+inline std::string g6(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+/// The logs checked and ready, and what the checks found.
+struct Preparation {
+  std::vector<Prepared> logs;
+  Free free;                           ///< what is estimated and fitted
+  FitOutput fitted{FitOutput::kRate};  ///< kRate, kAngle or kBoth
+  Shape shape;
+  double stuck_fraction{0};  ///< estimation samples inside the friction layer or the noise
+  std::string stuck_text;    ///< that, said for a message
+  std::vector<std::string> warnings;
+};
+
+/// Checks and prepares the logs; throws ScenarioError located in a log (or at
+/// a flag) when they cannot identify the model.
+[[nodiscard]] Preparation prepare_logs(const std::vector<LogData>& logs, const IdentOptions& options);
+
+/// The message of a ScenarioError without its "FILE:LINE:COL: KEY: " prefix.
+[[nodiscard]] std::string message_of(const ScenarioError& e);
 
 struct EquationError {
   Params<double> p{};
