@@ -89,6 +89,7 @@ endif()
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Ceres 2.1 REQUIRED)  # identification (src/ident): libceres-dev
 
 # The version and the git commit: a generated source that changes only when
 # the commit (or the dirty state) does; see cmake/eostab-build-info.cmake.
@@ -112,7 +113,7 @@ target_compile_options(eostab PRIVATE ${EOSTAB_WARNINGS})
 # definitions (TOML_HEADER_ONLY=0 for Debian's shared build) reach consumers;
 # threads only inside the library.
 target_link_libraries(eostab PUBLIC eostab_core nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus
-                             PRIVATE Threads::Threads)
+                             PRIVATE Threads::Threads Ceres::ceres)
 
 # The installed program finds its data relative to itself (bin -> share/eostab),
 # so a prefix can be moved; see include/eostab/io/data_dir.hpp.

@@ -178,6 +178,9 @@ std::optional<double> base_value(const toml::table& root, const std::vector<std:
   for (const schema::Section& s : schema::sections()) {
     if (s.path != section_path) continue;
     if (const schema::Param* p = schema::find(s, seg.back())) {
+      // a_per_s and b_rad_s2_per_V default to values derived from R, Km, Ce,
+      // Ku, J: the table has no number for them (its 0 would be a wrong base).
+      if (p->default_text.rfind("from ", 0) == 0) return std::nullopt;
       if (p->type == schema::Type::kReal || p->type == schema::Type::kInteger || p->type == schema::Type::kOddInteger)
         return p->default_value;
     }
@@ -359,7 +362,10 @@ SweepSpec load_sweep_string(const std::string& text, const std::string& source) 
       s.metrics.push_back(m);
     }
   }
-  const toml::table scen_root = io::parse_toml(s.scenario_text, s.scenario_path);
+  // With `[plant] from = FILE` the base values live in that file: read the
+  // scenario with it resolved (scenario_toml inlines it after the same bounded
+  // parse, and throws the located error of an invalid scenario).
+  const toml::table scen_root = io::parse_toml(scenario_toml(s.scenario_text, s.scenario_path), s.scenario_path);
   std::vector<const toml::table*> vary_tables;
   if (const toml::node* n = root.get("vary")) {
     const toml::array* a = n->as_array();

@@ -32,7 +32,8 @@ void write_trace_csv(const Trace& trace, io::OutputFile& file);
 [[nodiscard]] std::string trace_file_name(const ControllerRun& run);
 
 /// `eostab run` outputs into a transaction: metrics.json and <controller>.csv
-/// (the traces must be kept).
+/// (the traces must be kept), and <controller>.measured.csv when the scenario
+/// asks for measured_log.
 void add_run_outputs(const ScenarioRun& run, io::OutputTransaction& out);
 /// The same as one transaction on `dir`, committed.
 void write_run_outputs(const ScenarioRun& run, const std::string& dir);

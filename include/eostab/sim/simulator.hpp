@@ -34,6 +34,25 @@ enum class RunStatus : int {
 /// "ok", "diverged", "non-finite".
 [[nodiscard]] const char* run_status_name(RunStatus status) noexcept;
 
+/// What the controller measured and commanded at each log tick
+/// ([simulation] measured_log): the latest control tick's measurement (sensor
+/// noise, quantization and sample delay included) and the command it computed
+/// (before the computation delay, the amplifier and the plant's input delay):
+/// the log a bench recording of the firmware would hold.
+struct MeasuredLog {
+  std::vector<double> t_s;
+  std::vector<double> theta_ref_rad;
+  std::vector<double> theta_rad;    ///< measured θ_m
+  std::vector<double> omega_rad_s;  ///< measured ω_m
+  std::vector<double> u_V;          ///< commanded U
+  [[nodiscard]] std::size_t size() const noexcept { return t_s.size(); }
+};
+
+/// The CSV header of a measured log.
+inline constexpr const char* kMeasuredCsvHeader = "t_s,theta_ref_rad,theta_rad,omega_rad_s,u_V";
+/// CSV text of a measured log (shortest round-trip number text).
+[[nodiscard]] std::string measured_log_to_csv(const MeasuredLog& log);
+
 struct SimResult {
   std::string controller;  ///< ControllerSpec::name
   Trace trace;
@@ -42,6 +61,7 @@ struct SimResult {
   std::string message;          ///< "controller X diverged at t = ... s: ..." / "controller X failed at t = ..."
   RunStatus status{RunStatus::kOk};
   std::string signal;  ///< the signal at fault: theta, omega, z, reference, measurement, d_hat, s, gamma, u
+  MeasuredLog measured;  ///< filled when the scenario's [simulation] measured_log is true, else empty
 };
 
 /// Simulate one controller of the scenario. Never throws for numerical
