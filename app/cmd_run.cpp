@@ -54,10 +54,13 @@ int run_command(const RunOptions& o) {
   ScenarioRunOptions ro;
   ro.jobs = o.jobs;
   ro.keep_traces = false;
-  ro.on_done = [&out](ControllerRun& r) {
+  ro.on_done = [&out, &sc](ControllerRun& r) {
     io::OutputFile& f = out.open_file(trace_file_name(r));
     write_trace_csv(r.result.trace, f);
     f.close();
+    // [simulation] measured_log: NAME.measured.csv (a name cannot hold a dot, so it never meets another's NAME.csv)
+    if (sc.simulation.measured_log)
+      out.write_file(r.result.controller + ".measured.csv", measured_log_to_csv(r.result.measured));
   };
   const ScenarioRun run = run_with_progress(sc, ro);
   out.write_file("metrics.json", scenario_json(run).dump(2) + "\n");

@@ -110,7 +110,8 @@ void add_run_outputs(const ScenarioRun& run, io::OutputTransaction& out) {
     write_trace_csv(r.result.trace, f);
     f.close();
     // [simulation] measured_log: NAME.measured.csv (a name cannot hold a dot, so it never meets another's NAME.csv)
-    if (run.scenario.simulation.measured_log) out.write_file(r.result.controller + ".measured.csv", measured_log_to_csv(r.result.measured));
+    if (run.scenario.simulation.measured_log)
+      out.write_file(r.result.controller + ".measured.csv", measured_log_to_csv(r.result.measured));
   }
   out.write_file("metrics.json", scenario_json(run).dump(2) + "\n");
 }
