@@ -138,6 +138,14 @@ void ProgressBar::update(double fraction) {
   draw(fraction);
 }
 
+void ProgressBar::update(double fraction, const std::string& note) {
+  {
+    const std::lock_guard<std::mutex> lock(mu_);
+    note_ = note;
+  }
+  update(fraction);
+}
+
 void ProgressBar::draw(double fraction) {
   if (!(fraction >= 0.0)) fraction = 0.0;
   fraction = std::min(fraction, 1.0);
@@ -146,8 +154,8 @@ void ProgressBar::draw(double fraction) {
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar += std::string(static_cast<std::size_t>(kWidth - filled), '.');
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  std::fprintf(stderr, "\r\033[K%s [%s] %3d%% %.1f s", label_.c_str(), bar.c_str(), static_cast<int>(fraction * 100.0),
-               elapsed);
+  std::fprintf(stderr, "\r\033[K%s [%s] %3d%% %.1f s%s%s", label_.c_str(), bar.c_str(),
+               static_cast<int>(fraction * 100.0), elapsed, note_.empty() ? "" : "  ", note_.c_str());
   std::fflush(stderr);
   drawn_ = true;
 }

@@ -71,6 +71,8 @@ class ProgressBar {
   [[nodiscard]] bool enabled() const noexcept { return enabled_; }
   /// fraction in [0, 1]; redraws at most every 100 ms. Thread-safe.
   void update(double fraction);
+  /// The same with a short note after the time ("best 2.134"); thread-safe.
+  void update(double fraction, const std::string& note);
   /// Clears the bar's line.
   void finish();
 
@@ -78,6 +80,7 @@ class ProgressBar {
   void draw(double fraction);
   std::mutex mu_;
   std::string label_;
+  std::string note_;
   bool enabled_{false};
   bool drawn_{false};
   std::chrono::steady_clock::time_point start_;
