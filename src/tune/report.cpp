@@ -122,10 +122,14 @@ std::string metric_text(const json& m, const std::string& key) {
   return g6(it->get<double>());
 }
 
+/// "F = 4.2705149181048139, k = 0.5": the values in full (they can be pasted into --set).
 std::string point_text(const TuneResult& r, const std::vector<double>& values) {
   std::string s;
-  for (std::size_t i = 0; i < r.parameters.size() && i < values.size(); ++i)
-    s += (s.empty() ? "" : ", ") + r.parameters[i].parameter.key + " = " + g6(values[i]);
+  for (std::size_t i = 0; i < r.parameters.size() && i < values.size(); ++i) {
+    char buf[40];
+    const auto res = std::to_chars(buf, buf + sizeof buf, values[i]);
+    s += (s.empty() ? "" : ", ") + r.parameters[i].parameter.key + " = " + std::string(buf, res.ptr);
+  }
   return s;
 }
 

@@ -319,6 +319,20 @@ class StartRun {
     report.local_result = optimize(l, local_budget, start);
   }
 
+  /// Takes `e` (the scenario's own parameters, already scored) as this
+  /// start's first candidate, in place of one of its budget.
+  void seed(Evaluation e) {
+    std::vector<double> u(n_);
+    for (std::size_t i = 0; i < n_; ++i) u[i] = P_.to_unit(i, e.values[i]);
+    cache_.emplace(e.values, history.size());
+    history.push_back(std::move(e));
+    unit_.push_back(std::move(u));
+    best_ = history.size() - 1;
+    ++report.evaluations;
+    if (budget_ > 0) --budget_;
+    S_.report(history.back());
+  }
+
   std::vector<Evaluation> history;
   StartReport report;
 
@@ -330,12 +344,16 @@ class StartRun {
     o.set_min_objective(&StartRun::objective_cb, this);
     if (!penalty_ && !P_.constraints.empty())
       o.add_inequality_mconstraint(&StartRun::constraints_cb, this, std::vector<double>(P_.constraints.size(), 0.0));
-    o.set_maxeval(static_cast<int>(std::min<std::size_t>(budget, 2'000'000'000)));
+    // The budget counts new candidates; points NLopt asks for again come
+    // from the cache and are free (up to a bound on NLopt's own count).
+    stage_limit_ = history.size() + budget;
+    stage_full_ = false;
+    o.set_maxeval(static_cast<int>(std::min<std::size_t>(20 * budget + 100, 2'000'000'000)));
     double f = 0;
     try {
       return result_name(o.optimize(x, f));
     } catch (const nlopt::forced_stop&) {
-      return "FORCED_STOP";
+      return stage_full_ ? "MAXEVAL_REACHED" : "FORCED_STOP";
     } catch (const nlopt::roundoff_limited&) {
       return "ROUNDOFF_LIMITED";
     } catch (...) {
@@ -357,6 +375,10 @@ class StartRun {
     const auto it = cache_.find(x);
     if (it != cache_.end()) return it->second;
     if (S_.should_stop(!history.empty())) throw Stopped{};
+    if (history.size() >= stage_limit_) {
+      stage_full_ = true;
+      throw Stopped{};
+    }
     std::size_t sims = 0;
     Evaluation e = ev_.score(x, P_.problem->scenario_text, P_.problem->overrides, P_.candidate(x), false, sims);
     S_.simulations += sims;
@@ -423,6 +445,8 @@ class StartRun {
   std::vector<std::vector<double>> unit_;  ///< u of each history entry
   std::size_t best_{static_cast<std::size_t>(-1)};
   nlopt::opt* current_{nullptr};  ///< the stage being run (for force_stop)
+  std::size_t stage_limit_{0};    ///< history size at which the stage's budget is spent
+  bool stage_full_{false};
 };
 
 bool converged(const std::string& r) { return r == "XTOL_REACHED" || r == "FTOL_REACHED" || r == "SUCCESS"; }
@@ -488,6 +512,19 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options) {
   for (unsigned s = 0; s < n_starts; ++s) {
     const std::size_t budget = options.evaluations / n_starts + (s < options.evaluations % n_starts ? 1 : 0);
     starts.push_back(std::make_unique<StartRun>(S, s, budget));
+  }
+  // The original parameters, when they lie in the bounds (and are admissible
+  // integers), are start 0's first candidate: the result is never worse.
+  {
+    bool inside = true;
+    for (std::size_t i = 0; i < P.params.size(); ++i)
+      inside = inside && P.admissible(i, P.params[i].original) == P.params[i].original;
+    if (inside) {
+      Evaluation first = R.original;
+      first.stage = Stage::kOriginal;
+      first.run_objectives.clear();
+      starts.front()->seed(std::move(first));
+    }
   }
   unsigned threads = options.jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : options.jobs;
   threads = std::min(threads, n_starts);
