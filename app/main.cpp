@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
       "  eostab paper                # the paper's experiments -> paper-results/\n"
       "  eostab sweep scenarios/robustness.toml --jobs 2   # Monte Carlo robustness sweep\n"
       "  eostab metrics recorded.csv  # metrics of a recorded (or simulated) trace\n"
+      "  eostab tune scenarios/step-disturbed.toml --out results/tune --controller i-nftsmc \\\n"
+      "      --param F=0:10 --objective settling_time_s --constraint \"max_abs_u_V<=0.4\"\n"
       "\n"
       "Exit status: 0 ok, 2 bad input (nothing is written), 3 a simulation diverged.\n"
       "Run `eostab COMMAND --help` for a command's options.");

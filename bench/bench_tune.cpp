@@ -1,0 +1,99 @@
+// eostab benchmarks: tuning cost in candidate evaluations per second, on the
+// paper's step scenario (scenarios/step.toml, 10 s at 10 kHz) for one
+// controller, against the bare simulation of that controller (the floor: a
+// candidate is one scenario load, one simulation and its metrics). Figures:
+// docs/performance.md ("Tuning").
+//
+//   build/bench/bench_tune --benchmark_min_time=2
+#include <benchmark/benchmark.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "eostab/analysis/run.hpp"
+#include "eostab/sim/scenario.hpp"
+#include "eostab/tune/tune.hpp"
+
+namespace {
+
+std::string step_text() {
+  std::ifstream in(std::string(EOSTAB_SOURCE_DIR) + "/scenarios/step.toml");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+eostab::tune::TuneProblem step_problem(const std::string& controller) {
+  eostab::tune::TuneProblem p;
+  p.scenario_text = step_text();
+  p.scenario_source = std::string(EOSTAB_SOURCE_DIR) + "/scenarios/step.toml";
+  p.controller = controller;
+  if (controller == "i-nftsmc") {
+    p.parameters = {{"epsilon", 0.5, 5.0, eostab::tune::Scale::kLinear},
+                    {"alpha", 1.0, 10.0, eostab::tune::Scale::kLog}};
+  } else {
+    p.parameters = {{"c", 1.0, 10.0, eostab::tune::Scale::kLog}, {"switching_gain", 0.5, 5.0, eostab::tune::Scale::kLog}};
+  }
+  p.objective = "settling_time_s";
+  p.constraints = {"max_abs_u_V<=0.4", "overshoot_pct<=0.5"};
+  return p;
+}
+
+/// A whole tuning of `evaluations` candidates (4 starts) at `jobs` threads;
+/// items/s = candidate evaluations per second.
+void BM_TuneEvaluations(benchmark::State& state, const std::string& controller) {
+  const eostab::tune::TuneProblem p = step_problem(controller);
+  eostab::tune::TuneOptions o;
+  o.evaluations = 40;
+  o.jobs = static_cast<unsigned>(state.range(0));
+  std::size_t done = 0;
+  for (auto _ : state) {
+    const eostab::tune::TuneResult r = eostab::tune::tune(p, o);
+    benchmark::DoNotOptimize(r.best.objective);
+    done += r.evaluations;
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(done));
+  state.SetLabel(controller + ", step.toml, jobs " + std::to_string(state.range(0)));
+}
+
+/// One candidate as the tuner scores it (load with overrides, simulate,
+/// metrics), single-threaded.
+void BM_TuneOneCandidate(benchmark::State& state, const std::string& controller) {
+  const eostab::tune::TuneProblem p = step_problem(controller);
+  for (auto _ : state) {
+    const eostab::tune::Evaluation e = eostab::tune::evaluate(p, {1.5, 3.0});
+    benchmark::DoNotOptimize(e.objective);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel(controller + ", step.toml");
+}
+
+/// The floor: the same controller's simulation and metrics alone.
+void BM_SimulateOnly(benchmark::State& state, const std::string& controller) {
+  const eostab::Scenario sc = eostab::load_scenario_string(step_text(), "step.toml");
+  std::size_t index = 0;
+  for (std::size_t i = 0; i < sc.controllers.size(); ++i)
+    if (sc.controllers[i].name == controller) index = i;
+  eostab::ControllerRun run;
+  for (auto _ : state) {
+    eostab::simulate_into(sc, sc.controllers[index], run.result);
+    run.metrics = eostab::compute_metrics(run.result.trace, eostab::metrics_options(sc));
+    benchmark::DoNotOptimize(run.metrics.iae);
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.SetLabel(controller + ", step.toml");
+}
+
+}  // namespace
+
+BENCHMARK_CAPTURE(BM_TuneEvaluations, i_nftsmc, std::string("i-nftsmc"))
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_TuneEvaluations, smc, std::string("smc"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_TuneOneCandidate, i_nftsmc, std::string("i-nftsmc"))->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_SimulateOnly, i_nftsmc, std::string("i-nftsmc"))->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();
