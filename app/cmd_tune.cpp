@@ -8,15 +8,14 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "common.hpp"
 #include "eostab/analysis/sweep.hpp"
+#include "eostab/io/input.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/plot.hpp"
 #include "eostab/sim/scenario.hpp"
@@ -73,14 +72,6 @@ class CancelOnSigint {
   struct sigaction old_ {};
 };
 
-std::string read_scenario_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path, 0, 0, "", "cannot open the file (missing or unreadable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::string g4(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.4g", v);
@@ -90,9 +81,9 @@ std::string g4(double v) {
 int tune_command(const TuneCliOptions& o) {
   try {
     // Everything about the input is checked before anything is created.
-    (void)load_scenario_file(o.scenario, o.sets);  // regular file, size, located errors
     tune::TuneProblem pb;
-    pb.scenario_text = read_scenario_text(o.scenario);
+    pb.scenario_text = io::read_input(o.scenario, io::kScenarioFile);  // the one door in
+    (void)load_scenario_string(pb.scenario_text, o.scenario, o.sets);  // located errors first
     pb.scenario_source = o.scenario;
     pb.overrides = o.sets;
     pb.controller = o.controller;
@@ -234,7 +225,7 @@ static Command add_tune_command(CLI::App& root) {
       "API's eostab_ctrl_params), DIR/original.csv, DIR/tuned.csv and DIR/figures/ (convergence, overlays).\n"
       "The result does not depend on --jobs. docs/tune.md explains the method and the objective grammar.\n"
       "Example:\n"
-      "  eostab tune scenarios/step.toml --out results/tune --controller i-nftsmc --param F=0:10 \\\n"
+      "  eostab tune scenarios/step-disturbed.toml --out results/tune --controller i-nftsmc --param F=0:10 \\\n"
       "      --param k=0.1:10:log --objective settling_time_s --constraint \"max_abs_u_V<=0.4\" \\\n"
       "      --constraint \"overshoot_pct<=0.5\"\n"
       "Exit status: 0 ok, 2 bad input or no candidate meets the constraints (nothing written),\n"

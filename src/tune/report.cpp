@@ -2,8 +2,6 @@
 // convergence figure and the staged writing of DIR (see eostab/tune/report.hpp).
 #include "eostab/tune/report.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -12,6 +10,7 @@
 #include <filesystem>
 
 #include "eostab/io/output.hpp"
+#include "eostab/io/transaction.hpp"
 
 namespace eostab::tune {
 
@@ -423,50 +422,38 @@ void write_tune_outputs(const TuneProblem& pb, const TuneOptions& opt, const Tun
                         bool figures) {
   if (r.comparison.runs.size() != 2 || r.tuned_toml.empty())
     throw OutputError(dir + ": the tuning has no result to write (status " + status_name(r.status) + ")");
-  make_output_dir(dir);
-  const fs::path stage = fs::path(dir) / (".tune-staging." + std::to_string(::getpid()));
-  std::error_code ec;
-  fs::remove_all(stage, ec);
-  try {
-    make_output_dir(stage.string());
-    write_file_atomic((stage / "tuned.toml").string(), r.tuned_toml);
-    write_file_atomic((stage / "tune.json").string(), tune_json(pb, opt, r).dump(2) + "\n");
-    std::string comment = "eostab tune: controller " + r.controller + " (" + r.controller_type + ") of scenario " +
-                          r.scenario + " (" + pb.scenario_source + ")\n";
-    comment += "tuned: " + point_text(r, r.best.values) + "\n";
-    comment += "objective " + pb.objective + " = " + g6(r.best.objective) + " (original " +
-               (r.original.valid ? g6(r.original.objective) : std::string("-")) + ")\n";
-    for (const std::string& c : pb.constraints) comment += "constraint " + c + "\n";
-    const Scenario tuned = load_scenario_string(r.tuned_toml, pb.scenario_source);
-    std::size_t index = 0;
-    for (std::size_t i = 0; i < tuned.controllers.size(); ++i)
-      if (tuned.controllers[i].name == r.controller) index = i;
-    write_file_atomic((stage / "tuned_params.h").string(), tuned_params_header(tuned, index, comment));
-    write_file_atomic((stage / "original.csv").string(), trace_to_csv(r.comparison.runs[0].result.trace));
-    write_file_atomic((stage / "tuned.csv").string(), trace_to_csv(r.comparison.runs[1].result.trace));
-    if (figures) {
-      const fs::path fig = stage / "figures";
-      make_output_dir(fig.string());
-      write_figure(convergence_figure(pb, r), (fig / "convergence").string());
-      write_comparison_figures(r.comparison, fig.string());
-    }
-    // Publish: move every staged file into DIR (replacing older ones).
-    std::vector<std::pair<fs::path, bool>> staged;  // collected first: the folder changes as files move
-    for (const auto& e : fs::recursive_directory_iterator(stage)) staged.emplace_back(e.path(), e.is_directory());
-    for (const auto& [path, is_dir] : staged) {
-      const fs::path target = fs::path(dir) / fs::relative(path, stage);
-      if (is_dir) {
-        make_output_dir(target.string());
-        continue;
-      }
-      fs::rename(path, target, ec);
-      if (ec) throw OutputError(target.string() + ": cannot move the staged file into place (" + ec.message() + ")");
-    }
-  } catch (...) {
-    fs::remove_all(stage, ec);
-    throw;
+  // Everything is staged and published together (eostab/io/transaction.hpp).
+  io::OutputTransaction tx(dir);
+  tx.write_file("tuned.toml", r.tuned_toml);
+  tx.write_file("tune.json", tune_json(pb, opt, r).dump(2) + "\n");
+  std::string comment = "eostab tune: controller " + r.controller + " (" + r.controller_type + ") of scenario " +
+                        r.scenario + " (" + pb.scenario_source + ")\n";
+  comment += "tuned: " + point_text(r, r.best.values) + "\n";
+  comment += "objective " + pb.objective + " = " + g6(r.best.objective) + " (original " +
+             (r.original.valid ? g6(r.original.objective) : std::string("-")) + ")\n";
+  for (const std::string& c : pb.constraints) comment += "constraint " + c + "\n";
+  const Scenario tuned = load_scenario_string(r.tuned_toml, pb.scenario_source);
+  std::size_t index = 0;
+  for (std::size_t i = 0; i < tuned.controllers.size(); ++i)
+    if (tuned.controllers[i].name == r.controller) index = i;
+  tx.write_file("tuned_params.h", tuned_params_header(tuned, index, comment));
+  tx.write_file("original.csv", trace_to_csv(r.comparison.runs[0].result.trace));
+  tx.write_file("tuned.csv", trace_to_csv(r.comparison.runs[1].result.trace));
+  if (figures) {
+    // gnuplot writes the files itself: into the staging folder, each one
+    // registered with the transaction once it exists.
+    const std::string png = tx.staging_path("figures/convergence.png");
+    (void)tx.staging_path("figures/convergence.svg");
+    write_figure(convergence_figure(pb, r), png.substr(0, png.size() - 4));
+    const fs::path folder = fs::path(png).parent_path();
+    write_comparison_figures(r.comparison, folder.string());
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(folder)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    for (const std::string& name : names)
+      if (name != "convergence.png" && name != "convergence.svg") (void)tx.staging_path("figures/" + name);
   }
-  fs::remove_all(stage, ec);
+  tx.commit();
 }
 
 }  // namespace eostab::tune

@@ -43,9 +43,9 @@ namespace eostab::tune {
 
 /// Writes DIR/tuned.toml, DIR/tune.json, DIR/tuned_params.h, DIR/original.csv,
 /// DIR/tuned.csv and (when `figures`) DIR/figures/convergence and the overlay
-/// figures (tracking, error, control, sliding, observer_error). Everything is
-/// staged in a folder inside DIR and moved into place at the end, so a failure
-/// leaves no partial set. Throws OutputError.
+/// figures (tracking, error, control, sliding, observer_error), through one
+/// io::OutputTransaction: nothing reaches DIR unless every file was written.
+/// Throws OutputError.
 void write_tune_outputs(const TuneProblem& problem, const TuneOptions& options, const TuneResult& result,
                         const std::string& dir, bool figures);
 
