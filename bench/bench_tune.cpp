@@ -7,6 +7,8 @@
 //   build/bench/bench_tune --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
+#include <time.h>
+
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -40,20 +42,33 @@ eostab::tune::TuneProblem step_problem(const std::string& controller) {
   return p;
 }
 
+/// CPU time of the whole process (every thread) [s].
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 /// A whole tuning of `evaluations` candidates (4 starts) at `jobs` threads;
-/// items/s = candidate evaluations per second.
+/// items/s = candidate evaluations per wall-clock second, and the counter
+/// evals_per_cpu_s = per CPU second of all threads (what a free core gives,
+/// less sensitive to other load on the machine).
 void BM_TuneEvaluations(benchmark::State& state, const std::string& controller) {
   const eostab::tune::TuneProblem p = step_problem(controller);
   eostab::tune::TuneOptions o;
   o.evaluations = 40;
   o.jobs = static_cast<unsigned>(state.range(0));
   std::size_t done = 0;
+  double cpu = 0;
   for (auto _ : state) {
+    const double c0 = process_cpu_s();
     const eostab::tune::TuneResult r = eostab::tune::tune(p, o);
+    cpu += process_cpu_s() - c0;
     benchmark::DoNotOptimize(r.best.objective);
     done += r.evaluations;
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(done));
+  state.counters["evals_per_cpu_s"] = static_cast<double>(done) / cpu;
   state.SetLabel(controller + ", step.toml, jobs " + std::to_string(state.range(0)));
 }
 
