@@ -385,7 +385,7 @@ TEST(CliTune, BadInputExitsTwoWithALocatedMessageAndWritesNothing) {
       {with({"--param", "F=0:10", "--objective", "iae_rad_s", "--robust", "missing.toml"}),
        "eostab: missing.toml: cannot open the sweep file (missing or unreadable)"},
       {with({"--param", "F=0:10", "--objective", "iae_rad_s", "--evaluations", "3"}),
-       "eostab: --evaluations: expected 4 (one per start) to 10000000 (got 3)"},
+       "eostab: --evaluations: expected 4 (one per start) to 1000000 (got 3)"},
       {with({"--param", "F=0:10", "--objective", "iae_rad_s", "--robust-statistic", "p99"}),
        "eostab: --robust-statistic: expected p95, worst or mean (got \"p99\")"},
       {with({"--param", "F=0:10", "--objective", "iae_rad_s", "--global", "de"}),

@@ -377,8 +377,8 @@ Prepared prepare(const TuneProblem& pb, const TuneOptions& opt) {
   // Options
   if (opt.starts < 1 || opt.starts > 256)
     throw TuneError("--starts: expected 1 to 256 (got " + std::to_string(opt.starts) + ")");
-  if (opt.evaluations < opt.starts || opt.evaluations > 10'000'000)
-    throw TuneError("--evaluations: expected " + std::to_string(opt.starts) + " (one per start) to 10000000 (got " +
+  if (opt.evaluations < opt.starts || opt.evaluations > 1'000'000)
+    throw TuneError("--evaluations: expected " + std::to_string(opt.starts) + " (one per start) to 1000000 (got " +
                     std::to_string(opt.evaluations) + ")");
   if (!std::isfinite(opt.time_limit_s) || opt.time_limit_s < 0.0)
     throw TuneError("--time-limit: expected seconds >= 0, 0 = none (got " + num(opt.time_limit_s) + ")");
