@@ -217,6 +217,8 @@ static Command add_tune_command(CLI::App& root) {
   app->add_option("--global-fraction", o->global_fraction, "share of each start's budget for the global stage (0.6)")
       ->type_name("X");
   add_jobs_option(*app, o->jobs);
+  app->get_option("--jobs")->description(
+      "run the starts on up to N threads (0 = one per core); the result does not depend on N");
   add_set_option(*app, o->sets);
   app->add_flag("--no-figures", o->no_figures, "skip the figures (no gnuplot needed)");
   app->footer(

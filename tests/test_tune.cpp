@@ -131,6 +131,31 @@ TEST(TuneEngine, FindsAKnownOptimum) {
   EXPECT_EQ(r.best_overrides[0].rfind("controller.pid.output_limit_V=", 0), 0u);
 }
 
+TEST(TuneEngine, EveryMethodHandlesAnActiveConstraint) {
+  // Maximise the peak command (minimise -max |u| = -L, L the output limit)
+  // under max |u| <= 0.3: the optimum L = 0.3 lies on the constraint. Native
+  // constraints (ISRES, COBYLA) and the penalty forms (CRS2, BOBYQA) must all
+  // come close from the feasible side; rate_kp does not matter.
+  const tune::TuneProblem p =
+      problem(kPid, {{"output_limit_V", 0.1, 1.0, tune::Scale::kLinear}, {"rate_kp", 0.5, 5.0, tune::Scale::kLog}},
+              "-max_abs_u_V", {"max_abs_u_V<=0.3"});
+  for (const tune::GlobalMethod g : {tune::GlobalMethod::kIsres, tune::GlobalMethod::kCrs2, tune::GlobalMethod::kNone})
+    for (const tune::LocalMethod l : {tune::LocalMethod::kCobyla, tune::LocalMethod::kBobyqa, tune::LocalMethod::kNone}) {
+      if (g == tune::GlobalMethod::kNone && l == tune::LocalMethod::kNone) continue;
+      tune::TuneOptions o = options(160, 2);
+      o.global = g;
+      o.local = l;
+      const tune::TuneResult r = tune::tune(p, o);
+      const std::string what = std::string(tune::method_name(g)) + " + " + tune::method_name(l);
+      ASSERT_EQ(r.status, tune::Status::kFeasible) << what;
+      const double L = r.parameters[0].best;
+      EXPECT_LE(L, 0.3) << what;  // only exactly feasible candidates are chosen
+      EXPECT_GT(L, 0.29) << what;
+      EXPECT_EQ(r.best.objective, -L) << what;
+      EXPECT_EQ(r.best.constraints[0], L) << what;
+    }
+}
+
 TEST(TuneEngine, ScoresACandidateExactlyAsTheSimulatorRunsIt) {
   const tune::TuneProblem p =
       problem(kNftsmc, {{"F", 0.0, 10.0, tune::Scale::kLinear}, {"k", 0.1, 10.0, tune::Scale::kLog}},
