@@ -518,3 +518,15 @@ int main(void) {
   ASSERT_EQ(eostab_ctrl_init(&c, &p), EOSTAB_CTRL_OK);
   EXPECT_EQ(static_cast<float>(u), eostab_ctrl_step(&c, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f));
 }
+
+TEST(CliTune, HelpHasTheFormsAndAnExample) {
+  const TempDir ws;
+  const CliResult r = run_cli(ws.path(), {"tune", "--help"});
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("Usage: eostab tune"), std::string::npos) << r.out;
+  for (const char* s : {"--param KEY=LOW:HIGH[:log]", "--objective EXPR", "--constraint EXPR<=X", "--robust SWEEP.toml",
+                        "--robust-statistic p95|worst|mean", "--time-limit S", "Example:", "  eostab tune "})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  const CliResult top = run_cli(ws.path(), {"--help"});
+  EXPECT_NE(top.out.find("  tune "), std::string::npos) << top.out;
+}
