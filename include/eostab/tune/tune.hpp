@@ -93,7 +93,9 @@ enum class LocalMethod : int { kCobyla = 0, kBobyqa = 1, kNone = 2 };
 [[nodiscard]] const char* method_name(GlobalMethod m) noexcept;
 [[nodiscard]] const char* method_name(LocalMethod m) noexcept;
 
-/// Reported after every new candidate (calls are serialised; keep them short).
+/// Reported after every new candidate, from the worker threads, one call at a
+/// time (under the search's lock): keep it short, do not call the tuner from it.
+/// An exception it throws stops the search and is rethrown by tune().
 struct Progress {
   std::size_t evaluations{0};            ///< candidates evaluated so far
   std::size_t budget{0};                 ///< TuneOptions::evaluations
