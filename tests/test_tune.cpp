@@ -297,6 +297,20 @@ TEST(TuneEngine, CancellingKeepsTheBestSoFar) {
   EXPECT_LE(r.best.objective, r.original.objective);
 }
 
+TEST(TuneEngine, AnExceptionInTheProgressCallbackStopsTheSearchAndIsRethrown) {
+  const tune::TuneProblem p = problem(kPid, {{"angle_kp", 1.0, 50.0, tune::Scale::kLog}}, "itae_rad_s2");
+  for (const unsigned jobs : {1u, 2u}) {
+    tune::TuneOptions o = options(100, jobs);
+    std::atomic<std::size_t> calls{0};
+    o.progress = [&](const tune::Progress& pr) {
+      ++calls;
+      if (pr.evaluations == 3) throw std::runtime_error("stop at 3");
+    };
+    EXPECT_EQ(error_of([&] { (void)tune::tune(p, o); }), "stop at 3") << jobs;
+    EXPECT_LE(calls.load(), 3u + o.starts) << jobs;  // no start goes on after the failure
+  }
+}
+
 TEST(TuneEngine, TheResultDoesNotDependOnTheThreadCount) {
   const tune::TuneProblem p =
       problem(kNftsmc, {{"F", 0.0, 10.0, tune::Scale::kLinear}, {"epsilon", 0.5, 3.0, tune::Scale::kLinear}},
