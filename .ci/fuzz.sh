@@ -21,7 +21,7 @@ seconds="${EOSTAB_FUZZ_SECONDS:-60}"
 targets="${EOSTAB_FUZZ_TARGETS:-fuzz_scenario fuzz_sweep fuzz_trace}"
 
 need=()
-for pkg in clang libclang-rt-14-dev cmake make libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libceres-dev; do
+for pkg in clang libclang-rt-14-dev cmake make libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libceres-dev libnlopt-cxx-dev; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
 done
 if ((${#need[@]})); then

@@ -25,3 +25,13 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(test_package.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 endif()
+# test_cli_tune.cpp compiles the tuned_params.h that `eostab tune` writes as C99
+# against the C API of the library.
+set(EOSTAB_TEST_C_FLAGS "")
+if(EOSTAB_SANITIZE)
+  set(EOSTAB_TEST_C_FLAGS "-fsanitize=address,undefined")
+endif()
+target_compile_definitions(eostab_tests PRIVATE
+  EOSTAB_C_COMPILER="${CMAKE_C_COMPILER}" EOSTAB_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
+  EOSTAB_INCLUDE_DIR="${PROJECT_SOURCE_DIR}/include" EOSTAB_LIBRARY="$<TARGET_FILE:eostab_ctrl>"
+  EOSTAB_TEST_C_FLAGS="${EOSTAB_TEST_C_FLAGS}")
