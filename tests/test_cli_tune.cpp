@@ -383,7 +383,7 @@ TEST(CliTune, BadInputExitsTwoWithALocatedMessageAndWritesNothing) {
        "eostab: --controller: no controller \"i-nftsmcc\" in scenario.toml (have: i-nftsmc); did you mean "
        "\"i-nftsmc\"?"},
       {with({"--param", "F=0:10", "--objective", "iae_rad_s", "--robust", "missing.toml"}),
-       "eostab: missing.toml: cannot open the sweep file (missing or unreadable)"},
+       "eostab: missing.toml: cannot open the file (missing or unreadable)"},
       {with({"--param", "F=0:10", "--objective", "iae_rad_s", "--evaluations", "3"}),
        "eostab: --evaluations: expected 4 (one per start) to 1000000 (got 3)"},
       {with({"--param", "F=0:10", "--objective", "iae_rad_s", "--robust-statistic", "p99"}),
