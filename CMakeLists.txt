@@ -32,12 +32,14 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # header-only: the linear theory of src/freq/linear.cpp
 
 file(GLOB EOSTAB_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp src/*/*.cpp)
 add_library(eostab STATIC ${EOSTAB_LIB_SOURCES})
 target_include_directories(eostab PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(eostab PRIVATE ${EOSTAB_WARNINGS})
 target_link_libraries(eostab PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(eostab PRIVATE Eigen3::Eigen)
 target_compile_definitions(eostab PUBLIC EOSTAB_VERSION="${PROJECT_VERSION}"
   EOSTAB_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

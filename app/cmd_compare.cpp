@@ -53,6 +53,10 @@ std::string metrics_table(const ScenarioRun& run) {
   const std::vector<std::string> header{"controller",           "rise [s]",         "settling [s]", "overshoot [%]",
                                         "convergence [s]",      "IAE [rad*s]",      "RMS e [rad]",  "max |e| [rad]",
                                         "max |D-D^| [rad/s^2]", "chattering [V/s]", "u RMS [V]",    "status"};
+  std::vector<std::string> head = header;
+  // LOS jitter columns when the scenario asks for them ([metrics] los_window_s).
+  const bool los = sc.metrics.los_window_s > 0.0;
+  if (los) head.insert(head.end() - 1, {"LOS RMS [urad]", "LOS peak [urad]"});
   std::vector<std::vector<std::string>> rows;
   for (const ControllerRun& r : run.runs) {
     const Metrics& m = r.metrics;
@@ -61,6 +65,8 @@ std::string metrics_table(const ScenarioRun& run) {
                     sci(m.rms_error_rad, 2), sci(m.max_abs_error_rad, 2), sci(m.max_observer_error, 2),
                     general(m.chattering_V_per_s, 4), general(m.control_rms_V, 4),
                     r.result.diverged ? "DIVERGED at " + general(r.result.diverged_time_s, 6) + " s" : "ok"});
+    const auto g3 = [](const std::optional<double>& v) { return v ? general(*v, 3) : std::string("-"); };
+    if (los) rows.back().insert(rows.back().end() - 1, {g3(m.los_rms_urad), g3(m.los_peak_urad)});
   }
   std::string out = "scenario " + scenario_summary(sc) + "\n";
   out += "rise 10-90 %, settling band " + general(sc.metrics.settling_band * 100.0, 4) +
@@ -71,8 +77,11 @@ std::string metrics_table(const ScenarioRun& run) {
     out += "note: transient_s = " + general(sc.metrics.transient_s, 4) +
            " s >= duration_s = " + general(sc.duration_s, 4) +
            " s, so RMS e, max |e| and max |D-D^| have no samples (shown as 0)\n";
+  if (los)
+    out += "LOS RMS and peak: the LOS error e - mean(e) over the last " + general(sc.metrics.los_window_s, 4) +
+           " s (docs/freq.md)\n";
   out += "\n";
-  return out + render_table(header, rows);
+  return out + render_table(head, rows);
 }
 
 int compare_command(const CompareOptions& o) {

@@ -1,5 +1,6 @@
 #include "eostab/analysis/metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace eostab {
@@ -57,6 +58,28 @@ Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
     }
     if (last_out == n) m.convergence_time_s = 0.0;
     else if (last_out + 1 < n) m.convergence_time_s = tr.t_s[last_out + 1] - t0;
+  }
+
+  // LOS jitter over the last los_window_s (the samples with t >= t_end - window).
+  if (opt.los_window_s > 0.0) {
+    const double t_from = tr.t_s.back() - opt.los_window_s;
+    std::size_t first = n;
+    while (first > 0 && tr.t_s[first - 1] >= t_from) --first;
+    const std::size_t count = n - first;
+    if (count > 0) {
+      double mean = 0.0;
+      for (std::size_t i = first; i < n; ++i) mean += tr.error_rad[i];
+      mean /= static_cast<double>(count);
+      double sq = 0.0, peak = 0.0;
+      for (std::size_t i = first; i < n; ++i) {
+        const double d = tr.error_rad[i] - mean;
+        sq += d * d;
+        peak = std::max(peak, std::fabs(d));
+      }
+      m.los_rms_urad = 1e6 * std::sqrt(sq / static_cast<double>(count));
+      m.los_peak_urad = 1e6 * peak;
+      m.los_mean_urad = 1e6 * mean;
+    }
   }
 
   if (!opt.step_response) return m;

@@ -21,6 +21,22 @@ core::Reference<double> ReferenceSpec::at(double t) const noexcept {
       r.alpha_rad_s2 = -amplitude_rad * w * w * std::sin(ph);
       break;
     }
+    case ReferenceKind::kChirp: {
+      const signal::Sample3 c = chirp.at(tau);  // zero for tau < 0
+      r.theta_rad = offset_rad + c.value;
+      r.omega_rad_s = c.rate;
+      r.alpha_rad_s2 = c.accel;
+      break;
+    }
+    case ReferenceKind::kMultisine: {
+      const signal::Sample3 c = multisine.at(tau >= 0.0 ? tau : 0.0);
+      r.theta_rad = offset_rad + c.value;
+      if (tau >= 0.0) {  // held at its t = 0 value before the start
+        r.omega_rad_s = c.rate;
+        r.alpha_rad_s2 = c.accel;
+      }
+      break;
+    }
     case ReferenceKind::kRamp:
       r.theta_rad = offset_rad + (tau >= 0.0 ? slope_rad_s * tau : 0.0);
       r.omega_rad_s = tau >= 0.0 ? slope_rad_s : 0.0;

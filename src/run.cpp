@@ -16,6 +16,7 @@ MetricsOptions metrics_options(const Scenario& sc) noexcept {
   o.settling_band = sc.metrics.settling_band;
   o.convergence_threshold_rad = sc.metrics.convergence_threshold_rad;
   o.transient_s = sc.metrics.transient_s;
+  o.los_window_s = sc.metrics.los_window_s;
   return o;
 }
 

@@ -3,6 +3,7 @@
 // expected, and is thrown as ScenarioError before anything is run or written.
 #include "eostab/sim/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -402,6 +403,62 @@ void check_multiple(const Reader& r, const std::string& key, double period, doub
     r.fail(key, "expected a whole multiple of dt_s = " + num(dt) + " (got " + num(period) + ")");
 }
 
+// [reference] type = "multisine": the tones are built here, once per load.
+void read_multisine(const Reader& r, ReferenceSpec& ref) {
+  ref.kind = ReferenceKind::kMultisine;
+  const double f_lo = r.real("f_lo_hz");
+  const double f_hi = r.real("f_hi_hz");
+  const auto lines = static_cast<int>(r.integer("lines"));
+  const double period = r.real("period_s");
+  if (f_hi < f_lo) r.fail("f_hi_hz", "expected >= f_lo_hz = " + num(f_lo) + " (got " + num(f_hi) + ")");
+  if (f_lo * period < 1.0 - 1e-9)
+    r.fail("f_lo_hz", "expected at least 1/period_s = " + num(1.0 / period) + " Hz, the lowest line of the grid (got " +
+                          num(f_lo) + ")");
+  // The phase optimisation costs lines x max(1024, 8 f_hi period) samples per
+  // iteration (signal::schroeder_multisine); bounded before any work.
+  const double samples = std::max(1024.0, 8.0 * std::round(f_hi * period));
+  if (static_cast<double>(lines) * samples > 2e6)
+    r.fail("period_s", "expected lines x max(1024, 8 f_hi_hz period_s) <= 2e6 (the crest-factor optimisation's budget; got " +
+                           num(static_cast<double>(lines) * samples) + "): fewer lines, a lower f_hi_hz or a shorter period_s");
+  if (r.has("rms_rad") && r.has("amplitude_rad")) r.fail("amplitude_rad", "give rms_rad or amplitude_rad, not both");
+  const bool by_peak = r.has("amplitude_rad");
+  const double level = by_peak ? r.real("amplitude_rad") : r.real("rms_rad");
+  ref.multisine = signal::schroeder_multisine(f_lo, f_hi, lines, period, by_peak || level <= 0.0 ? 1.0 : level);
+  if (level <= 0.0) {
+    for (signal::Tone& t : ref.multisine.tones) t.amplitude = 0.0;  // rms_rad = 0: a zero reference
+  } else if (by_peak) {
+    // Scale to the peak sampled over one period on the optimiser's grid.
+    const auto n = static_cast<int>(samples);
+    double peak = 0.0;
+    for (int i = 0; i < n; ++i)
+      peak = std::max(peak, std::fabs(ref.multisine.at(period * static_cast<double>(i) / n).value));
+    for (signal::Tone& t : ref.multisine.tones) t.amplitude *= level / peak;
+  }
+  ref.amplitude_rad = by_peak ? level : 0.0;
+}
+
+// A reference above the control Nyquist rate would alias in the controller.
+void check_reference_band(const toml::table& root, const std::string& file, const Scenario& sc) {
+  const double nyquist = 0.5 / sc.simulation.control_period_s;
+  const toml::table* rt = sub_table(root, "reference", file);
+  if (rt == nullptr) return;
+  const ReferenceSpec& ref = sc.reference;
+  const auto check = [&](const char* key, double f) {
+    if (!(f < nyquist)) {
+      const toml::node* n = rt->get(key);
+      fail_at(n != nullptr ? n : rt, file, std::string("reference.") + key,
+              "expected below the control Nyquist rate 1/(2 control_period_s) = " + num(nyquist) + " Hz (got " +
+                  num(f) + ")");
+    }
+  };
+  if (ref.kind == ReferenceKind::kChirp) {
+    check("f0_hz", ref.chirp.f0_hz);
+    check("f1_hz", ref.chirp.f1_hz);
+  } else if (ref.kind == ReferenceKind::kMultisine) {
+    check("f_hi_hz", ref.multisine.tones.empty() ? 0.0 : ref.multisine.tones.back().frequency_hz);
+  }
+}
+
 // [sensors], [actuator], [base_motion]: all off unless set (docs/sweeps.md).
 void read_realism(const toml::table& root, const std::string& file, Scenario& sc) {
   if (const toml::table* t = sub_table(root, "sensors", file)) {
@@ -434,6 +491,7 @@ void read_realism(const toml::table& root, const std::string& file, Scenario& sc
     b.kind = prof == "sine"     ? BaseMotionKind::kSine
              : prof == "random" ? BaseMotionKind::kRandom
              : prof == "csv"    ? BaseMotionKind::kCsv
+             : prof == "psd"    ? BaseMotionKind::kPsd
                                 : BaseMotionKind::kNone;
     b.amplitude_rad_s = r.real("amplitude_rad_s");
     b.frequency_rad_s = r.real("frequency_rad_s");
@@ -441,9 +499,12 @@ void read_realism(const toml::table& root, const std::string& file, Scenario& sc
     b.rms_rad_s = r.real("rms_rad_s");
     b.bandwidth_hz = r.real("bandwidth_hz");
     b.sample_period_s = r.real("sample_period_s");
-    if (b.kind == BaseMotionKind::kCsv) {
+    if (b.kind == BaseMotionKind::kCsv || b.kind == BaseMotionKind::kPsd) {
+      const bool psd = b.kind == BaseMotionKind::kPsd;
       b.file = r.has("file") ? r.str("file") : "";
-      if (b.file.empty()) r.fail("profile", "profile = \"csv\" needs file = \"PATH\" (columns t_s,rate_rad_s)");
+      if (b.file.empty())
+        r.fail("profile", psd ? "profile = \"psd\" needs file = \"PATH\" (columns frequency_hz,psd_rad2_s2_per_hz)"
+                              : "profile = \"csv\" needs file = \"PATH\" (columns t_s,rate_rad_s)");
       std::filesystem::path path(b.file);
       if (path.is_relative() && file != "<string>") path = std::filesystem::path(file).parent_path() / path;
       std::error_code fs_ec;
@@ -451,12 +512,25 @@ void read_realism(const toml::table& root, const std::string& file, Scenario& sc
         r.fail("file", "the base-rate profile " + path.string() + " is not a regular file");
       std::ifstream in(path, std::ios::binary);
       if (!in) r.fail("file", "cannot open the base-rate profile " + path.string());
+      if (std::filesystem::file_size(path, fs_ec) > (std::uintmax_t{16} << 20))
+        r.fail("file", "the base-rate profile " + path.string() + " is larger than 16 MiB");
       std::ostringstream ss;
       ss << in.rdbuf();
       try {
-        b.profile = std::make_shared<const BaseProfile>(parse_base_profile_csv(ss.str(), path.string()));
+        if (psd) b.psd = std::make_shared<const PsdProfile>(parse_psd_profile_csv(ss.str(), path.string()));
+        else b.profile = std::make_shared<const BaseProfile>(parse_base_profile_csv(ss.str(), path.string()));
       } catch (const std::runtime_error& e) {
         r.fail("file", e.what());
+      }
+      if (psd) {
+        const double nyq = 0.5 / b.sample_period_s;
+        if (!(b.psd->highest_nonzero_hz() < nyq))
+          r.fail("sample_period_s", "the PSD profile reaches " + num(b.psd->highest_nonzero_hz()) +
+                                        " Hz, at or above the synthesis Nyquist rate 1/(2 sample_period_s) = " + num(nyq) +
+                                        " Hz (expected a smaller sample_period_s; got " + num(b.sample_period_s) + ")");
+        const double samples = std::ceil(sc.duration_s / b.sample_period_s) + 2.0;
+        if (!(samples <= static_cast<double>(kMaxPsdSamples)))
+          r.fail("sample_period_s", "expected at most 2^23 synthesised samples in duration_s (got " + num(samples) + ")");
       }
     }
   }
@@ -525,9 +599,19 @@ Scenario build(const toml::table& root, const std::string& file) {
       ref.amplitude_rad = r.real("amplitude_rad");
       ref.frequency_rad_s = r.real("frequency_rad_s");
       ref.phase_rad = r.real("phase_rad");
-    } else {
+    } else if (type == "ramp") {
       ref.kind = ReferenceKind::kRamp;
       ref.slope_rad_s = r.real("slope_rad_s");
+    } else if (type == "chirp") {
+      ref.kind = ReferenceKind::kChirp;
+      ref.amplitude_rad = r.real("amplitude_rad");
+      ref.chirp.amplitude = ref.amplitude_rad;
+      ref.chirp.f0_hz = r.real("f0_hz");
+      ref.chirp.f1_hz = r.real("f1_hz");
+      ref.chirp.duration_s = r.real("sweep_duration_s");
+      ref.chirp.sweep = r.choice("sweep") == "linear" ? signal::ChirpSweep::kLinear : signal::ChirpSweep::kLogarithmic;
+    } else {
+      read_multisine(r, ref);
     }
   }
 
@@ -567,6 +651,7 @@ Scenario build(const toml::table& root, const std::string& file) {
   }
 
   read_realism(root, file, sc);
+  check_reference_band(root, file, sc);
 
   // [metrics]
   if (const toml::table* mt = sub_table(root, "metrics", file)) {
@@ -574,6 +659,10 @@ Scenario build(const toml::table& root, const std::string& file) {
     sc.metrics.settling_band = r.real("settling_band");
     sc.metrics.convergence_threshold_rad = r.real("convergence_threshold_rad");
     sc.metrics.transient_s = r.real("transient_s");
+    sc.metrics.los_window_s = r.real("los_window_s");
+    if (sc.metrics.los_window_s > sc.duration_s)
+      r.fail("los_window_s", "expected at most duration_s = " + num(sc.duration_s) + " (got " +
+                                 num(sc.metrics.los_window_s) + ")");
   }
 
   // [[controller]]

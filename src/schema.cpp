@@ -222,6 +222,38 @@ std::vector<Section> build() {
                "x_d = offset + slope (t - start) for t >= start",
                cat(ref_common("ramp"), std::vector<Param>{required(real("slope_rad_s", "rad/s", 0.1, "slope"))}),
                {}});
+  s.push_back(
+      {"reference.chirp",
+       "[reference] type = \"chirp\"",
+       "x_d = offset + A sin φ(t - start), the frequency sweeping f0 -> f1 over sweep_duration_s (then held at f1); "
+       "ẋd, ẍd analytic (signal::Chirp)",
+       cat(ref_common("chirp"),
+           std::vector<Param>{real("amplitude_rad", "rad", 1.0, "amplitude A"),
+                              required(positive("f0_hz", "Hz", 0.1, "start frequency; below the control Nyquist rate")),
+                              required(positive("f1_hz", "Hz", 10.0, "end frequency; below the control Nyquist rate")),
+                              required(positive("sweep_duration_s", "s", 10.0, "time to sweep from f0 to f1")),
+                              choice("sweep", {"logarithmic", "linear"}, "logarithmic",
+                                     "logarithmic: f = f0 (f1/f0)^(t/T); linear: f = f0 + (f1 - f0) t/T")}),
+       {}});
+  {
+    Param rms = nonneg("rms_rad", "rad", 0.1, "RMS of the multisine (give rms_rad or amplitude_rad)");
+    rms.default_text = "0.1 unless amplitude_rad";
+    Param peak = positive("amplitude_rad", "rad", 1.0, "peak max|x_d - offset| over a period, instead of rms_rad");
+    peak.default_text = "unused";
+    s.push_back(
+        {"reference.multisine",
+         "[reference] type = \"multisine\"",
+         "x_d = offset + Σ a sin(2π f_k (t - start) + φ_k): equal-amplitude lines on the grid k/period_s, "
+         "log-spaced in [f_lo, f_hi], low-crest phases (signal::schroeder_multisine); periodic with period_s",
+         cat(ref_common("multisine"),
+             std::vector<Param>{
+                 required(positive("f_lo_hz", "Hz", 0.1, "lowest line (at least 1/period_s)")),
+                 required(positive("f_hi_hz", "Hz", 10.0, "highest line, below the control Nyquist rate")),
+                 integer("lines", "", 10, "number of lines (nearest grid lines, duplicates dropped)", 1, 1000),
+                 required(positive("period_s", "s", 10.0, "period; the lines lie on multiples of 1/period_s")), rms,
+                 peak}),
+         {}});
+  }
   const auto dist_common = [](const std::string& type) {
     return std::vector<Param>{type_key("disturbance", type), nonneg("start_time_s", "s", 0.0, "zero before this time")};
   };
@@ -292,13 +324,19 @@ std::vector<Section> build() {
   s.push_back({"base_motion",
                "[base_motion]",
                "carrier (UAV) pitch rate ω_base(t), coupling through the bearing friction (which opposes ω - ω_base)",
-               {choice("profile", {"none", "sine", "random", "csv"}, "none", "base-rate profile"),
+               {choice("profile", {"none", "sine", "random", "csv", "psd"}, "none",
+                       "base-rate profile; psd: a power spectral density synthesised with seeded random phases "
+                       "(docs/freq.md)"),
                 real("amplitude_rad_s", "rad/s", 0.0, "sine: A of A sin(ω t + φ)"),
                 nonneg("frequency_rad_s", "rad/s", 0.0, "sine: ω"), real("phase_rad", "rad", 0.0, "sine: φ"),
                 nonneg("rms_rad_s", "rad/s", 0.0, "random: standard deviation σ of the Gauss-Markov rate"),
                 positive("bandwidth_hz", "Hz", 1.0, "random: bandwidth f_b, correlation time 1/(2π f_b)"),
-                positive("sample_period_s", "s", 1e-3, "random: generation period (linear interpolation between)"),
-                string("file", "\"\"", "csv: path (relative to the scenario file) with header t_s,rate_rad_s")},
+                positive("sample_period_s", "s", 1e-3,
+                         "random, psd: generation period (linear interpolation between); psd: the profile must end "
+                         "below 1/(2 sample_period_s)"),
+                string("file", "\"\"",
+                       "csv: path (relative to the scenario file) with header t_s,rate_rad_s; psd: header "
+                       "frequency_hz,psd_rad2_s2_per_hz (base rate) or frequency_hz,psd_rad2_per_hz (base angle)")},
                {}});
   s.push_back({"metrics",
                "[metrics]",
@@ -306,7 +344,10 @@ std::vector<Section> build() {
                {real("settling_band", "", 0.02, "settling band as a fraction of the step size", 0.0, true, 1.0, true),
                 positive("convergence_threshold_rad", "rad", 1e-3, "|e| threshold of convergence_time_s"),
                 nonneg("transient_s", "s", 5.0,
-                       "window excluded from the steady-state metrics (rms/max error, observer error)")},
+                       "window excluded from the steady-state metrics (rms/max error, observer error)"),
+                nonneg("los_window_s", "s", 0.0,
+                       "LOS jitter metrics (los_rms_urad, los_peak_urad, los_mean_urad) over the last los_window_s "
+                       "of the run; 0 = not computed")},
                {}});
   s.push_back({"controller.i-nftsmc",
                "[[controller]] type = \"i-nftsmc\"",
@@ -352,7 +393,7 @@ std::vector<Section> build() {
 std::vector<std::string> types_of(std::string_view family) {
   if (family == "controller") return {"i-nftsmc", "nftsmc-fixed", "smc", "pid"};
   if (family == "disturbance") return {"sine", "constant", "torque-sine", "torque-constant"};
-  if (family == "reference") return {"step", "sine", "ramp"};
+  if (family == "reference") return {"step", "sine", "ramp", "chirp", "multisine"};
   return {};
 }
 

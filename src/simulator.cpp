@@ -33,6 +33,7 @@ struct Loop {
   Sensors& sensors;
   const BaseMotion& base;
   DelayLine<double>& command_line;
+  std::vector<double>& delayed_commands;  ///< ring of commands for options.added_delay_steps
   bool ideal_sensors;
   bool ideal_actuator;
   int comp_delay;
@@ -125,6 +126,21 @@ void time_loop(Loop& L) {
   // Steps until the next control / log tick: i % m == 0 without a division per step.
   std::int64_t to_control = 0;
   std::int64_t to_log = 0;
+  // The command path: u_c (the controller's command at the plant input, after
+  // the computation delay), the injection v (options.injection, sampled at the
+  // ticks), u_p = u_c + v the amplifier's input, u = amplifier(u_p).
+  const PlantInputInjection& inj = L.options.injection;
+  const bool injecting = inj.amplitude_V != 0.0;
+  double u_c = 0.0;
+  double v_inj = 0.0;
+  double u_p = 0.0;
+  // options.added_delay_steps = D: the tick-j command reaches the plant at step
+  // j m + D; `delayed_commands` holds the commands in flight (ring of Q).
+  const std::int64_t added_delay = L.options.added_delay_steps;
+  const auto ring_size = static_cast<std::int64_t>(L.delayed_commands.size());
+  std::int64_t to_switch = added_delay;  // steps until the next delayed command switches in
+  std::int64_t switched = 0;             // delayed commands switched in so far
+  std::int64_t tick = 0;                 // control ticks so far
   for (std::int64_t i = 0;; ++i) {
     const double t = static_cast<double>(i) * dt;  // integer step count times dt
     const bool control_tick = to_control == 0;
@@ -133,19 +149,42 @@ void time_loop(Loop& L) {
     to_log = log_tick ? r - 1 : to_log - 1;
     core::Reference<double> ref{};
     if (control_tick || log_tick) ref = sc.reference.at(t);
+    bool command_changed = false;
+    core::Measurement<double> y{};
     if (control_tick) {
-      const core::Measurement<double> y =
-          L.ideal_sensors ? core::Measurement<double>{x0, x1} : L.sensors.sample(x0, x1);
+      y = L.ideal_sensors ? core::Measurement<double>{x0, x1} : L.sensors.sample(x0, x1);
       status = L.ctrl.step(y, ref, control_dt);
       double cmd = status.u_V;
       if (L.comp_delay > 0) cmd = L.command_line.push(cmd);  // computed at k, applied at k + d
-      u = L.ideal_actuator ? cmd : sc.actuator.apply(cmd);   // held until the next control tick (ZOH)
-      if (L.options.ticks != nullptr) L.options.ticks->push_back({t, y, ref, status});
+      if (injecting) v_inj = inj.amplitude_V * std::sin(inj.frequency_rad_s * t + inj.phase_rad);
+      if (added_delay > 0) L.delayed_commands[static_cast<std::size_t>(tick % ring_size)] = cmd;
+      else u_c = cmd;
+      command_changed = true;
+    }
+    if (added_delay > 0) [[unlikely]] {
+      if (to_switch == 0) {
+        u_c = L.delayed_commands[static_cast<std::size_t>(switched % ring_size)];  // issued at step i - D
+        ++switched;
+        to_switch = m - 1;
+        command_changed = true;
+      } else {
+        --to_switch;
+      }
+    }
+    if (command_changed) {
+      u_p = u_c + v_inj;
+      u = L.ideal_actuator ? u_p : sc.actuator.apply(u_p);  // held until it next changes (ZOH)
     }
     // The first stage: x' at (t, x) with this period's u, which is also the
     // logged sample's derivative (for D).
     const double e1 = e_next;
     const double b1 = b_next;
+    if (control_tick) {
+      if (L.options.ticks != nullptr) L.options.ticks->push_back({t, y, ref, status});
+      if (L.options.probe != nullptr)
+        L.options.probe->on_tick({tick, t, x0, x1, ref, b1, e1, status.u_V, u_c, u_p});
+      ++tick;
+    }
     const double k1 = accel(x1, b1, e1);
     if (log_tick) {
       const std::size_t j = logged++;
@@ -279,6 +318,11 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
   const BaseMotion base(sc.base_motion, sc.duration_s, derive_seed(sc.seed, kStreamBaseMotion));
   DelayLine<double> command_line(sim.computation_delay_samples);
   if (sim.computation_delay_samples > 0) command_line.fill(0.0);  // nothing applied before the first command arrives
+  // Commands in flight under options.added_delay_steps = D: at most D/m + 1 are
+  // issued and not yet applied, so a ring of D/m + 2 never overwrites one in use.
+  std::vector<double> delayed_commands;
+  if (options.added_delay_steps > 0)
+    delayed_commands.assign(static_cast<std::size_t>(options.added_delay_steps / m + 2), 0.0);
 
   Loop loop{sc,
             options,
@@ -288,6 +332,7 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
             sensors,
             base,
             command_line,
+            delayed_commands,
             !sc.sensors.enabled(),
             !sc.actuator.enabled(),
             sim.computation_delay_samples,

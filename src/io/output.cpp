@@ -75,6 +75,11 @@ nlohmann::json metrics_json(const ControllerRun& run) {
   j["chattering_V_per_s"] = m.chattering_V_per_s;
   j["control_rms_V"] = m.control_rms_V;
   j["max_abs_u_V"] = m.max_abs_u_V;
+  if (m.los_rms_urad) {  // only when the scenario asks ([metrics] los_window_s)
+    j["los_rms_urad"] = *m.los_rms_urad;
+    j["los_peak_urad"] = *m.los_peak_urad;
+    j["los_mean_urad"] = *m.los_mean_urad;
+  }
   j["diverged"] = run.result.diverged;
   j["diverged_time_s"] = run.result.diverged ? nlohmann::json(run.result.diverged_time_s) : nlohmann::json(nullptr);
   j["message"] = run.result.message;

@@ -12,6 +12,7 @@ struct MetricsOptions {
   double settling_band{0.02};              ///< band as a fraction of |r_final - y0|
   double convergence_threshold_rad{1e-3};  ///< absolute |e| threshold [rad]
   double transient_s{5.0};                 ///< steady-state window starts here [s]
+  double los_window_s{0.0};                ///< LOS jitter over the trace's last los_window_s, 0 = off [s]
 };
 
 struct Metrics {
@@ -34,6 +35,12 @@ struct Metrics {
   double chattering_V_per_s{0};  ///< Σ|Δu| / duration
   double control_rms_V{0};
   double max_abs_u_V{0};
+  // Line-of-sight jitter (docs/freq.md), when MetricsOptions::los_window_s > 0:
+  // the LOS error e = θ - θ_d over the trace's last los_window_s, its mean
+  // removed (the mean is the pointing bias), in µrad.
+  std::optional<double> los_rms_urad;   ///< RMS of e - ē
+  std::optional<double> los_peak_urad;  ///< max |e - ē|
+  std::optional<double> los_mean_urad;  ///< ē
 };
 
 [[nodiscard]] Metrics compute_metrics(const Trace& trace, const MetricsOptions& options);

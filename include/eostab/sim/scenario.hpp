@@ -33,6 +33,7 @@ struct MetricsSpec {
   double settling_band{0.02};              ///< fraction of the step size
   double convergence_threshold_rad{1e-3};  ///< |e| threshold of convergence time [rad]
   double transient_s{5.0};                 ///< window excluded from steady-state metrics [s]
+  double los_window_s{0.0};                ///< LOS jitter over the run's last los_window_s, 0 = off [s]
 };
 
 struct ControllerSpec {

@@ -4,6 +4,7 @@
 // dt_s. Deterministic: the same scenario gives bit-identical output.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -20,8 +21,47 @@ struct ControlTick {
   core::Status<double> status{};
 };
 
+/// The signals of one control tick, handed to a TickProbe (the frequency-response
+/// engine accumulates its harmonic estimates from these, without a trace).
+struct TickSignals {
+  std::int64_t tick{0};  ///< control tick index k, t = k T
+  double t_s{0};
+  double theta_rad{0};    ///< true θ(kT) (not the sensor's)
+  double omega_rad_s{0};  ///< true ω(kT)
+  core::Reference<double> reference{};
+  double base_rate_rad_s{0};        ///< ω_base(kT)
+  double external_accel_rad_s2{0};  ///< D_ext(kT), the sum of the scenario's disturbances
+  double command_V{0};              ///< the controller's output at this tick (before delay, injection, amplifier)
+  double loop_command_V{0};         ///< u_c: the controller's command at the plant input (after the computation delay)
+  double plant_input_V{0};          ///< u_p = u_c + injection, the amplifier's input
+};
+
+/// Receives every control tick of a run (real-time safe implementations only:
+/// it is called inside the time loop).
+class TickProbe {
+ public:
+  virtual ~TickProbe() = default;
+  virtual void on_tick(const TickSignals& s) noexcept = 0;
+};
+
+/// A voltage added at the plant input (after the computation delay, before the
+/// amplifier), sampled at each control tick and held: v_k = A sin(ω kT + φ).
+/// This breaks the loop at the command for L = -u_c/u_p (docs/freq.md).
+struct PlantInputInjection {
+  double amplitude_V{0};  ///< 0 = none
+  double frequency_rad_s{0};
+  double phase_rad{0};
+};
+
 struct SimOptions {
   std::vector<ControlTick>* ticks{nullptr};  ///< if set, every control tick is appended
+  TickProbe* probe{nullptr};                 ///< if set, called at every control tick
+  PlantInputInjection injection{};
+  /// Extra delay of the command, in integration steps (dt), on top of
+  /// [simulation] computation_delay_samples: the command the controller issues
+  /// at t reaches the plant at t + d T + added_delay_steps dt. The delay
+  /// margin's knob (a delay of any multiple of dt, not only of T).
+  std::int64_t added_delay_steps{0};
 };
 
 struct SimResult {

@@ -1,0 +1,111 @@
+// eostab jitter SCENARIO [--out DIR]: line-of-sight jitter of every controller
+// under the scenario's base motion (RMS, peak, PSD, cumulative RMS), and the
+// check of a PSD base-motion profile's synthesis (eostab/freq/jitter.hpp).
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "eostab/freq/jitter.hpp"
+#include "eostab/freq/report.hpp"
+#include "eostab/io/output.hpp"
+#include "eostab/io/plot.hpp"
+#include "eostab/sim/scenario.hpp"
+
+namespace eostab::cli {
+
+namespace {
+
+struct JitterOptions {
+  std::string scenario;
+  std::string out;
+  std::string format{"table"};
+  freq::JitterSettings settings;
+  bool no_figures{false};
+  std::vector<std::string> sets;
+  unsigned jobs{0};
+};
+
+int jitter_command(const JitterOptions& o) {
+  const Scenario sc = load_scenario_file(o.scenario, o.sets);
+  freq::JitterSettings st = o.settings;
+  st.jobs = o.jobs;
+  for (const std::string& c : st.controllers) {
+    bool found = false;
+    for (const ControllerSpec& s : sc.controllers) found = found || s.name == c;
+    if (!found) throw ScenarioError("--controller", 0, 0, "", "no controller \"" + c + "\" in " + o.scenario);
+  }
+  if (st.window_s < 0.0 || st.window_s > sc.duration_s)
+    throw ScenarioError("--window-s", 0, 0, "", "expected in (0, duration_s = " + general(sc.duration_s, 6) + "] s (got " +
+                                                    general(st.window_s, 6) + ")");
+  if (!o.out.empty()) {
+    preflight_output(o.out);
+    if (!o.no_figures && !have_gnuplot())
+      throw OutputError(o.out + ": the figures need gnuplot, which is not on the PATH (or --no-figures); nothing was written");
+  }
+  freq::JitterReport rep;
+  try {
+    rep = freq::analyze_jitter(sc, st);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(std::string("--") + (std::string(e.what()).rfind("segment", 0) == 0 ? "segment" : "window-s"), 0,
+                        0, "", e.what());
+  }
+  if (!o.out.empty()) freq::write_jitter_outputs(o.out, sc, rep, !o.no_figures);
+  if (o.format == "json") {
+    std::printf("%s\n", freq::jitter_json(sc, rep).dump(2).c_str());
+  } else {
+    std::printf("%s", freq::jitter_table(sc, rep).c_str());
+    if (!o.out.empty())
+      std::printf("\nwrote %s/jitter.json, <controller>.los_psd.csv%s, figures (PNG + SVG)\n", o.out.c_str(),
+                  rep.base.available ? ", base_psd.csv" : "");
+  }
+  std::fflush(stdout);
+  int status = kExitOk;
+  for (const freq::ControllerJitter& j : rep.controllers)
+    if (j.diverged) {
+      print_error(j.message);
+      status = kExitDiverged;
+    }
+  return status;
+}
+
+}  // namespace
+
+static Command add_jitter_command(CLI::App& root) {
+  auto o = std::make_shared<JitterOptions>();
+  CLI::App* app = root.add_subcommand(
+      "jitter", "line-of-sight jitter of every controller under the scenario's base motion: RMS, peak, PSD, cumulative RMS");
+  app->add_option("SCENARIO", o->scenario, "scenario file (TOML), e.g. with [base_motion] profile = \"psd\"")
+      ->required()
+      ->type_name("FILE");
+  app->add_option("-o,--out", o->out,
+                  "also write DIR/jitter.json, <controller>.los_psd.csv, base_psd.csv and the figures los_psd, "
+                  "los_cumulative_rms, base_psd")
+      ->type_name("DIR");
+  app->add_option("--format", o->format, "table or json (jitter.json on stdout)")
+      ->check(CLI::IsMember({"table", "json"}))
+      ->capture_default_str();
+  app->add_option("--window-s", o->settings.window_s,
+                  "window at the end of the run [s] (default [metrics] los_window_s, else duration_s - transient_s)");
+  app->add_option("--segment", o->settings.segment, "Welch segment length in trace samples (a power of two; default ~n/4)");
+  app->add_option("--controller", o->settings.controllers, "only this controller (repeatable; default all)")
+      ->type_name("NAME");
+  app->add_flag("--no-figures", o->no_figures, "skip the figures (no gnuplot needed)");
+  add_set_option(*app, o->sets);
+  add_jobs_option(*app, o->jobs);
+  app->footer(
+      "LOS error e = theta - theta_d, the inertial pointing error of the pitch axis; jitter = e - mean(e) over\n"
+      "the window (the mean is the pointing bias). PSD by Welch (Hann, 50 % overlap), cumulative RMS\n"
+      "sqrt(int_0^f S df). docs/freq.md.\n"
+      "Examples:\n"
+      "  eostab jitter scenarios/jitter.toml\n"
+      "  eostab jitter scenarios/jitter.toml --out results/jitter --jobs 2\n"
+      "Exit status: 0 ok, 2 bad input (nothing written), 3 a controller diverged.");
+  return {app, [o] { return jitter_command(*o); }};
+}
+
+const CommandRegistration kRegistration{92, add_jitter_command};
+
+}  // namespace eostab::cli

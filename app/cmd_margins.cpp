@@ -1,0 +1,166 @@
+// eostab margins SCENARIO [--out DIR] [--format table|json]: each controller's
+// gain margin (factor on b) and delay margin, bisected with the simulator, and
+// the classical GM/PM of the loop broken at the command (eostab/freq/margins.hpp).
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "eostab/freq/margins.hpp"
+#include "eostab/freq/report.hpp"
+#include "eostab/io/output.hpp"
+#include "eostab/io/plot.hpp"
+#include "eostab/sim/scenario.hpp"
+
+namespace eostab::cli {
+
+namespace {
+
+struct MarginsOptions {
+  std::string scenario;
+  std::string out;
+  std::string format{"table"};
+  std::vector<std::string> controllers;
+  freq::MarginsRequest rq;
+  double loop_from_hz{0.1};
+  double loop_to_hz{0.0};
+  int loop_points{40};
+  bool no_loop{false};
+  bool no_figures{false};
+  std::vector<std::string> sets;
+  unsigned jobs{0};
+};
+
+[[noreturn]] void bad_flag(const std::string& flag, const std::string& msg) { throw ScenarioError(flag, 0, 0, "", msg); }
+
+int margins_command(const MarginsOptions& o) {
+  const Scenario sc = load_scenario_file(o.scenario, o.sets);
+  freq::MarginsRequest rq = o.rq;
+  rq.controllers = o.controllers;
+  rq.jobs = o.jobs;
+  rq.loop_sweep = !o.no_loop;
+  for (const std::string& c : o.controllers) {
+    bool found = false;
+    for (const ControllerSpec& s : sc.controllers) found = found || s.name == c;
+    if (!found) bad_flag("--controller", "no controller \"" + c + "\" in " + o.scenario);
+  }
+  const double T = std::max(1.0, std::round(sc.simulation.control_period_s / sc.simulation.dt_s)) * sc.simulation.dt_s;
+  const double nyq = 0.5 / T;
+  const double to = o.loop_to_hz > 0.0 ? o.loop_to_hz : 0.9 * nyq;
+  if (rq.loop_sweep) {
+    if (!(o.loop_from_hz > 0.0 && o.loop_from_hz < nyq))
+      bad_flag("--loop-from-hz", "expected in (0, " + general(nyq, 6) + ") Hz (got " + general(o.loop_from_hz, 6) + ")");
+    if (!(to > o.loop_from_hz && to < nyq))
+      bad_flag("--loop-to-hz", "expected in (--loop-from-hz, " + general(nyq, 6) + ") Hz, below half the control rate (got " +
+                                   general(to, 6) + ")");
+    if (o.loop_points < 2 || o.loop_points > 1000)
+      bad_flag("--loop-points", "expected 2..1000 (got " + std::to_string(o.loop_points) + ")");
+    if (!(rq.injection_V != 0.0) || !std::isfinite(rq.injection_V))
+      bad_flag("--injection-V", "expected a finite non-zero voltage (got " + general(rq.injection_V, 6) + ")");
+    rq.loop_frequencies_hz = freq::log_spaced(o.loop_from_hz, to, o.loop_points);
+  }
+  const auto check = [](bool ok, const char* flag, const std::string& what, double v) {
+    if (!ok) bad_flag(flag, "expected " + what + " (got " + general(v, 6) + ")");
+  };
+  check(rq.probe.step_rad != 0.0 && std::isfinite(rq.probe.step_rad), "--probe-step-rad", "a finite non-zero angle",
+        rq.probe.step_rad);
+  check(rq.probe.duration_s >= 30.0 * T && std::isfinite(rq.probe.duration_s), "--probe-duration-s",
+        "at least 30 control periods", rq.probe.duration_s);
+  check(rq.probe.sustain_ratio > 0.0 && rq.probe.sustain_ratio <= 1.0, "--sustain-ratio", "a ratio in (0, 1]",
+        rq.probe.sustain_ratio);
+  check(rq.probe.floor_fraction >= 0.0 && std::isfinite(rq.probe.floor_fraction), "--floor-fraction", ">= 0",
+        rq.probe.floor_fraction);
+  check(rq.max_gain_factor > 1.0 && std::isfinite(rq.max_gain_factor), "--max-gain", "> 1", rq.max_gain_factor);
+  check(rq.gain_tolerance > 0.0 && rq.gain_tolerance < 1.0, "--gain-tolerance", "in (0, 1)", rq.gain_tolerance);
+  check(rq.max_delay_s >= sc.simulation.dt_s && rq.max_delay_s / sc.simulation.dt_s <= 1e8, "--max-delay-s",
+        "between dt_s and 1e8 dt_s", rq.max_delay_s);
+  check(rq.coherence_threshold >= 0.0 && rq.coherence_threshold <= 1.0, "--coherence-threshold", "in [0, 1]",
+        rq.coherence_threshold);
+  try {
+    freq::validate(sc, rq);
+  } catch (const std::invalid_argument& e) {
+    bad_flag("margins", e.what());
+  }
+  if (!o.out.empty()) {
+    preflight_output(o.out);
+    if (!o.no_figures && rq.loop_sweep && !have_gnuplot())
+      throw OutputError(o.out + ": the loop figure needs gnuplot, which is not on the PATH (or --no-figures); "
+                                "nothing was written");
+  }
+  const std::vector<freq::ControllerMargins> rs = freq::margins(sc, rq);
+  if (!o.out.empty()) freq::write_margins_outputs(o.out, sc, rq, rs, !o.no_figures);
+  if (o.format == "json") {
+    std::printf("%s\n", freq::margins_json(sc, rq, rs).dump(2).c_str());
+  } else {
+    std::printf("%s", freq::margins_table(sc, rq, rs).c_str());
+    if (!o.out.empty()) std::printf("\nwrote %s/margins.json, <controller>.loop.csv, bode_loop.{png,svg}\n", o.out.c_str());
+  }
+  std::fflush(stdout);
+  for (const freq::ControllerMargins& m : rs)
+    if (m.gain.status == freq::SearchStatus::kUnstableNominal) {
+      print_error(m.controller + ": the loop is not stable as given (probe: " + freq::name(m.gain.verdict) + ")");
+      return kExitDiverged;
+    }
+  return kExitOk;
+}
+
+}  // namespace
+
+static Command add_margins_command(CLI::App& root) {
+  auto o = std::make_shared<MarginsOptions>();
+  CLI::App* app = root.add_subcommand(
+      "margins", "gain and delay margins of every controller, bisected with the simulator, and the loop's GM/PM");
+  app->add_option("SCENARIO", o->scenario, "scenario file (TOML)")->required()->type_name("FILE");
+  app->add_option("-o,--out", o->out, "also write DIR/margins.json, <controller>.loop.csv and bode_loop.{png,svg}")
+      ->type_name("DIR");
+  app->add_option("--format", o->format, "table or json (margins.json on stdout)")
+      ->check(CLI::IsMember({"table", "json"}))
+      ->capture_default_str();
+  app->add_option("--controller", o->controllers, "only this controller (repeatable; default all)")->type_name("NAME");
+  app->add_option("--probe-step-rad", o->rq.probe.step_rad, "reference step of each probe run [rad]")->capture_default_str();
+  app->add_option("--probe-duration-s", o->rq.probe.duration_s,
+                  "probe run length; its middle and last thirds are compared [s]")
+      ->capture_default_str();
+  app->add_option("--sustain-ratio", o->rq.probe.sustain_ratio,
+                  "RMS(last third) >= this x RMS(middle third) means not decaying (limit cycle or growth)")
+      ->capture_default_str();
+  app->add_option("--floor-fraction", o->rq.probe.floor_fraction,
+                  "an RMS below this fraction of the step counts as at rest (chattering, quantisation)")
+      ->capture_default_str();
+  app->add_option("--max-gain", o->rq.max_gain_factor, "largest factor on b tried")->capture_default_str();
+  app->add_option("--gain-tolerance", o->rq.gain_tolerance, "bisect the gain factor to this relative width")
+      ->capture_default_str();
+  app->add_option("--max-delay-s", o->rq.max_delay_s, "largest added delay tried [s] (resolution: dt_s)")
+      ->capture_default_str();
+  app->add_flag("--no-loop", o->no_loop, "skip the broken-loop stepped sine (classical GM/PM)");
+  app->add_option("--loop-from-hz", o->loop_from_hz, "broken-loop sweep: lowest frequency [Hz]")->capture_default_str();
+  app->add_option("--loop-to-hz", o->loop_to_hz, "broken-loop sweep: highest frequency [Hz] (default 0.45 x control rate)");
+  app->add_option("--loop-points", o->loop_points, "broken-loop sweep: log-spaced points")->capture_default_str();
+  app->add_option("--injection-V", o->rq.injection_V,
+                  "amplitude injected at the plant input [V]; it must dominate a switching law's chattering")
+      ->capture_default_str();
+  app->add_option("--coherence-threshold", o->rq.coherence_threshold,
+                  "a crossover's margin is given only where the loop's coherence is at least this")
+      ->capture_default_str();
+  app->add_flag("--no-figures", o->no_figures, "skip bode_loop (no gnuplot needed)");
+  add_set_option(*app, o->sets);
+  add_jobs_option(*app, o->jobs);
+  app->footer(
+      "Gain margin: the factor on the true plant gain b at which a probe run (a small reference step) diverges\n"
+      "or stops decaying (limit cycle), bisected. Delay margin: the added command delay (multiples of dt_s)\n"
+      "at which it does. GM/PM: from L = -u_c/u_p measured by injecting a sine at the plant input, where the\n"
+      "loop is linear enough. docs/freq.md has the definitions.\n"
+      "Examples:\n"
+      "  eostab margins scenarios/freq-paper.toml\n"
+      "  eostab margins scenarios/freq-paper.toml --controller pid --format json\n"
+      "  eostab margins scenarios/freq-paper.toml --out results/margins --jobs 2\n"
+      "Exit status: 0 ok, 2 bad input (nothing written), 3 a controller is not stable as given.");
+  return {app, [o] { return margins_command(*o); }};
+}
+
+const CommandRegistration kRegistration{91, add_margins_command};
+
+}  // namespace eostab::cli

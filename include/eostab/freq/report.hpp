@@ -1,0 +1,54 @@
+// eostab: the outputs of the frequency-domain engines (eostab freq, margins,
+// jitter): CSV, JSON and gnuplot figures, written atomically file by file
+// (eostab/io/output.hpp). The commands call these; Python and the page can
+// call the JSON builders directly.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "eostab/freq/jitter.hpp"
+#include "eostab/freq/margins.hpp"
+#include "eostab/freq/stepped_sine.hpp"
+
+namespace eostab::freq {
+
+/// The header of every frequency-response CSV.
+inline constexpr const char* kFrfCsvHeader = "frequency_hz,gain_db,phase_deg,coherence,thd";
+
+/// CSV of a response (kFrfCsvHeader, one row per requested frequency, the
+/// measured frequency in the first column); a diverged point is a marked row:
+/// its four values are "nan" (frf.json says why).
+[[nodiscard]] std::string frf_csv(const std::vector<FrequencyPoint>& points);
+/// "<controller>.frf.csv", or "<controller>.a<amplitude>.frf.csv" when `several` amplitudes.
+[[nodiscard]] std::string frf_file_name(const std::string& controller, double amplitude, bool several);
+/// The JSON of a stepped-sine run: settings, per controller and amplitude the
+/// points (with status and message) and the derived figures.
+[[nodiscard]] nlohmann::json frf_json(const Scenario& sc, const SteppedSineRequest& request,
+                                      const std::vector<FrequencyResponse>& responses);
+/// DIR/<controller>[.a<amplitude>].frf.csv, DIR/frf.json and the Bode figure
+/// DIR/bode_<input>_<output>.{png,svg} (all controllers and amplitudes overlaid).
+void write_frf_outputs(const std::string& dir, const Scenario& sc, const SteppedSineRequest& request,
+                       const std::vector<FrequencyResponse>& responses, bool figures = true);
+
+[[nodiscard]] nlohmann::json margins_json(const Scenario& sc, const MarginsRequest& request,
+                                          const std::vector<ControllerMargins>& results);
+/// The aligned text table of `eostab margins`.
+[[nodiscard]] std::string margins_table(const Scenario& sc, const MarginsRequest& request,
+                                        const std::vector<ControllerMargins>& results);
+/// DIR/margins.json, DIR/<controller>.loop.csv (kFrfCsvHeader, the measured
+/// L = -u_c/u_p) and DIR/bode_loop.{png,svg}.
+void write_margins_outputs(const std::string& dir, const Scenario& sc, const MarginsRequest& request,
+                           const std::vector<ControllerMargins>& results, bool figures = true);
+
+[[nodiscard]] nlohmann::json jitter_json(const Scenario& sc, const JitterReport& report);
+[[nodiscard]] std::string jitter_table(const Scenario& sc, const JitterReport& report);
+/// DIR/jitter.json, DIR/<controller>.los_psd.csv
+/// (frequency_hz,psd_urad2_per_hz,cumulative_rms_urad), DIR/base_psd.csv
+/// (frequency_hz,profile_psd_rad2_s2_per_hz,synthesized_psd_rad2_s2_per_hz)
+/// for a PSD profile, and the figures los_psd, los_cumulative_rms, base_psd.
+void write_jitter_outputs(const std::string& dir, const Scenario& sc, const JitterReport& report, bool figures = true);
+
+}  // namespace eostab::freq
