@@ -36,7 +36,9 @@ std::vector<OctaveBand> octave_bands(const PsdProfile& profile, const signal::Sp
     }
   const double df = s.frequency_hz[1] - s.frequency_hz[0];
   const double last = std::min(profile.highest_nonzero_hz(), s.frequency_hz.back());
-  for (double lo = std::max(first, 2.0 * df); lo < last; lo *= 2.0) {
+  // Below 8 bins the estimate is biased low: each segment's mean is removed and
+  // the Hann window's main lobe (±2 bins) reaches the emptied bins near 0 Hz.
+  for (double lo = std::max(first, 8.0 * df); lo < last; lo *= 2.0) {
     const double hi = std::min(2.0 * lo, last);
     OctaveBand b;
     b.f_lo_hz = lo;

@@ -262,7 +262,8 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
   };
   const auto gain = [](const FrequencyPoint& p) { return p.gain_db; };
   const auto phase = [](const FrequencyPoint& p) { return p.phase_deg; };
-  bool any_gain_cross = false, any_phase_cross = false;
+  bool any_gain_cross = false;
+  bool rejected_upper = false;  // a phase crossover with |L| < 1 withheld for its coherence
   for (std::size_t i = 1; i < pts.size(); ++i) {
     const FrequencyPoint& a0 = pts[i - 1];
     const FrequencyPoint& b0 = pts[i];
@@ -291,10 +292,11 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
     const double lo = std::min(a0.phase_deg, b0.phase_deg), hi = std::max(a0.phase_deg, b0.phase_deg);
     const double level = -180.0 + 360.0 * std::ceil((lo + 180.0) / 360.0);
     if (level <= hi && lo < hi) {
-      any_phase_cross = true;
       const double coh = std::min(a0.coherence, b0.coherence);
       if (coh < thr) {
-        m.notes.push_back("phase crossover near " + num(cross_log(a0.frequency_hz, a0.phase_deg, b0.frequency_hz, b0.phase_deg, level)) +
+        const double fx = cross_log(a0.frequency_hz, a0.phase_deg, b0.frequency_hz, b0.phase_deg, level);
+        rejected_upper = rejected_upper || interp_log(a0.frequency_hz, a0.gain_db, b0.frequency_hz, b0.gain_db, fx) < 0.0;
+        m.notes.push_back("phase crossover near " + num(fx) +
                           " Hz: coherence " + num(coh) + " < " + num(thr) +
                           ", the loop is not linear enough there (no gain margin from it)");
         continue;
@@ -317,7 +319,7 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
   if (!pts.empty()) {
     const std::string range = num(pts.front().frequency_hz) + "-" + num(pts.back().frequency_hz) + " Hz";
     if (!any_gain_cross) m.notes.push_back("no gain crossover (|L| = 1) in " + range + ": no phase margin");
-    if (!m.gain_margin_db && (any_phase_cross || !pts.empty()))
+    if (!m.gain_margin_db && !rejected_upper)
       m.notes.push_back("no phase crossover (arg L = -180°) with |L| < 1 in " + range +
                         ": no gain margin from the loop (|L| at " + num(pts.back().frequency_hz) + " Hz: " +
                         num(pts.back().gain_db) + " dB)");

@@ -60,8 +60,9 @@ struct JitterReport {
   BaseMotionCheck base;
 };
 
-/// Octave bands [f, 2f) from the profile's first non-zero frequency (or twice
-/// the Welch resolution, if higher) to its last, the last band cut there;
+/// Octave bands [f, 2f) from the profile's first non-zero frequency (or 8
+/// Welch bins, if higher: below, the estimate is biased low) to its last, the
+/// last band cut there;
 /// bands where the profile is zero or that hold no Welch bin are skipped.
 [[nodiscard]] std::vector<OctaveBand> octave_bands(const PsdProfile& profile, const signal::Spectrum& synthesized);
 

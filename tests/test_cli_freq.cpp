@@ -1,0 +1,183 @@
+// `eostab freq`, `eostab margins`, `eostab jitter` through the real binary:
+// the outputs and their exact header, several amplitudes, marked rows for
+// diverged points (exit 3), bad input (exit 2, nothing written), and LOS
+// metrics in `eostab compare`.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_harness.hpp"
+
+using eostab::testing::lines_of;
+using eostab::testing::read_text;
+using eostab::testing::run_cli;
+using eostab::testing::snapshot;
+using eostab::testing::TempDir;
+using eostab::testing::write_text;
+
+namespace {
+const char* kPid = R"(name = "pid"
+duration_s = 1.0
+[simulation]
+dt_s = 1e-4
+control_period_s = 1e-4
+[[controller]]
+type = "pid"
+angle_kp = 20.0
+rate_kp = 12.0
+rate_ki = 120.0
+[[controller]]
+name = "soft"
+type = "pid"
+angle_kp = 5.0
+rate_kp = 4.0
+rate_ki = 20.0
+)";
+std::string scenario(const char* f) { return std::string(EOSTAB_SCENARIO_DIR) + "/" + f; }
+}  // namespace
+
+TEST(CliFreq, WritesCsvJsonAndBode) {
+  const TempDir dir;
+  write_text(dir / "pid.toml", kPid);
+  const auto r = run_cli(dir.path(), {"freq", "pid.toml", "--out", "o", "--from-hz", "0.5", "--to-hz", "40", "--points",
+                                      "5", "--settle-min-s", "1", "--jobs", "2"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> csv = lines_of(read_text(dir / "o/pid.frf.csv"));
+  ASSERT_EQ(csv.size(), 6u);
+  EXPECT_EQ(csv[0], "frequency_hz,gain_db,phase_deg,coherence,thd");
+  EXPECT_EQ(csv[1].rfind("0.5,", 0), 0u) << csv[1];
+  EXPECT_TRUE(std::filesystem::exists(dir / "o/soft.frf.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "o/bode_reference_angle.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "o/bode_reference_angle.svg"));
+  const nlohmann::json j = nlohmann::json::parse(read_text(dir / "o/frf.json"));
+  EXPECT_EQ(j["input"]["kind"], "reference");
+  EXPECT_EQ(j["output"]["unit"], "rad");
+  const nlohmann::json& pid = j["controllers"]["pid"][0];
+  EXPECT_EQ(pid["points"].size(), 5u);
+  EXPECT_TRUE(pid["derived"]["bandwidth_hz"].is_number());  // the PID rolls off below 40 Hz
+  EXPECT_NE(r.out.find("pid: bandwidth (-3 dB)"), std::string::npos) << r.out;
+}
+
+TEST(CliFreq, SeveralAmplitudesNameTheirFilesAndBaseRateGivesIsolation) {
+  const TempDir dir;
+  write_text(dir / "pid.toml", kPid);
+  const auto r = run_cli(dir.path(), {"freq", "pid.toml", "--out", "o", "--input", "base-rate", "--output", "rate",
+                                      "--frequencies-hz", "2,8", "--amplitude", "1e-3,1e-2", "--controller", "pid",
+                                      "--isolation-hz", "1,5", "--settle-min-s", "1", "--no-figures"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "o/pid.a0.001.frf.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "o/pid.a0.01.frf.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "o/soft.a0.01.frf.csv"));
+  const nlohmann::json j = nlohmann::json::parse(read_text(dir / "o/frf.json"));
+  const nlohmann::json& iso = j["controllers"]["pid"][1]["derived"]["isolation"];
+  ASSERT_EQ(iso.size(), 2u);
+  EXPECT_DOUBLE_EQ(iso[0]["frequency_hz"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(iso[1]["frequency_hz"].get<double>(), 5.0);
+  // Without friction the base does not reach the payload: rate/base-rate = 0 (-inf dB, null).
+  EXPECT_TRUE(iso[0]["isolation_db"].is_null());
+}
+
+TEST(CliFreq, DivergedPointsAreNanRowsAndExitThree) {
+  const TempDir dir;
+  write_text(dir / "pid.toml", std::string(kPid) + "");
+  const auto r = run_cli(dir.path(), {"freq", "pid.toml", "--out", "o", "--frequencies-hz", "0.5,5,40", "--amplitude",
+                                      "0.48", "--controller", "pid", "--set", "simulation.divergence_bound_rad=0.5",
+                                      "--settle-min-s", "1", "--no-figures"});
+  EXPECT_EQ(r.status, 3) << r.err;
+  const std::vector<std::string> csv = lines_of(read_text(dir / "o/pid.frf.csv"));
+  ASSERT_EQ(csv.size(), 4u);
+  EXPECT_EQ(csv[2], "5,nan,nan,nan,nan");
+  EXPECT_EQ(csv[3].find("nan"), std::string::npos);  // the sweep went on
+  EXPECT_NE(r.err.find("eostab: pid at 5 Hz: controller pid diverged at t ="), std::string::npos) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(read_text(dir / "o/frf.json"));
+  EXPECT_EQ(j["controllers"]["pid"][0]["points"][1]["status"], "diverged");
+  EXPECT_EQ(j["controllers"]["pid"][0]["diverged_points"], 1);
+}
+
+TEST(CliFreq, BadInputExitsTwoAndWritesNothing) {
+  const TempDir dir;
+  write_text(dir / "pid.toml", kPid);
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const Case cases[] = {
+      {{"--to-hz", "6000"}, "eostab: --to-hz: expected a frequency in (0, 5000) Hz, below the Nyquist rate of the "
+                            "scenario's control rate (got 6000)\n"},
+      {{"--from-hz", "0"}, "eostab: --from-hz: expected a frequency in (0, 5000) Hz"},
+      {{"--frequencies-hz", "5,2"}, "eostab: --frequencies-hz: expected increasing frequencies (got 2 after 5)\n"},
+      {{"--amplitude", "0"}, "eostab: --amplitude: expected finite non-zero amplitudes [rad] (got 0)\n"},
+      {{"--amplitude", "x"}, "eostab: Could not convert: --amplitude = x"},
+      {{"--input", "torque"}, "eostab: --input: expected reference, base-rate, disturbance or plant-input (got \"torque\")\n"},
+      {{"--output", "loop"}, "eostab: --output: loop (L = -u_c/u_p) needs --input plant-input (got --input reference)\n"},
+      {{"--controller", "nope"}, "eostab: --controller: no controller \"nope\" in pid.toml\n"},
+      {{"--points", "0"}, "eostab: --points: expected 1..1000 (got 0)\n"},
+  };
+  const auto before = snapshot(dir.path());
+  for (const Case& c : cases) {
+    std::vector<std::string> args{"freq", "pid.toml", "--out", "o"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const auto r = run_cli(dir.path(), args);
+    EXPECT_EQ(r.status, 2) << c.args[0] << ": " << r.err;
+    EXPECT_EQ(r.err.rfind(c.message, 0), 0u) << r.err;
+    EXPECT_EQ(snapshot(dir.path()), before) << c.args[0];
+  }
+}
+
+TEST(CliMargins, JsonHasEveryMarginAndTheirDefinitions) {
+  const TempDir dir;
+  write_text(dir / "pid.toml", kPid);
+  const auto r = run_cli(dir.path(), {"margins", "pid.toml", "--controller", "pid", "--format", "json", "--loop-points",
+                                      "12", "--loop-from-hz", "1", "--probe-duration-s", "3", "--jobs", "2"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json& c = j["controllers"]["pid"];
+  EXPECT_EQ(c["gain_margin"]["status"], "found");
+  EXPECT_GT(c["gain_margin"]["factor"].get<double>(), 1.0);
+  EXPECT_EQ(c["delay_margin"]["status"], "found");
+  EXPECT_DOUBLE_EQ(c["delay_margin"]["resolution_s"].get<double>(), 1e-4);
+  EXPECT_TRUE(c["classical"]["phase_margin_deg"].is_number());
+  EXPECT_FALSE(j["controllers"].contains("soft"));
+  EXPECT_NE(j["probe"]["definition"].get<std::string>().find("sustain_ratio"), std::string::npos);
+  const auto bad = run_cli(dir.path(), {"margins", "pid.toml", "--sustain-ratio", "1.5"});
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.err, "eostab: --sustain-ratio: expected a ratio in (0, 1] (got 1.5)\n");
+}
+
+TEST(CliJitter, TableJsonAndFiguresAndCompareColumns) {
+  const TempDir dir;
+  const std::vector<std::string> sets{"--set", "duration_s=4", "--set", "metrics.los_window_s=3", "--set",
+                                      "metrics.transient_s=1"};
+  std::vector<std::string> args{"jitter", scenario("jitter.toml"), "--out", "j", "--controller", "pid", "--jobs", "2"};
+  args.insert(args.end(), sets.begin(), sets.end());
+  const auto r = run_cli(dir.path(), args);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("LOS jitter over the last 3 s"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(read_text(dir / "j/jitter.json"));
+  EXPECT_GT(j["controllers"]["pid"]["los_rms_urad"].get<double>(), 0.0);
+  EXPECT_TRUE(j["base_motion"]["octave_bands"].is_array());
+  EXPECT_EQ(lines_of(read_text(dir / "j/pid.los_psd.csv"))[0], "frequency_hz,psd_urad2_per_hz,cumulative_rms_urad");
+  EXPECT_EQ(lines_of(read_text(dir / "j/base_psd.csv"))[0],
+            "frequency_hz,profile_psd_rad2_s2_per_hz,synthesized_psd_rad2_s2_per_hz");
+  for (const char* f : {"los_psd.png", "los_cumulative_rms.svg", "base_psd.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "j" / f)) << f;
+  // The same jitter in `compare`: JSON keys and table columns.
+  std::vector<std::string> cmp{"compare", scenario("jitter.toml"), "--format", "json"};
+  cmp.insert(cmp.end(), sets.begin(), sets.end());
+  const auto c = run_cli(dir.path(), cmp);
+  ASSERT_EQ(c.status, 0) << c.err;
+  const nlohmann::json m = nlohmann::json::parse(c.out)["controllers"]["pid"];
+  EXPECT_DOUBLE_EQ(m["los_rms_urad"].get<double>(), j["controllers"]["pid"]["los_rms_urad"].get<double>());
+  cmp[3] = "table";
+  EXPECT_NE(run_cli(dir.path(), cmp).out.find("LOS RMS [urad]"), std::string::npos);
+}
+
+TEST(CliJitter, BadPsdProfileIsALocatedError) {
+  const TempDir dir;
+  write_text(dir / "p.csv", "frequency_hz,psd_rad2_s2_per_hz\n1,1e-6\n5,-2e-6\n");
+  write_text(dir / "s.toml", std::string(kPid) + "[base_motion]\nprofile = \"psd\"\nfile = \"p.csv\"\n");
+  const auto r = run_cli(dir.path(), {"jitter", "s.toml"});
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("base_motion.file: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("p.csv:3: the PSD must be >= 0 (got -2e-06)"), std::string::npos) << r.err;
+}
