@@ -3,12 +3,16 @@
 // integral), the LOS jitter metrics and the jitter engine.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
 
 #include "eostab/analysis/run.hpp"
+#include "eostab/analysis/sweep.hpp"
 #include "eostab/freq/jitter.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/signal/spectrum.hpp"
@@ -206,4 +210,24 @@ TEST(Jitter, EngineAgreesWithTheMetricsAndItsOwnPsd) {
   bad.window_s = 1.0;
   bad.segment = 100;  // not a power of two
   EXPECT_THROW((void)freq::analyze_jitter(sc, bad), std::invalid_argument);
+}
+
+TEST(Jitter, SweepsReportTheLosMetricsLikeAnyOther) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("eostab-los-sweep-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  {
+    std::ofstream out(dir / "sweep.toml");
+    out << "[sweep]\nname = \"los\"\nscenario = \"" << EOSTAB_SCENARIO_DIR << "/jitter.toml\"\nruns = 2\nseed = 5\n"
+        << "envelope_points = 0\nset = [\"duration_s = 3\", \"metrics.transient_s = 1\", \"metrics.los_window_s = 2\"]\n"
+        << "[[vary]]\nkey = \"friction.coulomb_Nm\"\nrelative = 0.5\n";
+  }
+  const sweep::SweepSpec spec = sweep::load_sweep_file((dir / "sweep.toml").string());
+  const nlohmann::json rec = sweep::run_record(spec, 0);
+  fs::remove_all(dir);
+  ASSERT_TRUE(rec.contains("controllers")) << rec.dump();
+  for (const char* c : {"i-nftsmc", "nftsmc-fixed", "smc", "pid"}) {
+    EXPECT_TRUE(rec["controllers"][c]["los_rms_urad"].is_number()) << c;
+    EXPECT_TRUE(rec["controllers"][c]["los_peak_urad"].is_number()) << c;
+  }
 }
