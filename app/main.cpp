@@ -28,6 +28,9 @@ int main(int argc, char** argv) {
       "  eostab paper                # the paper's experiments -> paper-results/\n"
       "  eostab sweep scenarios/robustness.toml --jobs 2   # Monte Carlo robustness sweep\n"
       "  eostab metrics recorded.csv  # metrics of a recorded (or simulated) trace\n"
+      "  eostab freq scenarios/freq-paper.toml --out results/bode   # Bode (stepped sine)\n"
+      "  eostab margins scenarios/freq-paper.toml   # gain, delay and phase margins\n"
+      "  eostab jitter scenarios/jitter.toml        # line-of-sight jitter under base vibration\n"
       "\n"
       "Exit status: 0 ok, 2 bad input (nothing is written), 3 a simulation diverged.\n"
       "Run `eostab COMMAND --help` for a command's options.");

@@ -242,13 +242,23 @@ FrequencyPoint measure_frequency(const Scenario& base, const ControllerSpec& con
     p.output = out.first;
     p.coherence = out.coherence;
     p.thd = out.thd;
+    const std::complex<double> u1 = probe.input().first_half(), u2 = probe.input().second_half();
+    if (std::abs(p.input) == 0.0 || std::abs(u1) == 0.0 || std::abs(u2) == 0.0) {
+      // Nothing of the input reached the measurement (not possible for the
+      // analytic inputs; a loop that cancels its own injection exactly).
+      p.status = PointStatus::kDiverged;
+      p.message = "the input has no component at the excitation frequency";
+      p.gain_db = p.phase_deg = std::numeric_limits<double>::quiet_NaN();
+      return p;
+    }
     const std::complex<double> h = p.ratio();
-    p.gain_db = 20.0 * std::log10(std::abs(h));
+    // An output with no component at f (a loop that isolates perfectly): -inf dB, not log10(0).
+    p.gain_db = std::abs(h) > 0.0 ? 20.0 * std::log10(std::abs(h)) : -std::numeric_limits<double>::infinity();
     p.phase_deg = std::arg(h) * 180.0 / std::numbers::pi;
-    const std::complex<double> h1 = probe.output().first_half() / probe.input().first_half();
-    const std::complex<double> h2 = probe.output().second_half() / probe.input().second_half();
-    p.settle_change = std::abs(h2 - h1) / std::max(std::abs(h2), std::numeric_limits<double>::min());
-    if (!std::isfinite(p.settle_change)) p.settle_change = std::numeric_limits<double>::infinity();
+    const std::complex<double> h1 = probe.output().first_half() / u1;
+    const std::complex<double> h2 = probe.output().second_half() / u2;
+    const double d = std::abs(h2 - h1);
+    p.settle_change = d == 0.0 ? 0.0 : (std::abs(h2) > 0.0 ? d / std::abs(h2) : std::numeric_limits<double>::infinity());
     if (p.settle_change <= st.settle_tolerance) {
       p.status = PointStatus::kOk;
       p.message.clear();
