@@ -39,7 +39,9 @@ struct FreqOptions {
   unsigned jobs{0};
 };
 
-[[noreturn]] void bad_flag(const std::string& flag, const std::string& msg) { throw ScenarioError(flag, 0, 0, "", msg); }
+[[noreturn]] void bad_flag(const std::string& flag, const std::string& msg) {
+  throw ScenarioError(flag, 0, 0, "", msg);
+}
 
 double nyquist_of(const Scenario& sc) {
   const double T = std::max(1.0, std::round(sc.simulation.control_period_s / sc.simulation.dt_s)) * sc.simulation.dt_s;
@@ -77,7 +79,8 @@ int freq_command(const FreqOptions& o) {
     check_band("--to-hz", o.to_hz, nyq);
     if (!(o.to_hz > o.from_hz) && o.points > 1)
       bad_flag("--to-hz", "expected above --from-hz = " + general(o.from_hz, 6) + " (got " + general(o.to_hz, 6) + ")");
-    if (o.points < 1 || o.points > 1000) bad_flag("--points", "expected 1..1000 (got " + std::to_string(o.points) + ")");
+    if (o.points < 1 || o.points > 1000)
+      bad_flag("--points", "expected 1..1000 (got " + std::to_string(o.points) + ")");
     rq.frequencies_hz = freq::log_spaced(o.from_hz, o.to_hz, o.points);
   }
   if (o.amplitudes.empty() || o.amplitudes.size() > 16) bad_flag("--amplitude", "expected 1 to 16 amplitudes");
@@ -105,8 +108,9 @@ int freq_command(const FreqOptions& o) {
   }
   preflight_output(o.out);
   if (!o.no_figures && !have_gnuplot())
-    throw OutputError(o.out + ": the Bode figure needs gnuplot, which is not on the PATH (apt-get install gnuplot-nox, "
-                              "or --no-figures); nothing was written");
+    throw OutputError(o.out +
+                      ": the Bode figure needs gnuplot, which is not on the PATH (apt-get install gnuplot-nox, "
+                      "or --no-figures); nothing was written");
   const std::vector<freq::FrequencyResponse> rs = freq::stepped_sine(sc, rq);
   freq::write_frf_outputs(o.out, sc, rq, rs, !o.no_figures);
   const bool several = rq.amplitudes.size() > 1;
@@ -124,18 +128,22 @@ int freq_command(const FreqOptions& o) {
     }
     diverged += bad;
     if (d.bandwidth_hz) line += " bandwidth (-3 dB) " + general(*d.bandwidth_hz, 4) + " Hz,";
-    else if (rq.input == freq::Input::kReference && rq.output == freq::Output::kAngle) line += " bandwidth beyond the sweep,";
-    if (d.peak_sensitivity) line += " peak |S| " + general(*d.peak_sensitivity, 4) + " (" + general(*d.peak_sensitivity_db, 4) +
-                                    " dB) at " + general(*d.peak_sensitivity_hz, 4) + " Hz,";
-    else if (d.peak_gain_db) line += " peak gain " + general(*d.peak_gain_db, 4) + " dB at " + general(*d.peak_gain_hz, 4) + " Hz,";
+    else if (rq.input == freq::Input::kReference && rq.output == freq::Output::kAngle)
+      line += " bandwidth beyond the sweep,";
+    if (d.peak_sensitivity)
+      line += " peak |S| " + general(*d.peak_sensitivity, 4) + " (" + general(*d.peak_sensitivity_db, 4) + " dB) at " +
+              general(*d.peak_sensitivity_hz, 4) + " Hz,";
+    else if (d.peak_gain_db)
+      line += " peak gain " + general(*d.peak_gain_db, 4) + " dB at " + general(*d.peak_gain_hz, 4) + " Hz,";
     for (const auto& iso : d.isolation)
       line += " isolation@" + general(iso.frequency_hz, 4) + "Hz " +
               (iso.isolation_db ? general(*iso.isolation_db, 4) + " dB" : std::string("-")) + ",";
     if (bad > 0) line += " " + std::to_string(bad) + " DIVERGED points (nan rows),";
     if (unsettled > 0) line += " " + std::to_string(unsettled) + " unsettled,";
     line.pop_back();
-    std::printf("%s -> %s\n", line.c_str(),
-                (std::filesystem::path(o.out) / freq::frf_file_name(r.controller, r.amplitude, several)).string().c_str());
+    std::printf(
+        "%s -> %s\n", line.c_str(),
+        (std::filesystem::path(o.out) / freq::frf_file_name(r.controller, r.amplitude, several)).string().c_str());
     if (o.table) {
       std::printf("  %12s  %10s  %10s  %9s  %9s  %s\n", "f [Hz]", "gain [dB]", "phase [deg]", "coherence", "THD",
                   "status");
@@ -147,9 +155,11 @@ int freq_command(const FreqOptions& o) {
       if (p.status == freq::PointStatus::kDiverged)
         print_error(r.controller + " at " + general(p.frequency_hz, 6) + " Hz: " + p.message);
   }
-  std::printf("wrote %s/frf.json%s\n", o.out.c_str(),
-              o.no_figures ? ""
-                           : (", " + o.out + "/bode_" + freq::name(rq.input) + "_" + freq::name(rq.output) + ".{png,svg}").c_str());
+  std::printf(
+      "wrote %s/frf.json%s\n", o.out.c_str(),
+      o.no_figures
+          ? ""
+          : (", " + o.out + "/bode_" + freq::name(rq.input) + "_" + freq::name(rq.output) + ".{png,svg}").c_str());
   std::fflush(stdout);
   return diverged > 0 ? kExitDiverged : kExitOk;
 }
@@ -166,9 +176,10 @@ static Command add_freq_command(CLI::App& root) {
                   "what is excited: reference [rad], base-rate [rad/s, through the bearing friction], disturbance "
                   "[rad/s^2 added to x2'], plant-input [V added to the command at the plant input]")
       ->capture_default_str();
-  app->add_option("--output", o->output,
-                  "what is measured: angle (theta), error (theta - theta_d), rate (omega), command (the controller's u), "
-                  "loop (-u_c, with --input plant-input: L = -u_c/u_p)")
+  app->add_option(
+         "--output", o->output,
+         "what is measured: angle (theta), error (theta - theta_d), rate (omega), command (the controller's u), "
+         "loop (-u_c, with --input plant-input: L = -u_c/u_p)")
       ->capture_default_str();
   app->add_option("--from-hz", o->from_hz, "lowest frequency [Hz]")->capture_default_str();
   app->add_option("--to-hz", o->to_hz, "highest frequency [Hz], below half the control rate")->capture_default_str();
@@ -188,12 +199,16 @@ static Command add_freq_command(CLI::App& root) {
       ->type_name("F1,F2,...")
       ->capture_default_str();
   app->add_option("--controller", o->controllers, "only this controller (repeatable; default all)")->type_name("NAME");
-  app->add_option("--settle-min-s", o->settings.settle_min_s, "settling time before measuring: at least this long [s] ...")
+  app->add_option("--settle-min-s", o->settings.settle_min_s,
+                  "settling time before measuring: at least this long [s] ...")
       ->capture_default_str();
-  app->add_option("--settle-periods", o->settings.settle_periods, "... and at least this many periods")->capture_default_str();
-  app->add_option("--measure-periods", o->settings.measure_periods, "measured periods, at least (rounded up to even) ...")
+  app->add_option("--settle-periods", o->settings.settle_periods, "... and at least this many periods")
       ->capture_default_str();
-  app->add_option("--measure-min-s", o->settings.measure_min_s, "... covering at least this long [s]")->capture_default_str();
+  app->add_option("--measure-periods", o->settings.measure_periods,
+                  "measured periods, at least (rounded up to even) ...")
+      ->capture_default_str();
+  app->add_option("--measure-min-s", o->settings.measure_min_s, "... covering at least this long [s]")
+      ->capture_default_str();
   app->add_option("--settle-tolerance", o->settings.settle_tolerance,
                   "settled when the estimates of the window's two halves differ by less than this (relative) ...")
       ->capture_default_str();
@@ -219,7 +234,8 @@ static Command add_freq_command(CLI::App& root) {
       "  eostab freq scenarios/freq-paper.toml --out results/bode\n"
       "  eostab freq scenarios/freq-paper.toml --input reference --output error --out results/sens\n"
       "  eostab freq scenarios/freq-paper.toml --input base-rate --output rate --out results/iso\n"
-      "  eostab freq scenarios/freq-paper.toml --controller i-nftsmc --output command --amplitude 1e-3,1e-2,1e-1 --out r\n"
+      "  eostab freq scenarios/freq-paper.toml --controller i-nftsmc --output command --amplitude 1e-3,1e-2,1e-1 --out "
+      "r\n"
       "Exit status: 0 ok, 2 bad input (nothing written), 3 some points diverged (marked rows written).");
   return {app, [o] { return freq_command(*o); }};
 }

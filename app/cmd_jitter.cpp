@@ -38,19 +38,21 @@ int jitter_command(const JitterOptions& o) {
     if (!found) throw ScenarioError("--controller", 0, 0, "", "no controller \"" + c + "\" in " + o.scenario);
   }
   if (st.window_s < 0.0 || st.window_s > sc.duration_s)
-    throw ScenarioError("--window-s", 0, 0, "", "expected in (0, duration_s = " + general(sc.duration_s, 6) + "] s (got " +
-                                                    general(st.window_s, 6) + ")");
+    throw ScenarioError(
+        "--window-s", 0, 0, "",
+        "expected in (0, duration_s = " + general(sc.duration_s, 6) + "] s (got " + general(st.window_s, 6) + ")");
   if (!o.out.empty()) {
     preflight_output(o.out);
     if (!o.no_figures && !have_gnuplot())
-      throw OutputError(o.out + ": the figures need gnuplot, which is not on the PATH (or --no-figures); nothing was written");
+      throw OutputError(o.out +
+                        ": the figures need gnuplot, which is not on the PATH (or --no-figures); nothing was written");
   }
   freq::JitterReport rep;
   try {
     rep = freq::analyze_jitter(sc, st);
   } catch (const std::invalid_argument& e) {
-    throw ScenarioError(std::string("--") + (std::string(e.what()).rfind("segment", 0) == 0 ? "segment" : "window-s"), 0,
-                        0, "", e.what());
+    throw ScenarioError(std::string("--") + (std::string(e.what()).rfind("segment", 0) == 0 ? "segment" : "window-s"),
+                        0, 0, "", e.what());
   }
   if (!o.out.empty()) freq::write_jitter_outputs(o.out, sc, rep, !o.no_figures);
   if (o.format == "json") {
@@ -76,7 +78,8 @@ int jitter_command(const JitterOptions& o) {
 static Command add_jitter_command(CLI::App& root) {
   auto o = std::make_shared<JitterOptions>();
   CLI::App* app = root.add_subcommand(
-      "jitter", "line-of-sight jitter of every controller under the scenario's base motion: RMS, peak, PSD, cumulative RMS");
+      "jitter",
+      "line-of-sight jitter of every controller under the scenario's base motion: RMS, peak, PSD, cumulative RMS");
   app->add_option("SCENARIO", o->scenario, "scenario file (TOML), e.g. with [base_motion] profile = \"psd\"")
       ->required()
       ->type_name("FILE");
@@ -89,7 +92,8 @@ static Command add_jitter_command(CLI::App& root) {
       ->capture_default_str();
   app->add_option("--window-s", o->settings.window_s,
                   "window at the end of the run [s] (default [metrics] los_window_s, else duration_s - transient_s)");
-  app->add_option("--segment", o->settings.segment, "Welch segment length in trace samples (a power of two; default ~n/4)");
+  app->add_option("--segment", o->settings.segment,
+                  "Welch segment length in trace samples (a power of two; default ~n/4)");
   app->add_option("--controller", o->settings.controllers, "only this controller (repeatable; default all)")
       ->type_name("NAME");
   app->add_flag("--no-figures", o->no_figures, "skip the figures (no gnuplot needed)");

@@ -34,7 +34,9 @@ struct MarginsOptions {
   unsigned jobs{0};
 };
 
-[[noreturn]] void bad_flag(const std::string& flag, const std::string& msg) { throw ScenarioError(flag, 0, 0, "", msg); }
+[[noreturn]] void bad_flag(const std::string& flag, const std::string& msg) {
+  throw ScenarioError(flag, 0, 0, "", msg);
+}
 
 int margins_command(const MarginsOptions& o) {
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
@@ -52,10 +54,11 @@ int margins_command(const MarginsOptions& o) {
   const double to = o.loop_to_hz > 0.0 ? o.loop_to_hz : 0.9 * nyq;
   if (rq.loop_sweep) {
     if (!(o.loop_from_hz > 0.0 && o.loop_from_hz < nyq))
-      bad_flag("--loop-from-hz", "expected in (0, " + general(nyq, 6) + ") Hz (got " + general(o.loop_from_hz, 6) + ")");
+      bad_flag("--loop-from-hz",
+               "expected in (0, " + general(nyq, 6) + ") Hz (got " + general(o.loop_from_hz, 6) + ")");
     if (!(to > o.loop_from_hz && to < nyq))
-      bad_flag("--loop-to-hz", "expected in (--loop-from-hz, " + general(nyq, 6) + ") Hz, below half the control rate (got " +
-                                   general(to, 6) + ")");
+      bad_flag("--loop-to-hz", "expected in (--loop-from-hz, " + general(nyq, 6) +
+                                   ") Hz, below half the control rate (got " + general(to, 6) + ")");
     if (o.loop_points < 2 || o.loop_points > 1000)
       bad_flag("--loop-points", "expected 2..1000 (got " + std::to_string(o.loop_points) + ")");
     if (!(rq.injection_V != 0.0) || !std::isfinite(rq.injection_V))
@@ -87,8 +90,9 @@ int margins_command(const MarginsOptions& o) {
   if (!o.out.empty()) {
     preflight_output(o.out);
     if (!o.no_figures && rq.loop_sweep && !have_gnuplot())
-      throw OutputError(o.out + ": the loop figure needs gnuplot, which is not on the PATH (or --no-figures); "
-                                "nothing was written");
+      throw OutputError(o.out +
+                        ": the loop figure needs gnuplot, which is not on the PATH (or --no-figures); "
+                        "nothing was written");
   }
   const std::vector<freq::ControllerMargins> rs = freq::margins(sc, rq);
   if (!o.out.empty()) freq::write_margins_outputs(o.out, sc, rq, rs, !o.no_figures);
@@ -96,7 +100,8 @@ int margins_command(const MarginsOptions& o) {
     std::printf("%s\n", freq::margins_json(sc, rq, rs).dump(2).c_str());
   } else {
     std::printf("%s", freq::margins_table(sc, rq, rs).c_str());
-    if (!o.out.empty()) std::printf("\nwrote %s/margins.json, <controller>.loop.csv, bode_loop.{png,svg}\n", o.out.c_str());
+    if (!o.out.empty())
+      std::printf("\nwrote %s/margins.json, <controller>.loop.csv, bode_loop.{png,svg}\n", o.out.c_str());
   }
   std::fflush(stdout);
   for (const freq::ControllerMargins& m : rs)
@@ -120,7 +125,8 @@ static Command add_margins_command(CLI::App& root) {
       ->check(CLI::IsMember({"table", "json"}))
       ->capture_default_str();
   app->add_option("--controller", o->controllers, "only this controller (repeatable; default all)")->type_name("NAME");
-  app->add_option("--probe-step-rad", o->rq.probe.step_rad, "reference step of each probe run [rad]")->capture_default_str();
+  app->add_option("--probe-step-rad", o->rq.probe.step_rad, "reference step of each probe run [rad]")
+      ->capture_default_str();
   app->add_option("--probe-duration-s", o->rq.probe.duration_s,
                   "probe run length; its middle and last thirds are compared [s]")
       ->capture_default_str();
@@ -137,7 +143,8 @@ static Command add_margins_command(CLI::App& root) {
       ->capture_default_str();
   app->add_flag("--no-loop", o->no_loop, "skip the broken-loop stepped sine (classical GM/PM)");
   app->add_option("--loop-from-hz", o->loop_from_hz, "broken-loop sweep: lowest frequency [Hz]")->capture_default_str();
-  app->add_option("--loop-to-hz", o->loop_to_hz, "broken-loop sweep: highest frequency [Hz] (default 0.45 x control rate)");
+  app->add_option("--loop-to-hz", o->loop_to_hz,
+                  "broken-loop sweep: highest frequency [Hz] (default 0.45 x control rate)");
   app->add_option("--loop-points", o->loop_points, "broken-loop sweep: log-spaced points")->capture_default_str();
   app->add_option("--injection-V", o->rq.injection_V,
                   "amplitude injected at the plant input [V]; it must dominate a switching law's chattering")

@@ -102,14 +102,17 @@ TEST(CliFreq, BadInputExitsTwoAndWritesNothing) {
     std::string message;
   };
   const Case cases[] = {
-      {{"--to-hz", "6000"}, "eostab: --to-hz: expected a frequency in (0, 5000) Hz, below the Nyquist rate of the "
-                            "scenario's control rate (got 6000)\n"},
+      {{"--to-hz", "6000"},
+       "eostab: --to-hz: expected a frequency in (0, 5000) Hz, below the Nyquist rate of the "
+       "scenario's control rate (got 6000)\n"},
       {{"--from-hz", "0"}, "eostab: --from-hz: expected a frequency in (0, 5000) Hz"},
       {{"--frequencies-hz", "5,2"}, "eostab: --frequencies-hz: expected increasing frequencies (got 2 after 5)\n"},
       {{"--amplitude", "0"}, "eostab: --amplitude: expected finite non-zero amplitudes [rad] (got 0)\n"},
       {{"--amplitude", "x"}, "eostab: Could not convert: --amplitude = x"},
-      {{"--input", "torque"}, "eostab: --input: expected reference, base-rate, disturbance or plant-input (got \"torque\")\n"},
-      {{"--output", "loop"}, "eostab: --output: loop (L = -u_c/u_p) needs --input plant-input (got --input reference)\n"},
+      {{"--input", "torque"},
+       "eostab: --input: expected reference, base-rate, disturbance or plant-input (got \"torque\")\n"},
+      {{"--output", "loop"},
+       "eostab: --output: loop (L = -u_c/u_p) needs --input plant-input (got --input reference)\n"},
       {{"--controller", "nope"}, "eostab: --controller: no controller \"nope\" in pid.toml\n"},
       {{"--points", "0"}, "eostab: --points: expected 1..1000 (got 0)\n"},
   };
@@ -146,8 +149,8 @@ TEST(CliMargins, JsonHasEveryMarginAndTheirDefinitions) {
 
 TEST(CliJitter, TableJsonAndFiguresAndCompareColumns) {
   const TempDir dir;
-  const std::vector<std::string> sets{"--set", "duration_s=4", "--set", "metrics.los_window_s=3", "--set",
-                                      "metrics.transient_s=1"};
+  const std::vector<std::string> sets{"--set", "duration_s=4",         "--set", "metrics.los_window_s=3",
+                                      "--set", "metrics.transient_s=1"};
   std::vector<std::string> args{"jitter", scenario("jitter.toml"), "--out", "j", "--controller", "pid", "--jobs", "2"};
   args.insert(args.end(), sets.begin(), sets.end());
   const auto r = run_cli(dir.path(), args);

@@ -58,17 +58,22 @@ TEST(PsdProfile, ParsesRateAndAngleProfiles) {
 
 TEST(PsdProfile, BadRowsAreRefusedWithTheirLine) {
   EXPECT_NE(parse_error("frequency_hz,psd\n1,1\n2,1\n").find("p.csv:1: header must be"), std::string::npos);
-  EXPECT_NE(parse_error("frequency_hz,psd_rad2_s2_per_hz\n1,1e-6\n3,1e-6\n3,2e-6\n").find("p.csv:4: frequency_hz must increase strictly (got 3 after 3)"),
+  EXPECT_NE(parse_error("frequency_hz,psd_rad2_s2_per_hz\n1,1e-6\n3,1e-6\n3,2e-6\n")
+                .find("p.csv:4: frequency_hz must increase strictly (got 3 after 3)"),
             std::string::npos);
-  EXPECT_NE(parse_error("frequency_hz,psd_rad2_s2_per_hz\n1,1e-6\n2,-1e-6\n").find("p.csv:3: the PSD must be >= 0 (got -1e-06)"),
+  EXPECT_NE(parse_error("frequency_hz,psd_rad2_s2_per_hz\n1,1e-6\n2,-1e-6\n")
+                .find("p.csv:3: the PSD must be >= 0 (got -1e-06)"),
             std::string::npos);
-  EXPECT_NE(parse_error("frequency_hz,psd_rad2_s2_per_hz\n-1,1e-6\n2,1e-6\n").find("p.csv:2: frequency_hz must be >= 0"),
+  EXPECT_NE(
+      parse_error("frequency_hz,psd_rad2_s2_per_hz\n-1,1e-6\n2,1e-6\n").find("p.csv:2: frequency_hz must be >= 0"),
+      std::string::npos);
+  EXPECT_NE(parse_error("frequency_hz,psd_rad2_s2_per_hz\n1,abc\n").find("p.csv:2: expected two numbers"),
             std::string::npos);
-  EXPECT_NE(parse_error("frequency_hz,psd_rad2_s2_per_hz\n1,abc\n").find("p.csv:2: expected two numbers"), std::string::npos);
   EXPECT_NE(parse_error("frequency_hz,psd_rad2_s2_per_hz\n1,nan\n2,1\n").find("p.csv:2: expected finite numbers"),
             std::string::npos);
   EXPECT_NE(parse_error("frequency_hz,psd_rad2_s2_per_hz\n1,1e-6\n").find("at least two rows"), std::string::npos);
-  EXPECT_NE(parse_error("frequency_hz,psd_rad2_s2_per_hz\n1,0\n2,0\n").find("every PSD value is zero"), std::string::npos);
+  EXPECT_NE(parse_error("frequency_hz,psd_rad2_s2_per_hz\n1,0\n2,0\n").find("every PSD value is zero"),
+            std::string::npos);
 }
 
 TEST(PsdProfile, IntegralIsExactForTheLogLogInterpolation) {
@@ -219,7 +224,8 @@ TEST(Jitter, SweepsReportTheLosMetricsLikeAnyOther) {
   {
     std::ofstream out(dir / "sweep.toml");
     out << "[sweep]\nname = \"los\"\nscenario = \"" << EOSTAB_SCENARIO_DIR << "/jitter.toml\"\nruns = 2\nseed = 5\n"
-        << "envelope_points = 0\nset = [\"duration_s = 3\", \"metrics.transient_s = 1\", \"metrics.los_window_s = 2\"]\n"
+        << "envelope_points = 0\nset = [\"duration_s = 3\", \"metrics.transient_s = 1\", \"metrics.los_window_s = "
+           "2\"]\n"
         << "[[vary]]\nkey = \"friction.coulomb_Nm\"\nrelative = 0.5\n";
   }
   const sweep::SweepSpec spec = sweep::load_sweep_file((dir / "sweep.toml").string());

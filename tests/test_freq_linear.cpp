@@ -159,10 +159,11 @@ TEST(FreqLinear, ClosedFormMarginsAreConsistent) {
   ASSERT_TRUE(k.gain_margin_factor && k.delay_margin_s && k.phase_margin_deg);
   EXPECT_NEAR(*k.gain_margin_factor / *gm, 1.0, 1e-6);
   EXPECT_NEAR(*dm, *k.delay_margin_s, lin.control_period_s());
-  std::printf("[linear theory] closed form: GM %.6g (%.4g dB) at %.5g Hz, PM %.4g deg at %.5g Hz, DM %.6g ms "
-              "(eigenvalues), %.6g ms (PM/wc)\n",
-              *gm, 20 * std::log10(*gm), *k.phase_crossover_hz, *k.phase_margin_deg, *k.gain_crossover_hz, 1e3 * *dm,
-              1e3 * *k.delay_margin_s);
+  std::printf(
+      "[linear theory] closed form: GM %.6g (%.4g dB) at %.5g Hz, PM %.4g deg at %.5g Hz, DM %.6g ms "
+      "(eigenvalues), %.6g ms (PM/wc)\n",
+      *gm, 20 * std::log10(*gm), *k.phase_crossover_hz, *k.phase_margin_deg, *k.gain_crossover_hz, 1e3 * *dm,
+      1e3 * *k.delay_margin_s);
 }
 
 TEST(FreqLinear, BisectedMarginsMatchTheClosedForm) {
@@ -195,10 +196,11 @@ TEST(FreqLinear, BisectedMarginsMatchTheClosedForm) {
   EXPECT_NEAR(*k.phase_margin_deg, *kk.phase_margin_deg, 1.0);
   EXPECT_NEAR(*k.gain_crossover_hz / *kk.gain_crossover_hz, 1.0, 0.01);
   EXPECT_NEAR(*k.phase_crossover_hz / *kk.phase_crossover_hz, 1.0, 0.01);
-  std::printf("[linear theory] measured loop: GM %.5g dB at %.5g Hz (theory %.5g dB at %.5g Hz), PM %.5g deg at %.5g Hz "
-              "(theory %.5g deg at %.5g Hz)\n",
-              *k.gain_margin_db, *k.phase_crossover_hz, 20.0 * std::log10(*kk.gain_margin_factor), *kk.phase_crossover_hz,
-              *k.phase_margin_deg, *k.gain_crossover_hz, *kk.phase_margin_deg, *kk.gain_crossover_hz);
+  std::printf(
+      "[linear theory] measured loop: GM %.5g dB at %.5g Hz (theory %.5g dB at %.5g Hz), PM %.5g deg at %.5g Hz "
+      "(theory %.5g deg at %.5g Hz)\n",
+      *k.gain_margin_db, *k.phase_crossover_hz, 20.0 * std::log10(*kk.gain_margin_factor), *kk.phase_crossover_hz,
+      *k.phase_margin_deg, *k.gain_crossover_hz, *kk.phase_margin_deg, *kk.gain_crossover_hz);
 }
 
 TEST(FreqLinear, NonlinearLoopsAreRefused) {

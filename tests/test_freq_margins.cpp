@@ -79,7 +79,8 @@ TEST(Margins, ClassicalMarginsOfAKnownLoop) {
   };
   const double wc = bisect(1.0, 1000.0, [&](double w) { return std::abs(L(w)) - 1.0; });
   // The unwrapped phase -π/2 - atan(ω/p) - ωτ reaches -π at the phase crossover.
-  const double wp = bisect(1.0, 2000.0, [&](double w) { return -0.5 * std::numbers::pi - std::atan(w / p) - w * tau + std::numbers::pi; });
+  const double wp = bisect(
+      1.0, 2000.0, [&](double w) { return -0.5 * std::numbers::pi - std::atan(w / p) - w * tau + std::numbers::pi; });
   const double pm = 180.0 + std::arg(L(wc)) * 180 / std::numbers::pi;
   const double gm_db = -20 * std::log10(std::abs(L(wp)));
   const ClassicalMargins m = classical_margins(synthetic_loop(K, p, tau, 1.0), 0.95, 0, {});
@@ -95,7 +96,8 @@ TEST(Margins, ClassicalMarginsOfAKnownLoop) {
   EXPECT_FALSE(n.phase_margin_deg.has_value());
   EXPECT_FALSE(n.gain_margin_db.has_value());
   ASSERT_FALSE(n.notes.empty());
-  EXPECT_NE(n.notes[0].find("coherence 0.5 < 0.95, the loop is not linear enough there"), std::string::npos) << n.notes[0];
+  EXPECT_NE(n.notes[0].find("coherence 0.5 < 0.95, the loop is not linear enough there"), std::string::npos)
+      << n.notes[0];
 }
 
 TEST(Margins, BadSettingsAreRefused) {

@@ -108,11 +108,14 @@ amplitude_rad = 0.3
 }
 
 TEST(ReferenceErrors, AreLocatedAndNameTheKey) {
-  const std::string nyq = error_of("[reference]\ntype = \"chirp\"\nf0_hz = 1.0\nf1_hz = 600.0\nsweep_duration_s = 2.0\n");
-  EXPECT_NE(nyq.find("r.toml:10:9: reference.f1_hz: expected below the control Nyquist rate 1/(2 control_period_s) = 500 Hz (got 600)"),
+  const std::string nyq =
+      error_of("[reference]\ntype = \"chirp\"\nf0_hz = 1.0\nf1_hz = 600.0\nsweep_duration_s = 2.0\n");
+  EXPECT_NE(nyq.find("r.toml:10:9: reference.f1_hz: expected below the control Nyquist rate 1/(2 control_period_s) = "
+                     "500 Hz (got 600)"),
             std::string::npos)
       << nyq;
-  EXPECT_NE(error_of("[reference]\ntype = \"chirp\"\nf0_hz = 1.0\nf1_hz = 5.0\n").find("reference.sweep_duration_s: missing required key"),
+  EXPECT_NE(error_of("[reference]\ntype = \"chirp\"\nf0_hz = 1.0\nf1_hz = 5.0\n")
+                .find("reference.sweep_duration_s: missing required key"),
             std::string::npos);
   EXPECT_NE(error_of("[reference]\ntype = \"multisine\"\nf_lo_hz = 5.0\nf_hi_hz = 1.0\nperiod_s = 2.0\n")
                 .find("reference.f_hi_hz: expected >= f_lo_hz = 5 (got 1)"),
@@ -120,10 +123,12 @@ TEST(ReferenceErrors, AreLocatedAndNameTheKey) {
   EXPECT_NE(error_of("[reference]\ntype = \"multisine\"\nf_lo_hz = 0.1\nf_hi_hz = 1.0\nperiod_s = 2.0\n")
                 .find("reference.f_lo_hz: expected at least 1/period_s = 0.5 Hz"),
             std::string::npos);
-  EXPECT_NE(error_of("[reference]\ntype = \"multisine\"\nf_lo_hz = 1\nf_hi_hz = 2.0\nperiod_s = 2.0\nrms_rad = 0.1\namplitude_rad = 0.2\n")
+  EXPECT_NE(error_of("[reference]\ntype = \"multisine\"\nf_lo_hz = 1\nf_hi_hz = 2.0\nperiod_s = 2.0\nrms_rad = "
+                     "0.1\namplitude_rad = 0.2\n")
                 .find("reference.amplitude_rad: give rms_rad or amplitude_rad, not both"),
             std::string::npos);
-  EXPECT_NE(error_of("[reference]\ntype = \"multisine\"\nf_lo_hz = 1\nf_hi_hz = 400.0\nlines = 1000\nperiod_s = 100.0\n")
-                .find("reference.period_s: expected lines x max(1024, 8 f_hi_hz period_s) <= 2e6"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of("[reference]\ntype = \"multisine\"\nf_lo_hz = 1\nf_hi_hz = 400.0\nlines = 1000\nperiod_s = 100.0\n")
+          .find("reference.period_s: expected lines x max(1024, 8 f_hi_hz period_s) <= 2e6"),
+      std::string::npos);
 }

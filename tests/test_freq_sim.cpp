@@ -90,7 +90,8 @@ TEST(SimHooks, ConstantInjectionIsAnAccelerationDisturbanceOfBTimesIt) {
 }
 
 TEST(SimHooks, ProbeSeesEveryControlTick) {
-  const Scenario sc = base("[simulation]\ndt_s = 1e-4\ncontrol_period_s = 1e-3\nlog_period_s = 1e-3\ncomputation_delay_samples = 1\n");
+  const Scenario sc =
+      base("[simulation]\ndt_s = 1e-4\ncontrol_period_s = 1e-3\nlog_period_s = 1e-3\ncomputation_delay_samples = 1\n");
   Recorder rec;
   SimOptions opt;
   opt.probe = &rec;

@@ -87,7 +87,7 @@ TEST(SteppedSine, DivergedPointsAreMarkedAndTheSweepGoesOn) {
   rq.settings.settle_min_s = 1.0;
   const std::vector<FrequencyResponse> r = stepped_sine(sc, rq);
   ASSERT_EQ(r[0].points.size(), 3u);
-  EXPECT_EQ(r[0].points[0].status, PointStatus::kOk);  // |T| ≈ 1 at 0.5 Hz
+  EXPECT_EQ(r[0].points[0].status, PointStatus::kOk);        // |T| ≈ 1 at 0.5 Hz
   EXPECT_EQ(r[0].points[1].status, PointStatus::kDiverged);  // the +0.9 dB peak near 5 Hz
   EXPECT_NE(r[0].points[1].message.find("diverged at t ="), std::string::npos) << r[0].points[1].message;
   EXPECT_TRUE(std::isnan(r[0].points[1].gain_db));
@@ -99,7 +99,8 @@ TEST(SteppedSine, BadInputIsRefusedWithTheField) {
   const Scenario sc = load_scenario_string(kPid, "<test>");
   const ControllerSpec& c = sc.controllers[0];
   const SweepSettings st;
-  EXPECT_THROW((void)measure_frequency(sc, c, Input::kReference, Output::kAngle, 0.01, 5000.0, st), std::invalid_argument);
+  EXPECT_THROW((void)measure_frequency(sc, c, Input::kReference, Output::kAngle, 0.01, 5000.0, st),
+               std::invalid_argument);
   EXPECT_THROW((void)measure_frequency(sc, c, Input::kReference, Output::kAngle, 0.01, 0.0, st), std::invalid_argument);
   EXPECT_THROW((void)measure_frequency(sc, c, Input::kReference, Output::kAngle, 0.0, 1.0, st), std::invalid_argument);
   EXPECT_THROW((void)measure_frequency(sc, c, Input::kReference, Output::kAngle, NAN, 1.0, st), std::invalid_argument);
@@ -144,7 +145,11 @@ TEST(SteppedSine, DerivedFiguresOfKnownResponses) {
   const DerivedFigures dt = derive_figures(t, Input::kReference, Output::kAngle);
   ASSERT_TRUE(dt.bandwidth_hz.has_value());
   // -3 dB relative to the 0.1 Hz gain (-4.3e-4 dB) falls at 10.005 Hz; interpolation on 10 points per decade.
-  EXPECT_NEAR(*dt.bandwidth_hz, 10.0 * std::sqrt(std::pow(10.0, (3.0 + 20 * std::log10(std::abs(1.0 / std::complex<double>(1.0, 0.01)))) / 10.0) - 1.0), 0.05);
+  EXPECT_NEAR(
+      *dt.bandwidth_hz,
+      10.0 * std::sqrt(std::pow(10.0, (3.0 + 20 * std::log10(std::abs(1.0 / std::complex<double>(1.0, 0.01)))) / 10.0) -
+                       1.0),
+      0.05);
   const DerivedFigures ds = derive_figures(s, Input::kReference, Output::kError);
   // |S| = (f/10)/sqrt(1 + (f/10)²) rises monotonically to 1 (0 dB) without a peak above it.
   ASSERT_TRUE(ds.peak_sensitivity.has_value());

@@ -30,7 +30,8 @@ std::vector<OctaveBand> octave_bands(const PsdProfile& profile, const signal::Sp
   if (profile.frequency_hz.empty() || s.frequency_hz.size() < 2) return out;
   double first = 0.0;
   for (std::size_t i = 0; i < profile.frequency_hz.size(); ++i)
-    if (profile.psd_rad2_s2_per_hz[i] > 0.0 || (i + 1 < profile.frequency_hz.size() && profile.psd_rad2_s2_per_hz[i + 1] > 0.0)) {
+    if (profile.psd_rad2_s2_per_hz[i] > 0.0 ||
+        (i + 1 < profile.frequency_hz.size() && profile.psd_rad2_s2_per_hz[i + 1] > 0.0)) {
       first = profile.frequency_hz[i];
       break;
     }
@@ -77,7 +78,8 @@ BaseMotionCheck check_base_motion(const Scenario& sc, std::size_t segment) {
   }
   c.synthesized_rms_rad_s = std::sqrt(sq / static_cast<double>(n));
   if (n < 16) return c;
-  const std::size_t seg = segment == 0 ? signal::default_welch_segment(n) : std::min(segment, signal::next_power_of_two(n) / 2);
+  const std::size_t seg =
+      segment == 0 ? signal::default_welch_segment(n) : std::min(segment, signal::next_power_of_two(n) / 2);
   c.synthesized = signal::welch(x, 1.0 / spec.sample_period_s, seg);
   c.profile_psd.resize(c.synthesized.frequency_hz.size());
   for (std::size_t k = 0; k < c.profile_psd.size(); ++k) c.profile_psd[k] = spec.psd->at(c.synthesized.frequency_hz[k]);
@@ -98,13 +100,16 @@ JitterReport analyze_jitter(const Scenario& sc, const JitterSettings& st) {
                                 num(rep.sample_period_s) + " s (got " + num(static_cast<double>(samples)) + ")");
   if (st.segment != 0 && (!signal::is_power_of_two(st.segment) || st.segment < 16 || st.segment > samples))
     throw std::invalid_argument("segment: expected a power of two between 16 and the window's " +
-                                num(static_cast<double>(samples)) + " samples (got " + num(static_cast<double>(st.segment)) + ")");
+                                num(static_cast<double>(samples)) + " samples (got " +
+                                num(static_cast<double>(st.segment)) + ")");
   std::vector<const ControllerSpec*> ctrls;
   for (const ControllerSpec& c : sc.controllers)
-    if (st.controllers.empty() || std::find(st.controllers.begin(), st.controllers.end(), c.name) != st.controllers.end())
+    if (st.controllers.empty() ||
+        std::find(st.controllers.begin(), st.controllers.end(), c.name) != st.controllers.end())
       ctrls.push_back(&c);
   for (const std::string& name : st.controllers)
-    if (std::none_of(sc.controllers.begin(), sc.controllers.end(), [&](const ControllerSpec& c) { return c.name == name; }))
+    if (std::none_of(sc.controllers.begin(), sc.controllers.end(),
+                     [&](const ControllerSpec& c) { return c.name == name; }))
       throw std::invalid_argument("controller \"" + name + "\": not in the scenario");
   rep.controllers.resize(ctrls.size());
   detail::parallel_for(ctrls.size(), st.jobs, [&](std::size_t i) {

@@ -28,8 +28,8 @@ double e2(double a, double h) {
 
 // The pieces of the discrete loop at one (gain factor, total delay).
 struct Discrete {
-  int n{0};           ///< whole periods of delay
-  bool frac{false};   ///< τ' > 0
+  int n{0};                   ///< whole periods of delay
+  bool frac{false};           ///< τ' > 0
   double phi01{0}, phi11{0};  ///< Φ = [[1, phi01], [0, phi11]]
   double ga0{0}, ga1{0};      ///< Γa = Γ(T - τ') (the command u_(k-n))
   double gb0{0}, gb1{0};      ///< Γb = Γ(T) - Γ(T - τ') (the command u_(k-n-1))
@@ -53,9 +53,9 @@ Controller controller_of(const core::PidParams<double>& c, double T) {
   const Eigen::RowVector4d ew_y(-c.angle_kp, -1.0, c.angle_kp, ff);
   const Eigen::RowVector3d ew_x(c.angle_ki, 0.0, 0.0);
   Controller k;
-  k.Ac << 1.0, 0.0, 0.0,                          // Iθ+ = Iθ + T e_θ
-      T * c.angle_ki, 1.0, 0.0,                   // Iω+ = Iω + T e_ω
-      0.0, 0.0, 1.0 - af;                         // ω_f+ = (1 - af) ω_f + af ω
+  k.Ac << 1.0, 0.0, 0.0,         // Iθ+ = Iθ + T e_θ
+      T * c.angle_ki, 1.0, 0.0,  // Iω+ = Iω + T e_ω
+      0.0, 0.0, 1.0 - af;        // ω_f+ = (1 - af) ω_f + af ω
   k.Bc.row(0) = T * eth;
   k.Bc.row(1) = T * ew_y;
   k.Bc.row(2) << 0.0, af, 0.0, 0.0;
@@ -88,7 +88,7 @@ Discrete discretise(double alpha, double b, double T, double tau) {
 // u_k = Kx X + Kr (r, ṙ).
 struct ClosedLoop {
   Mat A;
-  Mat Br;        ///< size x 2
+  Mat Br;  ///< size x 2
   Eigen::RowVectorXd Kx;
   Eigen::RowVector2d Kr;
 };
@@ -169,7 +169,8 @@ std::pair<cd, cd> forcing(double alpha, double beta, double w, double T) {
 }  // namespace
 
 std::optional<std::string> LinearPidLoop::why_not_linear(const Scenario& sc, const ControllerSpec& c) {
-  if (c.params.kind != core::ControllerKind::kPid) return "controller " + c.name + " is not a PID (type " + c.type + ")";
+  if (c.params.kind != core::ControllerKind::kPid)
+    return "controller " + c.name + " is not a PID (type " + c.type + ")";
   if (c.params.output_limit_V > 0.0) return "controller " + c.name + " has an output limit";
   if (c.params.pid.rate_limit_rad_s > 0.0) return "controller " + c.name + " has a rate limit";
   const FrictionParams& f = sc.friction;

@@ -272,7 +272,8 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
       any_gain_cross = true;
       const double coh = std::min(a0.coherence, b0.coherence);
       if (coh < thr) {
-        m.notes.push_back("gain crossover near " + num(cross_log(a0.frequency_hz, a0.gain_db, b0.frequency_hz, b0.gain_db, 0.0)) +
+        m.notes.push_back("gain crossover near " +
+                          num(cross_log(a0.frequency_hz, a0.gain_db, b0.frequency_hz, b0.gain_db, 0.0)) +
                           " Hz: coherence " + num(coh) + " < " + num(thr) +
                           ", the loop is not linear enough there (no phase margin from it)");
       } else {
@@ -295,9 +296,9 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
       const double coh = std::min(a0.coherence, b0.coherence);
       if (coh < thr) {
         const double fx = cross_log(a0.frequency_hz, a0.phase_deg, b0.frequency_hz, b0.phase_deg, level);
-        rejected_upper = rejected_upper || interp_log(a0.frequency_hz, a0.gain_db, b0.frequency_hz, b0.gain_db, fx) < 0.0;
-        m.notes.push_back("phase crossover near " + num(fx) +
-                          " Hz: coherence " + num(coh) + " < " + num(thr) +
+        rejected_upper =
+            rejected_upper || interp_log(a0.frequency_hz, a0.gain_db, b0.frequency_hz, b0.gain_db, fx) < 0.0;
+        m.notes.push_back("phase crossover near " + num(fx) + " Hz: coherence " + num(coh) + " < " + num(thr) +
                           ", the loop is not linear enough there (no gain margin from it)");
         continue;
       }
@@ -321,8 +322,8 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
     if (!any_gain_cross) m.notes.push_back("no gain crossover (|L| = 1) in " + range + ": no phase margin");
     if (!m.gain_margin_db && !rejected_upper)
       m.notes.push_back("no phase crossover (arg L = -180°) with |L| < 1 in " + range +
-                        ": no gain margin from the loop (|L| at " + num(pts.back().frequency_hz) + " Hz: " +
-                        num(pts.back().gain_db) + " dB)");
+                        ": no gain margin from the loop (|L| at " + num(pts.back().frequency_hz) +
+                        " Hz: " + num(pts.back().gain_db) + " dB)");
   } else {
     m.notes.push_back("no valid loop measurement");
   }
@@ -338,7 +339,8 @@ void validate(const Scenario& sc, const MarginsRequest& rq) {
     throw std::invalid_argument("probe step: expected a finite non-zero angle (got " + num(p.step_rad) + ")");
   const double T = control_period(sc);
   if (!(p.duration_s >= 30.0 * T) || !std::isfinite(p.duration_s))
-    throw std::invalid_argument("probe duration: expected at least 30 control periods (got " + num(p.duration_s) + " s)");
+    throw std::invalid_argument("probe duration: expected at least 30 control periods (got " + num(p.duration_s) +
+                                " s)");
   if (!(p.sustain_ratio > 0.0 && p.sustain_ratio <= 1.0))
     throw std::invalid_argument("sustain ratio: expected in (0, 1] (got " + num(p.sustain_ratio) + ")");
   if (!(p.floor_fraction >= 0.0) || !std::isfinite(p.floor_fraction))
@@ -350,7 +352,8 @@ void validate(const Scenario& sc, const MarginsRequest& rq) {
   if (!(rq.max_delay_s >= sc.simulation.dt_s) || !std::isfinite(rq.max_delay_s))
     throw std::invalid_argument("max delay: expected at least dt_s (got " + num(rq.max_delay_s) + " s)");
   if (rq.max_delay_s / sc.simulation.dt_s > 1e8)
-    throw std::invalid_argument("max delay: expected at most 1e8 integration steps (got " + num(rq.max_delay_s) + " s)");
+    throw std::invalid_argument("max delay: expected at most 1e8 integration steps (got " + num(rq.max_delay_s) +
+                                " s)");
   if (!(rq.coherence_threshold >= 0.0 && rq.coherence_threshold <= 1.0))
     throw std::invalid_argument("coherence threshold: expected in [0, 1] (got " + num(rq.coherence_threshold) + ")");
   if (rq.refinements < 0 || rq.refinements > 10)
@@ -373,7 +376,8 @@ std::vector<ControllerMargins> margins(const Scenario& sc, const MarginsRequest&
   validate(sc, rq);
   std::vector<const ControllerSpec*> ctrls;
   for (const ControllerSpec& c : sc.controllers)
-    if (rq.controllers.empty() || std::find(rq.controllers.begin(), rq.controllers.end(), c.name) != rq.controllers.end())
+    if (rq.controllers.empty() ||
+        std::find(rq.controllers.begin(), rq.controllers.end(), c.name) != rq.controllers.end())
       ctrls.push_back(&c);
   std::vector<ControllerMargins> out(ctrls.size());
   for (std::size_t i = 0; i < ctrls.size(); ++i) out[i].controller = ctrls[i]->name;

@@ -42,10 +42,14 @@ json point_json(const FrequencyPoint& p) {
 }
 
 json settings_json(const SweepSettings& s) {
-  return {{"settle_periods", s.settle_periods},   {"settle_min_s", s.settle_min_s},
-          {"measure_periods", s.measure_periods}, {"measure_min_s", s.measure_min_s},
-          {"settle_tolerance", s.settle_tolerance}, {"max_settle_doublings", s.max_settle_doublings},
-          {"harmonics", s.harmonics},             {"keep_scenario_inputs", s.keep_scenario_inputs}};
+  return {{"settle_periods", s.settle_periods},
+          {"settle_min_s", s.settle_min_s},
+          {"measure_periods", s.measure_periods},
+          {"measure_min_s", s.measure_min_s},
+          {"settle_tolerance", s.settle_tolerance},
+          {"max_settle_doublings", s.max_settle_doublings},
+          {"harmonics", s.harmonics},
+          {"keep_scenario_inputs", s.keep_scenario_inputs}};
 }
 
 std::string response_title(const FrequencyResponse& r, bool several) {
@@ -81,8 +85,9 @@ json frf_json(const Scenario& sc, const SteppedSineRequest& rq, const std::vecto
   j["source"] = sc.source;
   j["input"] = {{"kind", name(rq.input)}, {"unit", unit(rq.input)}};
   j["output"] = {{"kind", name(rq.output)}, {"unit", unit(rq.output)}};
-  const double T = static_cast<double>(std::max<long long>(1, std::llround(sc.simulation.control_period_s / sc.simulation.dt_s))) *
-                   sc.simulation.dt_s;
+  const double T =
+      static_cast<double>(std::max<long long>(1, std::llround(sc.simulation.control_period_s / sc.simulation.dt_s))) *
+      sc.simulation.dt_s;
   j["control_rate_hz"] = 1.0 / T;
   j["settings"] = settings_json(rq.settings);
   j["amplitudes"] = rq.amplitudes;
@@ -126,10 +131,11 @@ json frf_json(const Scenario& sc, const SteppedSineRequest& rq, const std::vecto
                        {"status", name(i.status)},
                        {"message", i.message}});
       der["isolation"] = iso;
-      der["isolation_definition"] = rq.output == Output::kCommand
-                                        ? "none for the command output"
-                                        : "20 log10 |omega/omega_base| (angle and error outputs: |j w theta/omega_base|), "
-                                          "measured exactly at each frequency";
+      der["isolation_definition"] =
+          rq.output == Output::kCommand
+              ? "none for the command output"
+              : "20 log10 |omega/omega_base| (angle and error outputs: |j w theta/omega_base|), "
+                "measured exactly at each frequency";
     }
     a["derived"] = der;
     ctrls[r.controller].push_back(a);
@@ -197,20 +203,22 @@ json margins_json(const Scenario& sc, const MarginsRequest& rq, const std::vecto
   json ctrls = json::object();
   for (const ControllerMargins& m : rs) {
     json c;
-    c["gain_margin"] = {{"status", name(m.gain.status)},
-                        {"factor", m.gain.status == SearchStatus::kFound ? json(m.gain.factor) : json(nullptr)},
-                        {"db", m.gain.status == SearchStatus::kFound ? json(20.0 * std::log10(m.gain.factor)) : json(nullptr)},
-                        {"stable_at", m.gain.lower},
-                        {"unstable_at", m.gain.status == SearchStatus::kBeyondMax ? json(nullptr) : json(m.gain.upper)},
-                        {"verdict_at_unstable", name(m.gain.verdict)},
-                        {"runs", m.gain.runs}};
-    c["delay_margin"] = {{"status", name(m.delay.status)},
-                         {"seconds", m.delay.status == SearchStatus::kFound ? json(m.delay.seconds) : json(nullptr)},
-                         {"stable_at_s", m.delay.lower_s},
-                         {"unstable_at_s", m.delay.status == SearchStatus::kBeyondMax ? json(nullptr) : json(m.delay.upper_s)},
-                         {"resolution_s", m.delay.resolution_s},
-                         {"verdict_at_unstable", name(m.delay.verdict)},
-                         {"runs", m.delay.runs}};
+    c["gain_margin"] = {
+        {"status", name(m.gain.status)},
+        {"factor", m.gain.status == SearchStatus::kFound ? json(m.gain.factor) : json(nullptr)},
+        {"db", m.gain.status == SearchStatus::kFound ? json(20.0 * std::log10(m.gain.factor)) : json(nullptr)},
+        {"stable_at", m.gain.lower},
+        {"unstable_at", m.gain.status == SearchStatus::kBeyondMax ? json(nullptr) : json(m.gain.upper)},
+        {"verdict_at_unstable", name(m.gain.verdict)},
+        {"runs", m.gain.runs}};
+    c["delay_margin"] = {
+        {"status", name(m.delay.status)},
+        {"seconds", m.delay.status == SearchStatus::kFound ? json(m.delay.seconds) : json(nullptr)},
+        {"stable_at_s", m.delay.lower_s},
+        {"unstable_at_s", m.delay.status == SearchStatus::kBeyondMax ? json(nullptr) : json(m.delay.upper_s)},
+        {"resolution_s", m.delay.resolution_s},
+        {"verdict_at_unstable", name(m.delay.verdict)},
+        {"runs", m.delay.runs}};
     if (m.loop_measured) {
       const ClassicalMargins& k = m.classical;
       json pts = json::array();
@@ -234,15 +242,25 @@ json margins_json(const Scenario& sc, const MarginsRequest& rq, const std::vecto
 
 std::string margins_table(const Scenario& sc, const MarginsRequest& rq, const std::vector<ControllerMargins>& rs) {
   std::vector<std::vector<std::string>> rows;
-  const std::vector<std::string> head{"controller", "gain margin [x b]", "[dB]", "delay margin [ms]", "GM (loop) [dB]",
-                                      "at [Hz]",    "PM (loop) [deg]",  "at [Hz]", "DM=PM/wc [ms]"};
+  const std::vector<std::string> head{"controller",        "gain margin [x b]", "[dB]",
+                                      "delay margin [ms]", "GM (loop) [dB]",    "at [Hz]",
+                                      "PM (loop) [deg]",   "at [Hz]",           "DM=PM/wc [ms]"};
   const auto o = [](const std::optional<double>& v, int d) { return v ? g(*v, d) : std::string("-"); };
   for (const ControllerMargins& m : rs) {
     std::string gm, gmdb, dm;
     switch (m.gain.status) {
-      case SearchStatus::kFound: gm = g(m.gain.factor, 5); gmdb = g(20.0 * std::log10(m.gain.factor), 4); break;
-      case SearchStatus::kBeyondMax: gm = "> " + g(m.gain.lower, 4); gmdb = "> " + g(20.0 * std::log10(m.gain.lower), 4); break;
-      case SearchStatus::kUnstableNominal: gm = "unstable"; gmdb = "-"; break;
+      case SearchStatus::kFound:
+        gm = g(m.gain.factor, 5);
+        gmdb = g(20.0 * std::log10(m.gain.factor), 4);
+        break;
+      case SearchStatus::kBeyondMax:
+        gm = "> " + g(m.gain.lower, 4);
+        gmdb = "> " + g(20.0 * std::log10(m.gain.lower), 4);
+        break;
+      case SearchStatus::kUnstableNominal:
+        gm = "unstable";
+        gmdb = "-";
+        break;
     }
     switch (m.delay.status) {
       case SearchStatus::kFound: dm = g(1e3 * m.delay.seconds, 5); break;
@@ -267,7 +285,8 @@ std::string margins_table(const Scenario& sc, const MarginsRequest& rq, const st
     }
     return out + "\n";
   };
-  std::string out = "scenario " + sc.name + ": margins of the loop as simulated (its friction, sensors, delay, amplifier)\n";
+  std::string out =
+      "scenario " + sc.name + ": margins of the loop as simulated (its friction, sensors, delay, amplifier)\n";
   out += "gain margin: factor on the plant gain b (Ku scaled) at which a " + g(rq.probe.step_rad, 3) +
          " rad step probe diverges or does not decay (RMS of e over the last third >= " + g(rq.probe.sustain_ratio, 3) +
          " x the middle third, above " + g(rq.probe.floor_fraction, 3) + " x the step), bisected to " +
@@ -327,7 +346,8 @@ json jitter_json(const Scenario& sc, const JitterReport& r) {
   j["window_s"] = r.window_s;
   j["trace_sample_period_s"] = r.sample_period_s;
   j["definition"] =
-      "LOS error e = theta - theta_d (inertial pitch pointing error) over the last window_s; rms and peak of e - mean(e), "
+      "LOS error e = theta - theta_d (inertial pitch pointing error) over the last window_s; rms and peak of e - "
+      "mean(e), "
       "mean = pointing bias; PSD by Welch (Hann, 50 % overlap, one-sided density)";
   json c = json::object();
   for (const ControllerJitter& x : r.controllers) {
@@ -390,7 +410,8 @@ void write_jitter_outputs(const std::string& dir, const Scenario& sc, const Jitt
     if (x.diverged) continue;
     std::string csv = "frequency_hz,psd_urad2_per_hz,cumulative_rms_urad\n";
     for (std::size_t k = 0; k < x.psd.frequency_hz.size(); ++k)
-      csv += g(x.psd.frequency_hz[k], 10) + "," + g(x.psd.density[k], 10) + "," + g(x.cumulative_rms_urad[k], 10) + "\n";
+      csv +=
+          g(x.psd.frequency_hz[k], 10) + "," + g(x.psd.density[k], 10) + "," + g(x.cumulative_rms_urad[k], 10) + "\n";
     write_file_atomic(path(dir, x.controller + ".los_psd.csv"), csv);
   }
   if (r.base.available) {

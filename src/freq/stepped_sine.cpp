@@ -74,16 +74,20 @@ class PointProbe final : public TickProbe {
 };
 
 void check_settings(const SweepSettings& s) {
-  if (s.settle_periods < 0) throw std::invalid_argument("settle_periods: expected >= 0 (got " + num(s.settle_periods) + ")");
+  if (s.settle_periods < 0)
+    throw std::invalid_argument("settle_periods: expected >= 0 (got " + num(s.settle_periods) + ")");
   if (!(s.settle_min_s >= 0.0) || !std::isfinite(s.settle_min_s))
     throw std::invalid_argument("settle_min_s: expected >= 0 (got " + num(s.settle_min_s) + ")");
-  if (s.measure_periods < 1) throw std::invalid_argument("measure_periods: expected >= 1 (got " + num(s.measure_periods) + ")");
+  if (s.measure_periods < 1)
+    throw std::invalid_argument("measure_periods: expected >= 1 (got " + num(s.measure_periods) + ")");
   if (!(s.measure_min_s >= 0.0) || !std::isfinite(s.measure_min_s))
     throw std::invalid_argument("measure_min_s: expected >= 0 (got " + num(s.measure_min_s) + ")");
-  if (!(s.settle_tolerance > 0.0)) throw std::invalid_argument("settle_tolerance: expected > 0 (got " + num(s.settle_tolerance) + ")");
+  if (!(s.settle_tolerance > 0.0))
+    throw std::invalid_argument("settle_tolerance: expected > 0 (got " + num(s.settle_tolerance) + ")");
   if (s.max_settle_doublings < 0 || s.max_settle_doublings > 10)
     throw std::invalid_argument("max_settle_doublings: expected 0..10 (got " + num(s.max_settle_doublings) + ")");
-  if (s.harmonics < 1 || s.harmonics > 100) throw std::invalid_argument("harmonics: expected 1..100 (got " + num(s.harmonics) + ")");
+  if (s.harmonics < 1 || s.harmonics > 100)
+    throw std::invalid_argument("harmonics: expected 1..100 (got " + num(s.harmonics) + ")");
 }
 
 void check_frequency(const Scenario& sc, double f) {
@@ -209,7 +213,8 @@ FrequencyPoint measure_frequency(const Scenario& base, const ControllerSpec& con
   // K periods (even, so that each half of the window holds whole periods) in
   // N ticks (even); the measured frequency K fs/N is the nearest to f_req and
   // stays below the Nyquist rate (N > 2K).
-  std::int64_t K = std::max<std::int64_t>(st.measure_periods, static_cast<std::int64_t>(std::ceil(st.measure_min_s * f_req - 1e-9)));
+  std::int64_t K =
+      std::max<std::int64_t>(st.measure_periods, static_cast<std::int64_t>(std::ceil(st.measure_min_s * f_req - 1e-9)));
   K += K % 2;
   const std::int64_t N = 2 * std::max<std::int64_t>(K + 1, std::llround(static_cast<double>(K) * fs / (2.0 * f_req)));
   FrequencyPoint p;
@@ -258,7 +263,8 @@ FrequencyPoint measure_frequency(const Scenario& base, const ControllerSpec& con
     const std::complex<double> h1 = probe.output().first_half() / u1;
     const std::complex<double> h2 = probe.output().second_half() / u2;
     const double d = std::abs(h2 - h1);
-    p.settle_change = d == 0.0 ? 0.0 : (std::abs(h2) > 0.0 ? d / std::abs(h2) : std::numeric_limits<double>::infinity());
+    p.settle_change =
+        d == 0.0 ? 0.0 : (std::abs(h2) > 0.0 ? d / std::abs(h2) : std::numeric_limits<double>::infinity());
     if (p.settle_change <= st.settle_tolerance) {
       p.status = PointStatus::kOk;
       p.message.clear();
@@ -335,7 +341,8 @@ std::vector<FrequencyResponse> stepped_sine(const Scenario& sc, const SteppedSin
   validate(sc, rq);
   std::vector<const ControllerSpec*> ctrls;
   for (const ControllerSpec& c : sc.controllers) {
-    if (!rq.controllers.empty() && std::find(rq.controllers.begin(), rq.controllers.end(), c.name) == rq.controllers.end())
+    if (!rq.controllers.empty() &&
+        std::find(rq.controllers.begin(), rq.controllers.end(), c.name) == rq.controllers.end())
       continue;
     ctrls.push_back(&c);
   }
@@ -403,7 +410,8 @@ DerivedFigures derive_figures(const FrequencyResponse& r, Input input, Output ou
     d.low_frequency_gain_db = ref;
     for (std::size_t i = 1; i < v.size(); ++i)
       if (v[i]->gain_db < ref - 3.0) {
-        d.bandwidth_hz = cross_log(v[i - 1]->frequency_hz, v[i - 1]->gain_db, v[i]->frequency_hz, v[i]->gain_db, ref - 3.0);
+        d.bandwidth_hz =
+            cross_log(v[i - 1]->frequency_hz, v[i - 1]->gain_db, v[i]->frequency_hz, v[i]->gain_db, ref - 3.0);
         break;
       }
   }
@@ -413,7 +421,8 @@ DerivedFigures derive_figures(const FrequencyResponse& r, Input input, Output ou
     d.peak_sensitivity_hz = d.peak_gain_hz;
     for (std::size_t i = 1; i < v.size(); ++i)
       if (v[i - 1]->gain_db < 0.0 && v[i]->gain_db >= 0.0) {
-        d.sensitivity_crossover_hz = cross_log(v[i - 1]->frequency_hz, v[i - 1]->gain_db, v[i]->frequency_hz, v[i]->gain_db, 0.0);
+        d.sensitivity_crossover_hz =
+            cross_log(v[i - 1]->frequency_hz, v[i - 1]->gain_db, v[i]->frequency_hz, v[i]->gain_db, 0.0);
         break;
       }
   }

@@ -64,7 +64,8 @@ Spectrum welch(const std::vector<double>& x, double fs, std::size_t segment) {
   const std::size_t bins = segment / 2 + 1;
   out.frequency_hz.resize(bins);
   out.density.assign(bins, 0.0);
-  for (std::size_t k = 0; k < bins; ++k) out.frequency_hz[k] = fs * static_cast<double>(k) / static_cast<double>(segment);
+  for (std::size_t k = 0; k < bins; ++k)
+    out.frequency_hz[k] = fs * static_cast<double>(k) / static_cast<double>(segment);
   std::vector<std::complex<double>> buf(segment);
   for (std::size_t start = 0; start + segment <= x.size(); start += hop) {
     double mean = 0.0;

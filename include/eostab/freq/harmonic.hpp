@@ -21,12 +21,12 @@
 namespace eostab::freq {
 
 struct HarmonicEstimate {
-  std::complex<double> first{};             ///< X_1
-  std::vector<std::complex<double>> bins;   ///< X_1 .. X_H (H = harmonics kept)
-  double mean{0};                           ///< x̄
-  double ac_power{0};                       ///< P_ac
-  double coherence{0};                      ///< (|X_1|²/2)/P_ac, 0 when P_ac = 0
-  double thd{0};                            ///< 0 when X_1 = 0 or only one harmonic is kept
+  std::complex<double> first{};            ///< X_1
+  std::vector<std::complex<double>> bins;  ///< X_1 .. X_H (H = harmonics kept)
+  double mean{0};                          ///< x̄
+  double ac_power{0};                      ///< P_ac
+  double coherence{0};                     ///< (|X_1|²/2)/P_ac, 0 when P_ac = 0
+  double thd{0};                           ///< 0 when X_1 = 0 or only one harmonic is kept
   std::int64_t samples{0};
 };
 

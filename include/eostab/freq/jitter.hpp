@@ -44,7 +44,7 @@ struct OctaveBand {
 };
 
 struct BaseMotionCheck {
-  bool available{false};  ///< the scenario's base motion is a PSD profile
+  bool available{false};            ///< the scenario's base motion is a PSD profile
   double profile_rms_rad_s{0};      ///< sqrt(∫ S df) of the profile
   double synthesized_rms_rad_s{0};  ///< RMS of the synthesised samples over [0, duration_s]
   double sample_period_s{0};

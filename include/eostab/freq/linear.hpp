@@ -37,7 +37,9 @@ class LinearPidLoop {
   [[nodiscard]] std::complex<double> response(Input input, Output output, double f_hz, double gain_factor = 1.0,
                                               double added_delay_s = 0.0) const;
   /// L(e^(jωT)) = -u_c/u_p, the loop broken at the plant input.
-  [[nodiscard]] std::complex<double> loop(double f_hz) const { return response(Input::kPlantInput, Output::kLoop, f_hz); }
+  [[nodiscard]] std::complex<double> loop(double f_hz) const {
+    return response(Input::kPlantInput, Output::kLoop, f_hz);
+  }
 
   /// Largest |eigenvalue| of the closed loop's state matrix (stable iff < 1).
   [[nodiscard]] double spectral_radius(double gain_factor = 1.0, double added_delay_s = 0.0) const;
@@ -64,11 +66,11 @@ class LinearPidLoop {
   [[nodiscard]] double control_period_s() const noexcept { return T_; }
 
  private:
-  double T_{0};            ///< control period
-  double alpha_{0};        ///< α = a - Bv/J of the true plant [1/s]
-  double b_{0};            ///< true b [rad/s² per V]
-  double beta_w_{0};       ///< Bv/J, the base-rate coupling [1/s]
-  int delay_samples_{0};   ///< [simulation] computation_delay_samples
+  double T_{0};           ///< control period
+  double alpha_{0};       ///< α = a - Bv/J of the true plant [1/s]
+  double b_{0};           ///< true b [rad/s² per V]
+  double beta_w_{0};      ///< Bv/J, the base-rate coupling [1/s]
+  int delay_samples_{0};  ///< [simulation] computation_delay_samples
   core::PidParams<double> pid_{};
 };
 

@@ -48,7 +48,7 @@ enum class Verdict : int {
 struct ProbeResult {
   Verdict verdict{Verdict::kStable};
   double rms_window1_rad{0}, rms_window2_rad{0};  ///< AC RMS of e over the two windows
-  std::string message;                           ///< the simulator's message when diverged
+  std::string message;                            ///< the simulator's message when diverged
 };
 
 /// One probe run with the plant gain scaled by gain_factor and
@@ -57,15 +57,15 @@ struct ProbeResult {
                                           double gain_factor = 1.0, std::int64_t added_delay_steps = 0);
 
 enum class SearchStatus : int {
-  kFound = 0,             ///< bracketed: stable at `lower`, not at `upper`
-  kBeyondMax = 1,         ///< still stable at the search limit
-  kUnstableNominal = 2,   ///< not stable as given (factor 1, no added delay)
+  kFound = 0,            ///< bracketed: stable at `lower`, not at `upper`
+  kBeyondMax = 1,        ///< still stable at the search limit
+  kUnstableNominal = 2,  ///< not stable as given (factor 1, no added delay)
 };
 [[nodiscard]] const char* name(SearchStatus s) noexcept;
 
 struct GainMargin {
   SearchStatus status{SearchStatus::kFound};
-  double factor{0};          ///< sqrt(lower upper) when found
+  double factor{0};           ///< sqrt(lower upper) when found
   double lower{0}, upper{0};  ///< stable at lower, `verdict` at upper
   Verdict verdict{Verdict::kStable};
   int runs{0};
@@ -73,20 +73,20 @@ struct GainMargin {
 
 struct DelayMargin {
   SearchStatus status{SearchStatus::kFound};
-  double seconds{0};                     ///< (lower + upper)/2 when found [s]
-  double lower_s{0}, upper_s{0};          ///< stable with lower_s added, `verdict` with upper_s
+  double seconds{0};              ///< (lower + upper)/2 when found [s]
+  double lower_s{0}, upper_s{0};  ///< stable with lower_s added, `verdict` with upper_s
   std::int64_t lower_steps{0}, upper_steps{0};
-  double resolution_s{0};                ///< dt
+  double resolution_s{0};  ///< dt
   Verdict verdict{Verdict::kStable};
   int runs{0};
 };
 
 /// Classical margins from the measured L = -u_c/u_p.
 struct ClassicalMargins {
-  std::optional<double> gain_margin_db, gain_margin_factor, phase_crossover_hz;      ///< upper (|L| < 1 at -180°)
-  std::optional<double> lower_gain_margin_factor, lower_phase_crossover_hz;          ///< |L| > 1 at -180° (gain reduction)
-  std::optional<double> phase_margin_deg, gain_crossover_hz, delay_margin_s;         ///< PM/ω_c
-  std::vector<std::string> notes;  ///< why a margin is not given (nonlinear, no crossover in range)
+  std::optional<double> gain_margin_db, gain_margin_factor, phase_crossover_hz;  ///< upper (|L| < 1 at -180°)
+  std::optional<double> lower_gain_margin_factor, lower_phase_crossover_hz;      ///< |L| > 1 at -180° (gain reduction)
+  std::optional<double> phase_margin_deg, gain_crossover_hz, delay_margin_s;     ///< PM/ω_c
+  std::vector<std::string> notes;    ///< why a margin is not given (nonlinear, no crossover in range)
   std::vector<FrequencyPoint> loop;  ///< the measured L, coarse grid and refinements, by frequency
 };
 
@@ -123,7 +123,6 @@ void validate(const Scenario& sc, const MarginsRequest& request);
 /// frequency, phases unwrapped); `refine(f)` measures one more point (may be
 /// empty: no refinement). Exposed for tests.
 [[nodiscard]] ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double coherence_threshold,
-                                                 int refinements,
-                                                 const std::function<FrequencyPoint(double)>& refine);
+                                                 int refinements, const std::function<FrequencyPoint(double)>& refine);
 
 }  // namespace eostab::freq

@@ -45,14 +45,15 @@ enum class Output : int {
 
 /// How each frequency is measured (docs/freq.md, "Stepped sine").
 struct SweepSettings {
-  int settle_periods{2};         ///< the settling time is at least this many periods ...
-  double settle_min_s{3.0};      ///< ... and at least this long [s]
-  int measure_periods{4};        ///< measured periods, at least (rounded up to even) ...
-  double measure_min_s{1.0};     ///< ... covering at least this long [s]
+  int settle_periods{2};          ///< the settling time is at least this many periods ...
+  double settle_min_s{3.0};       ///< ... and at least this long [s]
+  int measure_periods{4};         ///< measured periods, at least (rounded up to even) ...
+  double measure_min_s{1.0};      ///< ... covering at least this long [s]
   double settle_tolerance{0.01};  ///< |H₂ - H₁|/|H₂| of the window's two halves below this = settled
-  int max_settle_doublings{2};   ///< otherwise the settling time is doubled and the point re-run, up to this often
-  int harmonics{10};             ///< THD over harmonics 2..this (those below the Nyquist rate)
-  bool keep_scenario_inputs{false};  ///< keep the scenario's disturbances, base motion and (for non-reference inputs) reference
+  int max_settle_doublings{2};    ///< otherwise the settling time is doubled and the point re-run, up to this often
+  int harmonics{10};              ///< THD over harmonics 2..this (those below the Nyquist rate)
+  bool keep_scenario_inputs{
+      false};  ///< keep the scenario's disturbances, base motion and (for non-reference inputs) reference
 };
 
 enum class PointStatus : int {
@@ -64,7 +65,7 @@ enum class PointStatus : int {
 
 struct FrequencyPoint {
   double requested_hz{0};
-  double frequency_hz{0};  ///< the measured frequency K/(N T): a whole number of periods in N ticks
+  double frequency_hz{0};                  ///< the measured frequency K/(N T): a whole number of periods in N ticks
   std::complex<double> input{}, output{};  ///< first-harmonic phasors (HarmonicAccumulator convention)
   double gain_db{0};                       ///< 20 log10 |output/input|
   double phase_deg{0};                     ///< arg(output/input), unwrapped across frequency by stepped_sine()
@@ -76,7 +77,7 @@ struct FrequencyPoint {
   double settle_change{0};                 ///< |H₂ - H₁|/|H₂|
   int runs{0};                             ///< simulations this point took
   PointStatus status{PointStatus::kOk};
-  std::string message;                     ///< why, when not kOk
+  std::string message;  ///< why, when not kOk
   [[nodiscard]] bool valid() const noexcept { return status != PointStatus::kDiverged; }
   [[nodiscard]] std::complex<double> ratio() const noexcept { return output / input; }
 };
