@@ -14,6 +14,7 @@
 #include "eostab/freq/stepped_sine.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/plot.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -111,8 +112,12 @@ int freq_command(const FreqOptions& o) {
     throw OutputError(o.out +
                       ": the Bode figure needs gnuplot, which is not on the PATH (apt-get install gnuplot-nox, "
                       "or --no-figures); nothing was written");
+  // The folder is locked and a staging folder made before the work; nothing
+  // reaches o.out before commit() (eostab/io/transaction.hpp).
+  io::OutputTransaction tx(o.out);
   const std::vector<freq::FrequencyResponse> rs = freq::stepped_sine(sc, rq);
-  freq::write_frf_outputs(o.out, sc, rq, rs, !o.no_figures);
+  freq::write_frf_outputs(tx, sc, rq, rs, !o.no_figures);
+  tx.commit();
   const bool several = rq.amplitudes.size() > 1;
   int diverged = 0;
   std::printf("%s -> %s: %zu frequencies %s-%s Hz, control rate %s Hz\n", freq::name(rq.input), freq::name(rq.output),

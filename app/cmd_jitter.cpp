@@ -12,6 +12,7 @@
 #include "eostab/freq/report.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/plot.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -47,6 +48,8 @@ int jitter_command(const JitterOptions& o) {
       throw OutputError(o.out +
                         ": the figures need gnuplot, which is not on the PATH (or --no-figures); nothing was written");
   }
+  std::unique_ptr<io::OutputTransaction> tx;  // locked and staged before the work, published at the end
+  if (!o.out.empty()) tx = std::make_unique<io::OutputTransaction>(o.out);
   freq::JitterReport rep;
   try {
     rep = freq::analyze_jitter(sc, st);
@@ -54,7 +57,10 @@ int jitter_command(const JitterOptions& o) {
     throw ScenarioError(std::string("--") + (std::string(e.what()).rfind("segment", 0) == 0 ? "segment" : "window-s"),
                         0, 0, "", e.what());
   }
-  if (!o.out.empty()) freq::write_jitter_outputs(o.out, sc, rep, !o.no_figures);
+  if (tx) {
+    freq::write_jitter_outputs(*tx, sc, rep, !o.no_figures);
+    tx->commit();
+  }
   if (o.format == "json") {
     std::printf("%s\n", freq::jitter_json(sc, rep).dump(2).c_str());
   } else {

@@ -13,6 +13,7 @@
 #include "eostab/freq/report.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/plot.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -94,8 +95,13 @@ int margins_command(const MarginsOptions& o) {
                         ": the loop figure needs gnuplot, which is not on the PATH (or --no-figures); "
                         "nothing was written");
   }
+  std::unique_ptr<io::OutputTransaction> tx;  // locked and staged before the work, published at the end
+  if (!o.out.empty()) tx = std::make_unique<io::OutputTransaction>(o.out);
   const std::vector<freq::ControllerMargins> rs = freq::margins(sc, rq);
-  if (!o.out.empty()) freq::write_margins_outputs(o.out, sc, rq, rs, !o.no_figures);
+  if (tx) {
+    freq::write_margins_outputs(*tx, sc, rq, rs, !o.no_figures);
+    tx->commit();
+  }
   if (o.format == "json") {
     std::printf("%s\n", freq::margins_json(sc, rq, rs).dump(2).c_str());
   } else {

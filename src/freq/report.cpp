@@ -23,7 +23,15 @@ std::string g(double v, int digits = 10) {
 }
 json opt(const std::optional<double>& v) { return v && std::isfinite(*v) ? json(*v) : json(nullptr); }
 json finite(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-std::string path(const std::string& dir, const std::string& name) { return (fs::path(dir) / name).string(); }
+// A figure staged in the transaction: gnuplot writes NAME.png and NAME.svg there.
+void stage_figure(io::OutputTransaction& tx, const std::vector<Figure>& panels, const std::string& title,
+                  const std::string& name) {
+  const std::string png = tx.staging_path(name + ".png");
+  (void)tx.staging_path(name + ".svg");
+  const std::string stem = png.substr(0, png.size() - 4);
+  if (panels.size() == 1) write_figure(panels.front(), stem);
+  else write_figure_stack(panels, title, stem);
+}
 
 json point_json(const FrequencyPoint& p) {
   return {{"requested_hz", p.requested_hz},
@@ -144,13 +152,11 @@ json frf_json(const Scenario& sc, const SteppedSineRequest& rq, const std::vecto
   return j;
 }
 
-void write_frf_outputs(const std::string& dir, const Scenario& sc, const SteppedSineRequest& rq,
+void write_frf_outputs(io::OutputTransaction& tx, const Scenario& sc, const SteppedSineRequest& rq,
                        const std::vector<FrequencyResponse>& rs, bool figures) {
-  make_output_dir(dir);
   const bool several = rq.amplitudes.size() > 1;
-  for (const FrequencyResponse& r : rs)
-    write_file_atomic(path(dir, frf_file_name(r.controller, r.amplitude, several)), frf_csv(r.points));
-  write_file_atomic(path(dir, "frf.json"), frf_json(sc, rq, rs).dump(2) + "\n");
+  for (const FrequencyResponse& r : rs) tx.write_file(frf_file_name(r.controller, r.amplitude, several), frf_csv(r.points));
+  tx.write_file("frf.json", frf_json(sc, rq, rs).dump(2) + "\n");
   if (!figures) return;
   Figure mag, ph;
   const std::string pair = std::string(name(rq.output)) + " / " + name(rq.input);
@@ -175,8 +181,8 @@ void write_frf_outputs(const std::string& dir, const Scenario& sc, const Stepped
     mag.series.push_back(m);
     ph.series.push_back(p);
   }
-  write_figure_stack({mag, ph}, sc.name + ": " + pair + " (stepped sine)",
-                     path(dir, std::string("bode_") + name(rq.input) + "_" + name(rq.output)));
+  stage_figure(tx, {mag, ph}, sc.name + ": " + pair + " (stepped sine)",
+               std::string("bode_") + name(rq.input) + "_" + name(rq.output));
 }
 
 // ---- margins -----------------------------------------------------------------
@@ -306,12 +312,11 @@ std::string margins_table(const Scenario& sc, const MarginsRequest& rq, const st
   return out;
 }
 
-void write_margins_outputs(const std::string& dir, const Scenario& sc, const MarginsRequest& rq,
+void write_margins_outputs(io::OutputTransaction& tx, const Scenario& sc, const MarginsRequest& rq,
                            const std::vector<ControllerMargins>& rs, bool figures) {
-  make_output_dir(dir);
   for (const ControllerMargins& m : rs)
-    if (m.loop_measured) write_file_atomic(path(dir, m.controller + ".loop.csv"), frf_csv(m.classical.loop));
-  write_file_atomic(path(dir, "margins.json"), margins_json(sc, rq, rs).dump(2) + "\n");
+    if (m.loop_measured) tx.write_file(m.controller + ".loop.csv", frf_csv(m.classical.loop));
+  tx.write_file("margins.json", margins_json(sc, rq, rs).dump(2) + "\n");
   if (!figures || !rq.loop_sweep) return;
   Figure mag, ph;
   mag.title = "gain |L|";
@@ -334,7 +339,7 @@ void write_margins_outputs(const std::string& dir, const Scenario& sc, const Mar
     mag.series.push_back(a);
     ph.series.push_back(b);
   }
-  write_figure_stack({mag, ph}, sc.name + ": loop broken at the plant input, L = -u_c/u_p", path(dir, "bode_loop"));
+  stage_figure(tx, {mag, ph}, sc.name + ": loop broken at the plant input, L = -u_c/u_p", "bode_loop");
 }
 
 // ---- jitter --------------------------------------------------------------------
@@ -404,24 +409,23 @@ std::string jitter_table(const Scenario& sc, const JitterReport& r) {
   return out;
 }
 
-void write_jitter_outputs(const std::string& dir, const Scenario& sc, const JitterReport& r, bool figures) {
-  make_output_dir(dir);
+void write_jitter_outputs(io::OutputTransaction& tx, const Scenario& sc, const JitterReport& r, bool figures) {
   for (const ControllerJitter& x : r.controllers) {
     if (x.diverged) continue;
     std::string csv = "frequency_hz,psd_urad2_per_hz,cumulative_rms_urad\n";
     for (std::size_t k = 0; k < x.psd.frequency_hz.size(); ++k)
       csv +=
           g(x.psd.frequency_hz[k], 10) + "," + g(x.psd.density[k], 10) + "," + g(x.cumulative_rms_urad[k], 10) + "\n";
-    write_file_atomic(path(dir, x.controller + ".los_psd.csv"), csv);
+    tx.write_file(x.controller + ".los_psd.csv", csv);
   }
   if (r.base.available) {
     std::string csv = "frequency_hz,profile_psd_rad2_s2_per_hz,synthesized_psd_rad2_s2_per_hz\n";
     for (std::size_t k = 0; k < r.base.synthesized.frequency_hz.size(); ++k)
       csv += g(r.base.synthesized.frequency_hz[k], 10) + "," + g(r.base.profile_psd[k], 10) + "," +
              g(r.base.synthesized.density[k], 10) + "\n";
-    write_file_atomic(path(dir, "base_psd.csv"), csv);
+    tx.write_file("base_psd.csv", csv);
   }
-  write_file_atomic(path(dir, "jitter.json"), jitter_json(sc, r).dump(2) + "\n");
+  tx.write_file("jitter.json", jitter_json(sc, r).dump(2) + "\n");
   if (!figures) return;
   Figure psd, cum;
   psd.title = sc.name + ": LOS jitter PSD (Welch)";
@@ -438,8 +442,8 @@ void write_jitter_outputs(const std::string& dir, const Scenario& sc, const Jitt
     cum.series.push_back({x.controller, x.psd.frequency_hz, x.cumulative_rms_urad, ""});
   }
   if (!psd.series.empty()) {
-    write_figure(psd, path(dir, "los_psd"));
-    write_figure(cum, path(dir, "los_cumulative_rms"));
+    stage_figure(tx, {psd}, psd.title, "los_psd");
+    stage_figure(tx, {cum}, cum.title, "los_cumulative_rms");
   }
   if (r.base.available) {
     Figure b;
@@ -461,7 +465,7 @@ void write_jitter_outputs(const std::string& dir, const Scenario& sc, const Jitt
     }
     b.series.push_back(syn);
     b.series.push_back(pro);
-    write_figure(b, path(dir, "base_psd"));
+    stage_figure(tx, {b}, b.title, "base_psd");
   }
 }
 

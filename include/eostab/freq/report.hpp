@@ -1,6 +1,7 @@
 // eostab: the outputs of the frequency-domain engines (eostab freq, margins,
-// jitter): CSV, JSON and gnuplot figures, written atomically file by file
-// (eostab/io/output.hpp). The commands call these; Python and the page can
+// jitter): CSV, JSON and gnuplot figures, staged in an output transaction
+// (eostab/io/transaction.hpp: nothing reaches the folder before commit(), the
+// whole set or nothing). The commands call these; Python and the page can
 // call the JSON builders directly.
 #pragma once
 
@@ -12,6 +13,7 @@
 #include "eostab/freq/jitter.hpp"
 #include "eostab/freq/margins.hpp"
 #include "eostab/freq/stepped_sine.hpp"
+#include "eostab/io/transaction.hpp"
 
 namespace eostab::freq {
 
@@ -28,9 +30,10 @@ inline constexpr const char* kFrfCsvHeader = "frequency_hz,gain_db,phase_deg,coh
 /// points (with status and message) and the derived figures.
 [[nodiscard]] nlohmann::json frf_json(const Scenario& sc, const SteppedSineRequest& request,
                                       const std::vector<FrequencyResponse>& responses);
-/// DIR/<controller>[.a<amplitude>].frf.csv, DIR/frf.json and the Bode figure
-/// DIR/bode_<input>_<output>.{png,svg} (all controllers and amplitudes overlaid).
-void write_frf_outputs(const std::string& dir, const Scenario& sc, const SteppedSineRequest& request,
+/// Stages <controller>[.a<amplitude>].frf.csv, frf.json and the Bode figure
+/// bode_<input>_<output>.{png,svg} (all controllers and amplitudes overlaid)
+/// in `tx`; the caller commits.
+void write_frf_outputs(io::OutputTransaction& tx, const Scenario& sc, const SteppedSineRequest& request,
                        const std::vector<FrequencyResponse>& responses, bool figures = true);
 
 [[nodiscard]] nlohmann::json margins_json(const Scenario& sc, const MarginsRequest& request,
@@ -38,17 +41,18 @@ void write_frf_outputs(const std::string& dir, const Scenario& sc, const Stepped
 /// The aligned text table of `eostab margins`.
 [[nodiscard]] std::string margins_table(const Scenario& sc, const MarginsRequest& request,
                                         const std::vector<ControllerMargins>& results);
-/// DIR/margins.json, DIR/<controller>.loop.csv (kFrfCsvHeader, the measured
-/// L = -u_c/u_p) and DIR/bode_loop.{png,svg}.
-void write_margins_outputs(const std::string& dir, const Scenario& sc, const MarginsRequest& request,
+/// Stages margins.json, <controller>.loop.csv (kFrfCsvHeader, the measured
+/// L = -u_c/u_p) and bode_loop.{png,svg} in `tx`.
+void write_margins_outputs(io::OutputTransaction& tx, const Scenario& sc, const MarginsRequest& request,
                            const std::vector<ControllerMargins>& results, bool figures = true);
 
 [[nodiscard]] nlohmann::json jitter_json(const Scenario& sc, const JitterReport& report);
 [[nodiscard]] std::string jitter_table(const Scenario& sc, const JitterReport& report);
-/// DIR/jitter.json, DIR/<controller>.los_psd.csv
-/// (frequency_hz,psd_urad2_per_hz,cumulative_rms_urad), DIR/base_psd.csv
+/// Stages jitter.json, <controller>.los_psd.csv
+/// (frequency_hz,psd_urad2_per_hz,cumulative_rms_urad), base_psd.csv
 /// (frequency_hz,profile_psd_rad2_s2_per_hz,synthesized_psd_rad2_s2_per_hz)
-/// for a PSD profile, and the figures los_psd, los_cumulative_rms, base_psd.
-void write_jitter_outputs(const std::string& dir, const Scenario& sc, const JitterReport& report, bool figures = true);
+/// for a PSD profile, and the figures los_psd, los_cumulative_rms, base_psd in `tx`.
+void write_jitter_outputs(io::OutputTransaction& tx, const Scenario& sc, const JitterReport& report,
+                          bool figures = true);
 
 }  // namespace eostab::freq
