@@ -49,12 +49,15 @@ struct Loop {
 //          branch of its sgn_φ (tanh for φ > 0, sign for φ = 0);
 //   kBase  a moving base (ω_base(t) evaluated per stage) or a fixed one;
 //   kRk4   RK4 or explicit Euler;
-//   kExt   how D_ext(t) is evaluated.
+//   kExt   how D_ext(t) is evaluated;
+//   kHooks the frequency engines' hooks (SimOptions: probe, plant-input
+//          injection, added delay) are in use; without them the command path
+//          is the plain one, instruction for instruction.
 // The realism of the control tick (sensors, delay, actuator) stays a runtime
 // branch: it runs once per control period, not per stage. The arithmetic is
 // that of rk4_step/euler_step over Plant::derivative, expression for expression,
 // with RK4's last stage at the integer-step time (i + 1) dt (see e_next below).
-template <FrictionModel F, SmoothSign S, bool kBase, bool kRk4, Ext kExt>
+template <FrictionModel F, SmoothSign S, bool kBase, bool kRk4, Ext kExt, bool kHooks>
 void time_loop(Loop& L) {
   constexpr bool kBristle = F == FrictionModel::kLuGre;
   const Scenario& sc = L.sc;
@@ -130,13 +133,13 @@ void time_loop(Loop& L) {
   // the computation delay), the injection v (options.injection, sampled at the
   // ticks), u_p = u_c + v the amplifier's input, u = amplifier(u_p).
   const PlantInputInjection& inj = L.options.injection;
-  const bool injecting = inj.amplitude_V != 0.0;
+  const bool injecting = kHooks && inj.amplitude_V != 0.0;
   double u_c = 0.0;
   double v_inj = 0.0;
   double u_p = 0.0;
   // options.added_delay_steps = D: the tick-j command reaches the plant at step
   // j m + D; `delayed_commands` holds the commands in flight (ring of Q).
-  const std::int64_t added_delay = L.options.added_delay_steps;
+  const std::int64_t added_delay = kHooks ? L.options.added_delay_steps : 0;
   const auto ring_size = static_cast<std::int64_t>(L.delayed_commands.size());
   std::int64_t to_switch = added_delay;  // steps until the next delayed command switches in
   std::int64_t switched = 0;             // delayed commands switched in so far
@@ -149,42 +152,47 @@ void time_loop(Loop& L) {
     to_log = log_tick ? r - 1 : to_log - 1;
     core::Reference<double> ref{};
     if (control_tick || log_tick) ref = sc.reference.at(t);
-    bool command_changed = false;
-    core::Measurement<double> y{};
     if (control_tick) {
-      y = L.ideal_sensors ? core::Measurement<double>{x0, x1} : L.sensors.sample(x0, x1);
+      const core::Measurement<double> y =
+          L.ideal_sensors ? core::Measurement<double>{x0, x1} : L.sensors.sample(x0, x1);
       status = L.ctrl.step(y, ref, control_dt);
       double cmd = status.u_V;
       if (L.comp_delay > 0) cmd = L.command_line.push(cmd);  // computed at k, applied at k + d
-      if (injecting) v_inj = inj.amplitude_V * std::sin(inj.frequency_rad_s * t + inj.phase_rad);
-      if (added_delay > 0) L.delayed_commands[static_cast<std::size_t>(tick % ring_size)] = cmd;
-      else u_c = cmd;
-      command_changed = true;
+      if constexpr (kHooks) {
+        if (injecting) v_inj = inj.amplitude_V * std::sin(inj.frequency_rad_s * t + inj.phase_rad);
+        if (added_delay > 0) {
+          L.delayed_commands[static_cast<std::size_t>(tick % ring_size)] = cmd;  // switched in below, D steps on
+          u_p = injecting ? u_c + v_inj : u_c;  // the injection changes at the tick; u_c when the delayed command arrives
+        } else {
+          u_c = cmd;
+          u_p = injecting ? cmd + v_inj : cmd;
+        }
+        u = L.ideal_actuator ? u_p : sc.actuator.apply(u_p);  // held until it next changes (ZOH)
+      } else {
+        u = L.ideal_actuator ? cmd : sc.actuator.apply(cmd);  // held until the next control tick (ZOH)
+      }
+      if (L.options.ticks != nullptr) L.options.ticks->push_back({t, y, ref, status});
+      if constexpr (kHooks) {
+        if (L.options.probe != nullptr)  // e_next, b_next: the inputs at t
+          L.options.probe->on_tick({tick, t, x0, x1, ref, b_next, e_next, status.u_V, u_c, u_p});
+        ++tick;
+      }
     }
-    if (added_delay > 0) [[unlikely]] {
+    if (kHooks && added_delay > 0) [[unlikely]] {
       if (to_switch == 0) {
         u_c = L.delayed_commands[static_cast<std::size_t>(switched % ring_size)];  // issued at step i - D
         ++switched;
         to_switch = m - 1;
-        command_changed = true;
+        u_p = injecting ? u_c + v_inj : u_c;
+        u = L.ideal_actuator ? u_p : sc.actuator.apply(u_p);
       } else {
         --to_switch;
       }
-    }
-    if (command_changed) {
-      u_p = u_c + v_inj;
-      u = L.ideal_actuator ? u_p : sc.actuator.apply(u_p);  // held until it next changes (ZOH)
     }
     // The first stage: x' at (t, x) with this period's u, which is also the
     // logged sample's derivative (for D).
     const double e1 = e_next;
     const double b1 = b_next;
-    if (control_tick) {
-      if (L.options.ticks != nullptr) L.options.ticks->push_back({t, y, ref, status});
-      if (L.options.probe != nullptr)
-        L.options.probe->on_tick({tick, t, x0, x1, ref, b1, e1, status.u_V, u_c, u_p});
-      ++tick;
-    }
     const double k1 = accel(x1, b1, e1);
     if (log_tick) {
       const std::size_t j = logged++;
@@ -249,16 +257,25 @@ void time_loop(Loop& L) {
 }
 
 // Euler is the comparison integrator: one generic instantiation per model.
+// The hooks (one instantiation per integrator, with the generic D_ext) are
+// for the frequency engines; every other run takes the plain loops.
 template <FrictionModel F, SmoothSign S, bool kBase>
 void dispatch_integrator(Loop& L, Ext ext) {
+  const SimOptions& o = L.options;
+  const bool hooks = o.probe != nullptr || o.injection.amplitude_V != 0.0 || o.added_delay_steps > 0;
   if (L.sc.simulation.integrator == Integrator::kEuler) {
-    time_loop<F, S, kBase, false, Ext::kGeneric>(L);
+    if (hooks) time_loop<F, S, kBase, false, Ext::kGeneric, true>(L);
+    else time_loop<F, S, kBase, false, Ext::kGeneric, false>(L);
+    return;
+  }
+  if (hooks) {
+    time_loop<F, S, kBase, true, Ext::kGeneric, true>(L);
     return;
   }
   switch (ext) {
-    case Ext::kNone: time_loop<F, S, kBase, true, Ext::kNone>(L); return;
-    case Ext::kOneSine: time_loop<F, S, kBase, true, Ext::kOneSine>(L); return;
-    case Ext::kGeneric: time_loop<F, S, kBase, true, Ext::kGeneric>(L); return;
+    case Ext::kNone: time_loop<F, S, kBase, true, Ext::kNone, false>(L); return;
+    case Ext::kOneSine: time_loop<F, S, kBase, true, Ext::kOneSine, false>(L); return;
+    case Ext::kGeneric: time_loop<F, S, kBase, true, Ext::kGeneric, false>(L); return;
   }
 }
 
