@@ -97,6 +97,18 @@ void check_frequency(const Scenario& sc, double f) {
                                 ") Hz, below the Nyquist rate of the " + num(2.0 * nyquist) + " Hz control rate");
 }
 
+// The longest simulation one point can take, bounded before any work.
+void check_cost(double f, const SweepSettings& st) {
+  const double settle = std::max(static_cast<double>(st.settle_periods) / f, st.settle_min_s);
+  const double periods = std::max<double>(st.measure_periods, std::ceil(st.measure_min_s * f - 1e-9)) + 1.0;
+  const double longest = settle * std::ldexp(1.0, st.max_settle_doublings) + periods / f;
+  if (longest > kMaxPointSimulated_s)
+    throw std::invalid_argument("frequency " + num(f) + " Hz: one point needs up to " + num(longest) +
+                                " s of simulation (settling and " + num(periods) + " periods, the settling doubled " +
+                                num(st.max_settle_doublings) + " times); at most " + num(kMaxPointSimulated_s) +
+                                " s: a higher frequency, or fewer settling/measured periods");
+}
+
 void check_amplitude(double a) {
   if (!(a != 0.0) || !std::isfinite(a))
     throw std::invalid_argument("amplitude " + num(a) + ": expected a finite non-zero value");
@@ -207,6 +219,7 @@ FrequencyPoint measure_frequency(const Scenario& base, const ControllerSpec& con
                                  double amplitude, double f_req, const SweepSettings& st) {
   check_settings(st);
   check_frequency(base, f_req);
+  check_cost(f_req, st);
   check_amplitude(amplitude);
   const double T = control_period(base);
   const double fs = 1.0 / T;
@@ -320,11 +333,15 @@ void validate(const Scenario& sc, const SteppedSineRequest& rq) {
   if (rq.frequencies_hz.empty()) throw std::invalid_argument("frequencies: expected at least one");
   for (std::size_t i = 0; i < rq.frequencies_hz.size(); ++i) {
     check_frequency(sc, rq.frequencies_hz[i]);
+    check_cost(rq.frequencies_hz[i], rq.settings);
     if (i > 0 && !(rq.frequencies_hz[i] > rq.frequencies_hz[i - 1]))
       throw std::invalid_argument("frequencies: expected increasing (got " + num(rq.frequencies_hz[i]) + " after " +
                                   num(rq.frequencies_hz[i - 1]) + ")");
   }
-  for (double f : rq.isolation_hz) check_frequency(sc, f);
+  for (double f : rq.isolation_hz) {
+    check_frequency(sc, f);
+    check_cost(f, rq.settings);
+  }
   if (rq.amplitudes.empty()) throw std::invalid_argument("amplitudes: expected at least one");
   for (double a : rq.amplitudes) check_amplitude(a);
   if (rq.input == Input::kPlantInput && rq.output != Output::kLoop && rq.output != Output::kCommand &&

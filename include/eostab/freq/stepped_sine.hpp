@@ -56,6 +56,11 @@ struct SweepSettings {
       false};  ///< keep the scenario's disturbances, base motion and (for non-reference inputs) reference
 };
 
+/// Longest simulation one point may need (settling with its doublings plus
+/// the window) [s]; requests beyond are refused before any work (about
+/// 0.0007 Hz with the default settings).
+inline constexpr double kMaxPointSimulated_s = 2e4;
+
 enum class PointStatus : int {
   kOk = 0,
   kUnsettled = 1,  ///< measured, but the two halves still differed by more than settle_tolerance
