@@ -91,6 +91,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Ceres 2.1 REQUIRED)  # identification (src/ident): libceres-dev
 find_package(NLopt REQUIRED)  # eostab tune: derivative-free optimisation (libnlopt-cxx-dev)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # header-only: the linear theory of src/freq/linear.cpp
 
 # The version and the git commit: a generated source that changes only when
 # the commit (or the dirty state) does; see cmake/eostab-build-info.cmake.

@@ -70,6 +70,7 @@ struct Loop {
   Sensors& sensors;
   const BaseMotion& base;
   DelayLine<double>& command_line;
+  std::vector<double>& delayed_commands;  ///< ring of commands for options.added_delay_steps
   bool ideal_sensors;
   bool ideal_actuator;
   int comp_delay;
@@ -114,12 +115,15 @@ class PendingCommands {
 //          branch of its sgn_φ (tanh for φ > 0, sign for φ = 0);
 //   kBase  a moving base (ω_base(t) evaluated per stage) or a fixed one;
 //   kRk4   RK4 or explicit Euler;
-//   kExt   how D_ext(t) is evaluated.
+//   kExt   how D_ext(t) is evaluated;
+//   kHooks the frequency engines' hooks (SimOptions: probe, plant-input
+//          injection, added delay) are in use; without them the command path
+//          is the plain one, instruction for instruction.
 // The realism of the control tick (sensors, delay, actuator) stays a runtime
 // branch: it runs once per control period, not per stage. The arithmetic is
 // that of rk4_step/euler_step over Plant::derivative, expression for expression,
 // with RK4's last stage at the integer-step time (i + 1) dt (see e_next below).
-template <FrictionModel F, SmoothSign S, bool kBase, bool kRk4, Ext kExt>
+template <FrictionModel F, SmoothSign S, bool kBase, bool kRk4, Ext kExt, bool kHooks>
 void time_loop(Loop& L) {
   constexpr bool kBristle = F == FrictionModel::kLuGre;
   const Scenario& sc = L.sc;
@@ -192,7 +196,15 @@ void time_loop(Loop& L) {
   core::Measurement<double> y_last{};
   // The plant's input delay: each applied command waits input_delay_steps steps.
   const std::int64_t delay_steps = L.input_delay_steps;
-  PendingCommands pending(delay_steps > 0 ? static_cast<std::size_t>(delay_steps / L.m + 2) : 0);
+  // Up to two commands per control period (the frequency engines' delayed
+  // switch-in adds one between ticks).
+  PendingCommands pending(delay_steps > 0 ? static_cast<std::size_t>(2 * (delay_steps / L.m + 2)) : 0);
+  // A command leaving the amplifier at step i: it reaches the motor
+  // delay_steps later ([plant] input_delay_s), at once without a delay.
+  const auto to_motor = [&](double applied, std::int64_t step) noexcept {
+    if (delay_steps > 0) pending.push(step + delay_steps, applied);
+    else u = applied;
+  };
   std::size_t replay_cursor = 0;
   // The time-only inputs at the step's start. Every input time is an integer
   // step count times dt (t + h/2 aside), so the inputs at (i + 1) dt, evaluated
@@ -203,6 +215,21 @@ void time_loop(Loop& L) {
   // Steps until the next control / log tick: i % m == 0 without a division per step.
   std::int64_t to_control = 0;
   std::int64_t to_log = 0;
+  // The command path: u_c (the controller's command at the plant input, after
+  // the computation delay), the injection v (options.injection, sampled at the
+  // ticks), u_p = u_c + v the amplifier's input, u = amplifier(u_p).
+  const PlantInputInjection& inj = L.options.injection;
+  const bool injecting = kHooks && inj.amplitude_V != 0.0;
+  double u_c = 0.0;
+  double v_inj = 0.0;
+  double u_p = 0.0;
+  // options.added_delay_steps = D: the tick-j command reaches the plant at step
+  // j m + D; `delayed_commands` holds the commands in flight (ring of Q).
+  const std::int64_t added_delay = kHooks ? L.options.added_delay_steps : 0;
+  const auto ring_size = static_cast<std::int64_t>(L.delayed_commands.size());
+  std::int64_t to_switch = added_delay;  // steps until the next delayed command switches in
+  std::int64_t switched = 0;             // delayed commands switched in so far
+  std::int64_t tick = 0;                 // control ticks so far
   for (std::int64_t i = 0;; ++i) {
     const double t = static_cast<double>(i) * dt;  // integer step count times dt
     const bool control_tick = to_control == 0;
@@ -227,10 +254,36 @@ void time_loop(Loop& L) {
       y_last = y;
       double cmd = status.u_V;
       if (L.comp_delay > 0) cmd = L.command_line.push(cmd);  // computed at k, applied at k + d
-      const double applied = L.ideal_actuator ? cmd : sc.actuator.apply(cmd);
-      if (delay_steps > 0) pending.push(i + delay_steps, applied);  // reaches the motor delay_steps later
-      else u = applied;                                                // held until the next control tick (ZOH)
+      if constexpr (kHooks) {
+        if (injecting) v_inj = inj.amplitude_V * std::sin(inj.frequency_rad_s * t + inj.phase_rad);
+        if (added_delay > 0) {
+          L.delayed_commands[static_cast<std::size_t>(tick % ring_size)] = cmd;  // switched in below, D steps on
+          u_p = injecting ? u_c + v_inj : u_c;  // the injection changes at the tick; u_c when the delayed command arrives
+        } else {
+          u_c = cmd;
+          u_p = injecting ? cmd + v_inj : cmd;
+        }
+        to_motor(L.ideal_actuator ? u_p : sc.actuator.apply(u_p), i);  // held until it next changes (ZOH)
+      } else {
+        to_motor(L.ideal_actuator ? cmd : sc.actuator.apply(cmd), i);  // held until the next control tick (ZOH)
+      }
       if (L.options.ticks != nullptr) L.options.ticks->push_back({t, y, ref, status});
+      if constexpr (kHooks) {
+        if (L.options.probe != nullptr)  // e_next, b_next: the inputs at t
+          L.options.probe->on_tick({tick, t, x0, x1, ref, b_next, e_next, status.u_V, u_c, u_p});
+        ++tick;
+      }
+    }
+    if (kHooks && added_delay > 0) [[unlikely]] {
+      if (to_switch == 0) {
+        u_c = L.delayed_commands[static_cast<std::size_t>(switched % ring_size)];  // issued at step i - D
+        ++switched;
+        to_switch = m - 1;
+        u_p = injecting ? u_c + v_inj : u_c;
+        to_motor(L.ideal_actuator ? u_p : sc.actuator.apply(u_p), i);
+      } else {
+        --to_switch;
+      }
     }
     if (delay_steps > 0) (void)pending.pop_due(i, u);  // u = the command applied input_delay_s ago (0 before)
     // The first stage: x' at (t, x) with this period's u, which is also the
@@ -316,16 +369,25 @@ void time_loop(Loop& L) {
 }
 
 // Euler is the comparison integrator: one generic instantiation per model.
+// The hooks (one instantiation per integrator, with the generic D_ext) are
+// for the frequency engines; every other run takes the plain loops.
 template <FrictionModel F, SmoothSign S, bool kBase>
 void dispatch_integrator(Loop& L, Ext ext) {
+  const SimOptions& o = L.options;
+  const bool hooks = o.probe != nullptr || o.injection.amplitude_V != 0.0 || o.added_delay_steps > 0;
   if (L.sc.simulation.integrator == Integrator::kEuler) {
-    time_loop<F, S, kBase, false, Ext::kGeneric>(L);
+    if (hooks) time_loop<F, S, kBase, false, Ext::kGeneric, true>(L);
+    else time_loop<F, S, kBase, false, Ext::kGeneric, false>(L);
+    return;
+  }
+  if (hooks) {
+    time_loop<F, S, kBase, true, Ext::kGeneric, true>(L);
     return;
   }
   switch (ext) {
-    case Ext::kNone: time_loop<F, S, kBase, true, Ext::kNone>(L); return;
-    case Ext::kOneSine: time_loop<F, S, kBase, true, Ext::kOneSine>(L); return;
-    case Ext::kGeneric: time_loop<F, S, kBase, true, Ext::kGeneric>(L); return;
+    case Ext::kNone: time_loop<F, S, kBase, true, Ext::kNone, false>(L); return;
+    case Ext::kOneSine: time_loop<F, S, kBase, true, Ext::kOneSine, false>(L); return;
+    case Ext::kGeneric: time_loop<F, S, kBase, true, Ext::kGeneric, false>(L); return;
   }
 }
 
@@ -391,6 +453,11 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
   const BaseMotion base(sc.base_motion, sc.duration_s, derive_seed(sc.seed, kStreamBaseMotion));
   DelayLine<double> command_line(sim.computation_delay_samples);
   if (sim.computation_delay_samples > 0) command_line.fill(0.0);  // nothing applied before the first command arrives
+  // Commands in flight under options.added_delay_steps = D: at most D/m + 1 are
+  // issued and not yet applied, so a ring of D/m + 2 never overwrites one in use.
+  std::vector<double> delayed_commands;
+  if (options.added_delay_steps > 0)
+    delayed_commands.assign(static_cast<std::size_t>(options.added_delay_steps / m + 2), 0.0);
 
   Loop loop{sc,
             options,
@@ -400,6 +467,7 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
             sensors,
             base,
             command_line,
+            delayed_commands,
             !sc.sensors.enabled(),
             !sc.actuator.enabled(),
             sim.computation_delay_samples,

@@ -13,6 +13,7 @@ struct MetricsOptions {
   double settling_band{0.02};              ///< band as a fraction of |r_final - y0|
   double convergence_threshold_rad{1e-3};  ///< absolute |e| threshold [rad]
   double transient_s{5.0};                 ///< steady-state window starts here [s]
+  double los_window_s{0.0};                ///< LOS jitter over the trace's last los_window_s, 0 = off [s]
 };
 
 struct Metrics {
@@ -39,6 +40,12 @@ struct Metrics {
   /// θ_ref, e, u, D, D̂). When > 0 every metric is NaN (undefined: written as
   /// null in JSON, "nan" in tables), never a 0 computed around the bad samples.
   std::size_t non_finite_samples{0};
+  // Line-of-sight jitter (docs/freq.md), when MetricsOptions::los_window_s > 0:
+  // the LOS error e = θ - θ_d over the trace's last los_window_s, its mean
+  // removed (the mean is the pointing bias), in µrad.
+  std::optional<double> los_rms_urad;   ///< RMS of e - ē
+  std::optional<double> los_peak_urad;  ///< max |e - ē|
+  std::optional<double> los_mean_urad;  ///< ē
 };
 
 /// The metrics of a trace. A trace with non-finite samples, or none (a run

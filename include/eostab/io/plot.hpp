@@ -34,6 +34,7 @@ struct Figure {
   std::string ylabel;
   std::vector<Series> series;
   bool logscale_y{false};
+  bool logscale_x{false};  ///< points with x <= 0 (y <= 0 under logscale_y) or non-finite are left out
 };
 
 /// The gnuplot executable found on the PATH, or "" when there is none.
@@ -46,10 +47,20 @@ struct Figure {
 /// (0: every point).
 [[nodiscard]] std::string figure_script(const Figure& fig, const std::string& stem_name, std::size_t max_points);
 
+/// The script of panels stacked vertically in one figure sharing its width (a
+/// Bode plot: magnitude above phase) under an overall title; one panel is the
+/// figure_script above.
+[[nodiscard]] std::string figure_stack_script(const std::vector<Figure>& panels, const std::string& title,
+                                              const std::string& stem_name, std::size_t max_points);
+
 /// Adds REL_STEM.png and REL_STEM.svg ("figures/fig2") to the transaction.
 /// Throws OutputError when gnuplot is missing, fails, or times out.
 void add_figure(const Figure& fig, io::OutputTransaction& out, const std::string& rel_stem,
                 std::size_t max_points = 4000);
+
+/// The same for stacked panels (figure_stack_script).
+void add_figure_stack(const std::vector<Figure>& panels, const std::string& title, io::OutputTransaction& out,
+                      const std::string& rel_stem, std::size_t max_points = 4000);
 
 /// Overlay figures of every controller of a run: tracking, error, control (u),
 /// sliding variable (s), observer error (D - D̂); REL_DIR/NAME.{png,svg}.
