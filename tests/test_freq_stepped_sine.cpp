@@ -104,12 +104,13 @@ TEST(SteppedSine, BadInputIsRefusedWithTheField) {
   EXPECT_THROW((void)measure_frequency(sc, c, Input::kReference, Output::kAngle, 0.01, 0.0, st), std::invalid_argument);
   EXPECT_THROW((void)measure_frequency(sc, c, Input::kReference, Output::kAngle, 0.0, 1.0, st), std::invalid_argument);
   EXPECT_THROW((void)measure_frequency(sc, c, Input::kReference, Output::kAngle, NAN, 1.0, st), std::invalid_argument);
-  // 1e-4 Hz: 2 settling periods of 1e4 s doubled twice, plus 4 periods: 1.2e5 s of simulation per point.
+  // 1e-4 Hz: 2 settling periods of 1e4 s = 2e4 s, doubled twice = 8e4 s, plus 4 measured periods and the
+  // one the window may start late by, 5e4 s: 1.3e5 s of simulation per point.
   try {
     (void)measure_frequency(sc, c, Input::kReference, Output::kAngle, 0.01, 1e-4, st);
     FAIL() << "an unbounded point accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("one point needs up to 1.2e+05 s of simulation"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("one point needs up to 130000 s of simulation"), std::string::npos) << e.what();
   }
   SteppedSineRequest rq;
   rq.frequencies_hz = {2.0, 1.0};
