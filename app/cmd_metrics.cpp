@@ -41,19 +41,6 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-/// "auto": a step when the reference is constant after its first change.
-bool looks_like_step(const Trace& t) {
-  const double last = t.theta_ref_rad.back();
-  bool changed = false;
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    if (t.theta_ref_rad[i] != t.theta_ref_rad[i - 1]) {
-      if (changed || t.theta_ref_rad[i] != last) return false;
-      changed = true;
-    }
-  }
-  return true;
-}
-
 std::string opt_text(const std::optional<double>& v) {
   if (!v) return "-";
   char buf[32];
@@ -78,7 +65,7 @@ int metrics_command(const MetricsCmdOptions& o) {
       " max |e| [rad]  max |D-D^|  chattering [V/s]\n";
   for (std::size_t i = 0; i < traces.size(); ++i) {
     MetricsOptions mo;
-    mo.step_response = o.step == "on" || (o.step == "auto" && looks_like_step(traces[i]));
+    mo.step_response = o.step == "on" || (o.step == "auto" && is_single_step(traces[i]));
     mo.settling_band = o.settling_band;
     mo.convergence_threshold_rad = o.threshold_rad;
     mo.transient_s = o.transient_s;
@@ -86,11 +73,7 @@ int metrics_command(const MetricsCmdOptions& o) {
     run.result.controller = o.traces[i];
     run.result.trace = traces[i];
     run.metrics = compute_metrics(traces[i], mo);
-    nlohmann::json j = metrics_json(run);
-    j.erase("diverged");
-    j.erase("diverged_time_s");
-    j.erase("message");
-    all[o.traces[i]] = j;
+    all[o.traces[i]] = trace_metrics_json(run.result.trace, run.metrics);
     const Metrics& m = run.metrics;
     char line[400];
     std::snprintf(

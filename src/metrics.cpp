@@ -101,4 +101,17 @@ Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
   return m;
 }
 
+bool is_single_step(const Trace& t) noexcept {
+  if (t.empty()) return false;
+  const double last = t.theta_ref_rad.back();
+  bool changed = false;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    if (t.theta_ref_rad[i] != t.theta_ref_rad[i - 1]) {
+      if (changed || t.theta_ref_rad[i] != last) return false;
+      changed = true;
+    }
+  }
+  return true;
+}
+
 }  // namespace eostab

@@ -2,7 +2,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
 #include <thread>
+#include <utility>
 
 namespace eostab {
 
@@ -40,6 +45,76 @@ ScenarioRun run_scenario(const Scenario& sc, unsigned jobs) {
     for (unsigned t = 0; t < n; ++t) pool.emplace_back(worker);
     for (auto& th : pool) th.join();
   }
+  return out;
+}
+
+std::vector<ScenarioRun> run_scenarios(const std::vector<Scenario>& scenarios, unsigned jobs,
+                                       const KeepGoing& keep_going, unsigned poll_ms) {
+  std::vector<ScenarioRun> out(scenarios.size());
+  std::vector<MetricsOptions> options;
+  std::vector<std::pair<std::size_t, std::size_t>> tasks;  // (scenario, controller)
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    out[i].scenario = scenarios[i];
+    out[i].runs.resize(scenarios[i].controllers.size());
+    options.push_back(metrics_options(scenarios[i]));
+    for (std::size_t j = 0; j < scenarios[i].controllers.size(); ++j) tasks.emplace_back(i, j);
+  }
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mu;
+  std::condition_variable done_cv;
+  unsigned finished = 0;
+  std::exception_ptr error;
+  bool cancelled = false;
+  // The same two calls as run_scenario, so each result is bit-identical to it.
+  const auto worker = [&] {
+    try {
+      for (std::size_t k = next++; k < tasks.size() && !stop.load(); k = next++) {
+        const auto [i, j] = tasks[k];
+        ControllerRun& r = out[i].runs[j];
+        r.result = simulate(scenarios[i], scenarios[i].controllers[j]);
+        r.metrics = compute_metrics(r.result.trace, options[i]);
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lk(mu);
+      if (!error) error = std::current_exception();
+      stop = true;
+    }
+    const std::lock_guard<std::mutex> lk(mu);
+    ++finished;
+    done_cv.notify_all();
+  };
+  unsigned n = jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : jobs;
+  n = static_cast<unsigned>(std::min<std::size_t>(n, tasks.size()));
+  if (!keep_going && n <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < n; ++t) pool.emplace_back(worker);
+    if (keep_going) {
+      std::unique_lock<std::mutex> lk(mu);
+      while (!done_cv.wait_for(lk, std::chrono::milliseconds(poll_ms), [&] { return finished == n; })) {
+        if (stop) continue;  // stopping: only wait for the running simulations
+        lk.unlock();
+        bool go = true;
+        std::exception_ptr poll_error;
+        try {
+          go = keep_going();
+        } catch (...) {
+          poll_error = std::current_exception();
+        }
+        lk.lock();
+        if (poll_error && !error) error = poll_error;
+        if (poll_error || !go) {
+          cancelled = cancelled || !go;
+          stop = true;
+        }
+      }
+    }
+    for (std::thread& th : pool) th.join();
+  }
+  if (error) std::rethrow_exception(error);
+  if (cancelled) throw RunCancelled("run cancelled before all simulations finished");
   return out;
 }
 

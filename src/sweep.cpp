@@ -650,7 +650,25 @@ SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
   std::atomic<std::uint64_t> next{start};
   std::exception_ptr error;
   bool stop = false;
+  bool stopped = false;  // by a hook: the runs in flight are written, then no more
   const auto t0 = std::chrono::steady_clock::now();
+  // Runs a hook (without the lock); false or an exception asks for the orderly stop.
+  const auto hook = [&](const auto& f) {
+    bool go = false;
+    try {
+      go = f();
+    } catch (...) {
+      const std::lock_guard<std::mutex> lk(mu);
+      if (!error) error = std::current_exception();
+    }
+    if (!go) {
+      const std::lock_guard<std::mutex> lk(mu);
+      stopped = true;
+      stop = true;
+      cv_room.notify_all();
+    }
+    return go;
+  };
 
   const auto worker = [&] {
     for (;;) {
@@ -697,6 +715,18 @@ SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
         }
         ++written;
         cv_room.notify_all();
+        if (opt.on_record) {
+          lk.unlock();
+          const bool go = hook([&] { return opt.on_record(written - 1, std::string_view(line).substr(0, line.size() - 1)); });
+          lk.lock();
+          if (!go) break;
+        }
+      }
+      if (opt.keep_going && !stop) {
+        lk.unlock();
+        const bool go = hook(opt.keep_going);
+        lk.lock();
+        if (!go) break;
       }
       if (tty) {
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -712,7 +742,8 @@ SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
   if (error) std::rethrow_exception(error);
   out.computed = written - start;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  summarize(man, out.out_dir, opt.figures);
+  out.stopped = stopped && written < end;
+  if (!out.stopped) summarize(man, out.out_dir, opt.figures);
   return out;
 }
 

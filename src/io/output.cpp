@@ -55,10 +55,9 @@ void write_file_atomic(const std::string& path, const std::string& content) {
 
 namespace {
 nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
-}  // namespace
 
-nlohmann::json metrics_json(const ControllerRun& run) {
-  const Metrics& m = run.metrics;
+/// The metric keys, then "samples" (the keys of every metrics JSON object).
+nlohmann::json metric_fields(const Metrics& m, std::size_t samples) {
   nlohmann::json j;
   j["rise_time_s"] = opt(m.rise_time_s);
   j["settling_time_s"] = opt(m.settling_time_s);
@@ -75,11 +74,21 @@ nlohmann::json metrics_json(const ControllerRun& run) {
   j["chattering_V_per_s"] = m.chattering_V_per_s;
   j["control_rms_V"] = m.control_rms_V;
   j["max_abs_u_V"] = m.max_abs_u_V;
+  j["samples"] = samples;
+  return j;
+}
+}  // namespace
+
+nlohmann::json metrics_json(const ControllerRun& run) {
+  nlohmann::json j = metric_fields(run.metrics, run.result.trace.size());
   j["diverged"] = run.result.diverged;
   j["diverged_time_s"] = run.result.diverged ? nlohmann::json(run.result.diverged_time_s) : nlohmann::json(nullptr);
   j["message"] = run.result.message;
-  j["samples"] = run.result.trace.size();
   return j;
+}
+
+nlohmann::json trace_metrics_json(const Trace& trace, const Metrics& metrics) {
+  return metric_fields(metrics, trace.size());
 }
 
 nlohmann::json scenario_json(const ScenarioRun& run) {

@@ -38,4 +38,9 @@ struct Metrics {
 
 [[nodiscard]] Metrics compute_metrics(const Trace& trace, const MetricsOptions& options);
 
+/// Whether the reference is a single step: constant after its first change
+/// (or constant throughout). What `eostab metrics --step auto` and
+/// eostab.metrics(step_response="auto") use to decide on step metrics.
+[[nodiscard]] bool is_single_step(const Trace& trace) noexcept;
+
 }  // namespace eostab

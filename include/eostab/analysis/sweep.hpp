@@ -9,8 +9,10 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -88,6 +90,16 @@ struct SweepOptions {
   Shard shard{};
   bool progress{true};  ///< progress bar on stderr (only when it is a terminal)
   bool figures{true};   ///< histograms and envelope plots (needs gnuplot)
+  /// Called on the calling thread after each record is written, in run order,
+  /// with the run index and its JSON line (no newline). Returning false (or
+  /// throwing) stops the sweep like keep_going does.
+  std::function<bool(std::uint64_t, std::string_view)> on_record;
+  /// Polled on the calling thread about every 250 ms. Returning false stops the
+  /// sweep: nothing more is written (runs in flight finish and are dropped),
+  /// and run_sweep returns with `stopped` set and no summary; results.jsonl
+  /// holds the complete leading runs, a valid folder for --resume. An
+  /// exception it throws is rethrown after the same orderly stop.
+  std::function<bool()> keep_going;
 };
 
 struct SweepOutcome {
@@ -96,6 +108,7 @@ struct SweepOutcome {
   std::uint64_t resumed{0};        ///< runs found complete on disk
   std::uint64_t computed{0};       ///< runs computed now
   double seconds{0};               ///< wall time of the run phase
+  bool stopped{false};             ///< on_record or keep_going stopped it (no summary written)
 };
 
 /// Runs (the shard of) the sweep and writes OUT/sweep.json, OUT/results.jsonl,

@@ -1,0 +1,65 @@
+# The Python package `eostab` (docs/python.md): the compiled extension _eostab
+# (pybind11) over the same library the command line uses, plus the pure-Python
+# parts (eostab/__init__.py, eostab/dask.py), the stub _eostab.pyi and py.typed.
+#
+# The package is assembled in ${CMAKE_BINARY_DIR}/python/eostab, so that
+#   PYTHONPATH=build/python /usr/bin/python3 -c "import eostab"
+# works from the build folder, and `cmake --install` copies the same folder to
+# EOSTAB_PYTHON_INSTALL_DIR (relative to the install prefix).
+
+# The interpreter: Debian's /usr/bin/python3 unless Python_EXECUTABLE is given
+# (on this project's machines the python3 on PATH is another interpreter,
+# without Debian's numpy, pandas and dask).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter the eostab module is built for")
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.6 CONFIG REQUIRED)
+message(STATUS "eostab: Python module for ${Python_EXECUTABLE} (${Python_VERSION})")
+
+# Where `cmake --install` puts the package, relative to CMAKE_INSTALL_PREFIX:
+# Debian's interpreters look in PREFIX/lib/python3.X/dist-packages (for the
+# prefixes /usr/local and /usr alike), other interpreters in their
+# site-packages under the prefix scheme.
+if(NOT EOSTAB_PYTHON_INSTALL_DIR)
+  execute_process(
+    COMMAND "${Python_EXECUTABLE}" -c
+            "import os, sys, sysconfig
+scheme = sysconfig.get_default_scheme() if hasattr(sysconfig, 'get_default_scheme') else 'posix_prefix'
+if scheme == 'posix_local':
+    print('lib/python%d.%d/dist-packages' % sys.version_info[:2])
+else:
+    print(os.path.relpath(sysconfig.get_path('platlib', 'posix_prefix', {'base': '/P', 'platbase': '/P'}), '/P'))"
+    OUTPUT_VARIABLE _eostab_pydir
+    OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
+  set(EOSTAB_PYTHON_INSTALL_DIR "${_eostab_pydir}" CACHE STRING
+      "Install folder of the eostab Python package, relative to CMAKE_INSTALL_PREFIX")
+endif()
+
+# The extension links the static library, whose objects must then be
+# position-independent (the executables are PIE on Debian anyway).
+set_target_properties(eostab PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# No link-time optimization of the module (pybind11's default in Release): the
+# engine is the static library, compiled as usual; LTO of the bindings alone
+# gains nothing and makes GCC 12 print false -Wstringop-overflow warnings.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+
+set(EOSTAB_PY_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/eostab)
+file(GLOB EOSTAB_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+pybind11_add_module(_eostab MODULE ${EOSTAB_PY_SOURCES})
+target_include_directories(_eostab PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_options(_eostab PRIVATE ${EOSTAB_WARNINGS})
+target_link_libraries(_eostab PRIVATE eostab)
+set_target_properties(_eostab PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${EOSTAB_PY_PACKAGE_DIR})
+
+# The pure-Python files, copied next to the extension (configure_file reruns
+# CMake when one of them changes, so the build folder never holds a stale copy).
+foreach(f __init__.py dask.py _eostab.pyi py.typed)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/eostab/${f} ${EOSTAB_PY_PACKAGE_DIR}/${f} COPYONLY)
+endforeach()
+
+install(TARGETS _eostab LIBRARY DESTINATION ${EOSTAB_PYTHON_INSTALL_DIR}/eostab COMPONENT python)
+install(FILES eostab/__init__.py eostab/dask.py eostab/_eostab.pyi eostab/py.typed
+        DESTINATION ${EOSTAB_PYTHON_INSTALL_DIR}/eostab COMPONENT python)

@@ -1,0 +1,127 @@
+"""eostab: line-of-sight stabilization control of airborne electro-optical gimbals.
+
+The Python interface over the same C++ engine as the ``eostab`` command line
+(docs/python.md)::
+
+    import eostab
+    sc = eostab.load("scenarios/step.toml", set={"plant.inertia_kg_m2": 0.7})
+    run = eostab.simulate(sc)
+    r = run["i-nftsmc"]
+    r.metrics["settling_time_s"], r.t_s, r.theta_rad     # numpy views of the trace
+
+``eostab.dask`` runs sweeps on a Dask cluster (imported on demand).
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+from typing import Any, Dict, Iterator, Optional, Tuple, Union
+
+from ._eostab import (
+    Controller,
+    ControllerStatus,
+    OutputError,
+    Result,
+    Run,
+    Scenario,
+    ScenarioError,
+    Sweep,
+    SweepError,
+    __version__,
+    compare,
+    keys,
+    load,
+    merge,
+    metrics,
+    paper,
+    simulate,
+    simulate_many,
+    sweep,
+)
+
+__all__ = [
+    "Controller",
+    "ControllerStatus",
+    "OutputError",
+    "Result",
+    "Run",
+    "Scenario",
+    "ScenarioError",
+    "Sweep",
+    "SweepError",
+    "__version__",
+    "compare",
+    "iter_sweep",
+    "keys",
+    "load",
+    "merge",
+    "metrics",
+    "paper",
+    "simulate",
+    "simulate_many",
+    "sweep",
+]
+
+_DONE = object()
+
+
+def iter_sweep(
+    sweep_file: Union[str, "Sweep"],
+    *,
+    out: Optional[str] = None,
+    jobs: int = 0,
+    shard: Union[None, str, Tuple[int, int]] = None,
+    resume: bool = False,
+    figures: bool = False,
+    buffer: int = 64,
+) -> Iterator[Dict[str, Any]]:
+    """The run records of a sweep, in run order, as the engine writes them.
+
+    The sweep runs on ``jobs`` engine threads (the GIL released) while the
+    caller consumes the records; at most ``buffer`` records wait, so a slow
+    consumer slows the sweep instead of filling memory. Leaving the loop early
+    (``break``, an exception, Ctrl-C) stops the sweep: runs in flight finish,
+    and with ``out`` the folder holds the complete leading runs (continue it
+    with ``resume=True``). Arguments as in :func:`sweep`.
+    """
+    if buffer < 1:
+        raise ValueError(f"buffer: expected a positive number of records (got {buffer})")
+    records: "queue.Queue[Any]" = queue.Queue(maxsize=buffer)
+    stop = threading.Event()
+
+    def deliver(record: Dict[str, Any]) -> bool:
+        while not stop.is_set():
+            try:
+                records.put(record, timeout=0.1)
+                return True
+            except queue.Full:
+                continue
+        return False
+
+    def work() -> None:
+        try:
+            sweep(sweep_file, out=out, jobs=jobs, shard=shard, resume=resume, figures=figures, callback=deliver)
+            item: Any = _DONE
+        except BaseException as e:  # handed to the consumer, raised there
+            item = e
+        while not stop.is_set():
+            try:
+                records.put(item, timeout=0.1)
+                return
+            except queue.Full:
+                continue
+
+    worker = threading.Thread(target=work, name="eostab-sweep", daemon=True)
+    worker.start()
+    try:
+        while True:
+            item = records.get()
+            if item is _DONE:
+                return
+            if isinstance(item, BaseException):
+                raise item
+            yield item
+    finally:
+        stop.set()
+        worker.join()

@@ -1,0 +1,88 @@
+// eostab Python bindings: what every area's bind_<area>() shares. Conversions
+// between Python values, JSON and TOML, the exception types, and the helper
+// that releases the GIL around engine calls while polling for Ctrl-C.
+//
+// The bindings convert types and release the GIL; they hold no control logic
+// (docs/python.md). Every number comes from the same library the command line
+// uses.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <toml++/toml.h>
+
+#include "eostab/sim/scenario.hpp"
+
+namespace eostab::python {
+
+namespace py = pybind11;
+
+// ---- areas (one file each, mirroring include/eostab/<area>/) -----------------
+void bind_errors(py::module_& m);    // common.cpp: ScenarioError, SweepError, OutputError
+void bind_sim(py::module_& m);       // sim.cpp: Scenario, load, simulate, simulate_many, compare, Run, Result
+void bind_analysis(py::module_& m);  // analysis.cpp: metrics, Sweep, sweep, merge
+void bind_core(py::module_& m);      // core.cpp: Controller, ControllerStatus
+void bind_io(py::module_& m);        // io.cpp: keys (the scenario key table)
+void bind_report(py::module_& m);    // report.cpp: paper
+
+// ---- conversions ---------------------------------------------------------------
+
+/// JSON -> Python (null -> None, integers -> int, numbers -> float, objects -> dict).
+[[nodiscard]] py::object to_python(const nlohmann::json& j);
+/// TOML -> Python (tables -> dict, arrays -> list, dates -> their TOML text).
+[[nodiscard]] py::object to_python(const toml::node& n);
+
+/// A Python mapping as a TOML table. `path` names the position for messages
+/// ("plant.inertia_kg_m2"). A value with no TOML form (None, an object)
+/// raises ScenarioError("<dict>", key) with what was expected.
+[[nodiscard]] toml::table to_toml_table(py::handle mapping, const std::string& path, const std::string& source);
+
+/// The `set=` argument of load/from_dict/with_set as --set strings: a mapping
+/// {KEY: value} (value written as TOML: 0.7, true, "tanh") or a sequence of
+/// "KEY=VALUE" strings exactly as the CLI takes them.
+[[nodiscard]] std::vector<std::string> overrides_of(py::handle set);
+
+/// Re-raises a ScenarioError located in generated text (a dict turned into
+/// TOML) as one that names only `source` and the key: the line and column of
+/// text the user never saw would mislead.
+[[noreturn]] void relocate(const ScenarioError& e, const std::string& source);
+
+/// Text of a file the loader has already accepted (a regular file of bounded size).
+[[nodiscard]] std::string read_text_file(const std::string& path);
+
+/// The path of a str or os.PathLike argument; TypeError otherwise.
+[[nodiscard]] std::string path_of(py::handle p, const char* argument);
+
+// ---- the GIL and Ctrl-C --------------------------------------------------------
+
+/// For an engine's keep_going hook, called on the thread that released the
+/// GIL: takes the GIL, runs the signal handlers, and returns false when one
+/// raised (KeyboardInterrupt is then the pending Python error).
+[[nodiscard]] bool python_keep_going();
+
+/// After an engine call that returned early because python_keep_going said
+/// so: raises the pending Python error (KeyboardInterrupt), or RuntimeError.
+[[noreturn]] void raise_interrupted(const char* what);
+
+// ---- arrays ----------------------------------------------------------------------
+
+/// A read-only 1-D float64 array viewing `data` without a copy; `owner`
+/// keeps the memory alive for as long as the array (or a view of it) lives.
+[[nodiscard]] py::array view_of(const std::vector<double>& data, std::shared_ptr<const void> owner);
+
+/// A 1-D float64 array copied from `data` (writeable, owned by numpy).
+[[nodiscard]] py::array copy_of(const std::vector<double>& data);
+
+/// An argument as a 1-D vector of finite doubles: any 1-D array or sequence
+/// of real numbers (float or integer dtypes; bool, complex and object arrays
+/// raise TypeError). `name` appears in the messages: "y[17]: expected a
+/// finite number (got nan)".
+[[nodiscard]] std::vector<double> real_vector(py::handle values, const char* name);
+
+}  // namespace eostab::python

@@ -1,0 +1,95 @@
+// eostab Python bindings, report area: the paper's reproduction (run_paper),
+// its claims table as a list of dicts.
+#include <filesystem>
+#include <optional>
+
+#include "common.hpp"
+#include "eostab/io/output.hpp"
+#include "eostab/report/paper.hpp"
+
+namespace eostab::python {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TempFolder {
+  fs::path path;
+  TempFolder() {
+    std::string tmpl = (fs::temp_directory_path() / "eostab-paper-XXXXXX").string();
+    if (::mkdtemp(tmpl.data()) == nullptr) throw OutputError(tmpl + ": cannot create a temporary folder");
+    path = tmpl;
+  }
+  ~TempFolder() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  TempFolder(const TempFolder&) = delete;
+  TempFolder& operator=(const TempFolder&) = delete;
+};
+
+py::object opt_number(bool has, double v) { return has ? py::object(py::float_(v)) : py::object(py::none()); }
+
+}  // namespace
+
+void bind_report(py::module_& m) {
+  m.def(
+      "paper",
+      [](py::handle scenario_dir, py::handle out, py::handle set, int jobs, bool figures) {
+        if (jobs < 0) throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " +
+                                            std::to_string(jobs) + ")");
+        PaperOptions po;
+        po.scenario_dir = scenario_dir.is_none() ? std::string(EOSTAB_SOURCE_DIR "/scenarios")
+                                                 : path_of(scenario_dir, "scenario_dir");
+        std::error_code ec;
+        if (!fs::is_directory(po.scenario_dir, ec))
+          throw ScenarioError(po.scenario_dir, 0, 0, "", "scenario folder not found (scenario_dir)");
+        std::optional<TempFolder> tmp;
+        if (out.is_none()) {
+          tmp.emplace();
+          po.out_dir = (tmp->path / "paper").string();
+        } else {
+          po.out_dir = path_of(out, "out");
+        }
+        po.overrides = overrides_of(set);
+        po.jobs = static_cast<unsigned>(jobs);
+        po.figures = figures;
+        PaperSummary sum;
+        {
+          const py::gil_scoped_release nogil;
+          sum = run_paper(po);
+        }
+        py::list rows;
+        for (const ClaimRow& r : sum.rows) {
+          py::dict d;
+          d["claim"] = r.text;
+          d["section"] = r.source;
+          d["scenario"] = r.scenario;
+          d["unit"] = r.unit;
+          d["paper"] = opt_number(r.has_paper, r.paper);
+          d["ours"] = opt_number(r.has_ours, r.ours);
+          d["difference"] = r.difference;
+          d["holds"] = r.held;
+          d["reason"] = r.reason;
+          rows.append(d);
+        }
+        py::list runs;
+        for (const ScenarioRun& run : sum.runs) runs.append(to_python(scenario_json(run)));
+        py::dict result;
+        result["claims"] = rows;
+        result["held"] = sum.held;
+        result["total"] = sum.claims;
+        result["any_diverged"] = sum.any_diverged;
+        result["runs"] = runs;
+        result["report_markdown"] = sum.report_markdown;
+        result["out_dir"] = tmp ? py::object(py::none()) : py::object(py::str(po.out_dir));
+        return result;
+      },
+      py::arg("scenario_dir") = py::none(), py::kw_only(), py::arg("out") = py::none(), py::arg("set") = py::none(),
+      py::arg("jobs") = 0, py::arg("figures") = false,
+      "The paper's reproduction, as `eostab paper` runs it: the claims table (one dict per row: claim,\n"
+      "section, scenario, unit, paper, ours, difference, holds, reason), held/total, the metrics of every\n"
+      "run and report.md's text. out: also keep its files there (None: a temporary folder, removed).");
+}
+
+}  // namespace eostab::python
