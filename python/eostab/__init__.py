@@ -66,6 +66,15 @@ __all__ = [
 _DONE = object()
 
 
+def __getattr__(name: str) -> Any:
+    # eostab.dask on first use: `import eostab` itself needs no Dask.
+    if name == "dask":
+        import importlib
+
+        return importlib.import_module(".dask", __name__)
+    raise AttributeError(f"module 'eostab' has no attribute {name!r}")
+
+
 def iter_sweep(
     sweep_file: Union[str, "Sweep"],
     *,

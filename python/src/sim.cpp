@@ -223,7 +223,8 @@ void bind_sim(py::module_& m) {
              if (!py::isinstance<PyScenario>(b)) return false;
              const PyScenario& o = b.cast<const PyScenario&>();
              return scenario_toml(a.text, a.source, a.overrides) == scenario_toml(o.text, o.source, o.overrides);
-           })
+           },
+           py::arg("other"))
       .def("__repr__",
            [](const PyScenario& s) {
              std::string names;
