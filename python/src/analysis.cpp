@@ -102,10 +102,12 @@ sweep::Shard shard_arg(py::handle shard) {
                        std::string(py::str(py::type::handle_of(shard).attr("__name__"))) + ")");
 }
 
+constexpr io::InputKind kSummaryFile{"a sweep summary (summary.json)", io::kMaxJsonInputBytes};
+
 py::object read_json_file(const fs::path& p) {
   std::error_code ec;
   if (!fs::is_regular_file(p, ec)) return py::none();
-  return to_python(nlohmann::json::parse(read_text_file(p.string())));
+  return to_python(nlohmann::json::parse(read_text_file(p.string(), kSummaryFile)));
 }
 
 /// A temporary folder removed with everything in it when it goes out of scope.

@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdint>
-#include <fstream>
 #include <sstream>
 #include <variant>
 
@@ -266,13 +265,7 @@ void relocate(const ScenarioError& e, const std::string& source) {
   throw ScenarioError(source, 0, 0, e.key(), message);
 }
 
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path, 0, 0, "", "cannot open the file (missing or unreadable)");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string read_text_file(const std::string& path, const io::InputKind& kind) { return io::read_input(path, kind); }
 
 std::string path_of(py::handle p, const char* argument) {
   if (PyUnicode_Check(p.ptr())) return p.cast<std::string>();

@@ -17,6 +17,7 @@
 #include <pybind11/stl.h>
 #include <toml++/toml.h>
 
+#include "eostab/io/input.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::python {
@@ -53,8 +54,9 @@ void bind_report(py::module_& m);    // report.cpp: paper
 /// text the user never saw would mislead.
 [[noreturn]] void relocate(const ScenarioError& e, const std::string& source);
 
-/// Text of a file the loader has already accepted (a regular file of bounded size).
-[[nodiscard]] std::string read_text_file(const std::string& path);
+/// Text of an input file through the one door in (io/input.hpp: regular
+/// files only, the kind's size limit, the CLI's messages).
+[[nodiscard]] std::string read_text_file(const std::string& path, const io::InputKind& kind = io::kScenarioFile);
 
 /// The path of a str or os.PathLike argument; TypeError otherwise.
 [[nodiscard]] std::string path_of(py::handle p, const char* argument);
