@@ -8,6 +8,7 @@
 
 #include "eostab/analysis/sweep.hpp"
 #include "eostab/io/output.hpp"
+#include "eostab/io/parse.hpp"
 
 namespace eostab::python {
 
@@ -62,8 +63,16 @@ bool is_mapping(py::handle v) {
 
 using TomlValue = std::variant<bool, std::int64_t, double, std::string, toml::table, toml::array>;
 
-/// The TOML form of v.
-TomlValue toml_value(py::handle v, const std::string& path, const std::string& source) {
+toml::table table_of(py::handle mapping, const std::string& path, const std::string& source, int depth);
+
+[[noreturn]] void too_deep(const std::string& source, const std::string& path) {
+  fail_value(source, path,
+             "tables and arrays nested deeper than " + std::to_string(io::kMaxTomlDepth) +
+                 " levels (the limit of every TOML input)");
+}
+
+/// The TOML form of v, `depth` tables/arrays down.
+TomlValue toml_value(py::handle v, const std::string& path, const std::string& source, int depth) {
   if (PyBool_Check(v.ptr()) || is_numpy_bool(v)) return PyObject_IsTrue(v.ptr()) == 1;
   if (PyLong_Check(v.ptr()) || (PyIndex_Check(v.ptr()) && !PyFloat_Check(v.ptr()))) {
     py::int_ i = py::reinterpret_steal<py::int_>(PyNumber_Index(v.ptr()));
@@ -76,13 +85,14 @@ TomlValue toml_value(py::handle v, const std::string& path, const std::string& s
   }
   if (PyFloat_Check(v.ptr())) return PyFloat_AsDouble(v.ptr());
   if (PyUnicode_Check(v.ptr())) return v.cast<std::string>();
-  if (is_mapping(v)) return to_toml_table(v, path, source);
+  if (is_mapping(v)) return table_of(v, path, source, depth + 1);
   if (PyList_Check(v.ptr()) || PyTuple_Check(v.ptr())) {
+    if (depth + 1 > io::kMaxTomlDepth) too_deep(source, path);
     toml::array arr;
     std::size_t i = 0;
     for (py::handle item : v) {
       std::visit([&arr](auto&& x) { arr.push_back(std::move(x)); },
-                 toml_value(item, path + "." + std::to_string(i++), source));
+                 toml_value(item, path + "." + std::to_string(i++), source, depth + 1));
     }
     return arr;
   }
@@ -98,7 +108,8 @@ TomlValue toml_value(py::handle v, const std::string& path, const std::string& s
 
 /// TOML text of a Python value, for a --set string (floats by repr: the
 /// shortest text that reads back to the same double).
-std::string toml_text(py::handle v, const std::string& key) {
+std::string toml_text(py::handle v, const std::string& key, int depth = 0) {
+  if (depth > io::kMaxTomlDepth) too_deep("--set " + key, "");
   if (PyBool_Check(v.ptr()) || is_numpy_bool(v)) return PyObject_IsTrue(v.ptr()) == 1 ? "true" : "false";
   if (PyLong_Check(v.ptr()) || (PyIndex_Check(v.ptr()) && !PyFloat_Check(v.ptr()))) {
     py::object i = py::reinterpret_steal<py::object>(PyNumber_Index(v.ptr()));
@@ -119,7 +130,7 @@ std::string toml_text(py::handle v, const std::string& key) {
   if (PyUnicode_Check(v.ptr())) return py::str(dumps(v, py::arg("ensure_ascii") = false));  // a TOML basic string
   if (PyList_Check(v.ptr()) || PyTuple_Check(v.ptr())) {
     std::string out = "[";
-    for (py::handle item : v) out += (out.size() > 1 ? ", " : "") + toml_text(item, key);
+    for (py::handle item : v) out += (out.size() > 1 ? ", " : "") + toml_text(item, key, depth + 1);
     return out + "]";
   }
   if (is_mapping(v)) {
@@ -127,7 +138,7 @@ std::string toml_text(py::handle v, const std::string& key) {
     for (py::handle k : v) {
       if (!PyUnicode_Check(k.ptr())) fail_value("--set " + key, "", "table keys must be strings (got " + type_name(k) + ")");
       out += std::string(out.size() > 1 ? ", " : " ") + std::string(py::str(dumps(k))) + " = " +
-             toml_text(v[k], key);
+             toml_text(v[k], key, depth + 1);
     }
     return out + " }";
   }
@@ -214,7 +225,9 @@ py::object to_python(const toml::node& n) {
   return py::str(os.str());
 }
 
-toml::table to_toml_table(py::handle mapping, const std::string& path, const std::string& source) {
+namespace {
+toml::table table_of(py::handle mapping, const std::string& path, const std::string& source, int depth) {
+  if (depth > io::kMaxTomlDepth) too_deep(source, path);
   if (!is_mapping(mapping))
     fail_value(source, path, "expected a table (a dict) (got " + type_name(mapping) + ")");
   toml::table t;
@@ -225,9 +238,14 @@ toml::table to_toml_table(py::handle mapping, const std::string& path, const std
       fail_value(source, path, "table keys must be strings (got " + type_name(k) + " " + std::string(py::repr(k)) + ")");
     const std::string key = k.cast<std::string>();
     const std::string child = path.empty() ? key : path + "." + key;
-    std::visit([&t, &key](auto&& x) { t.insert_or_assign(key, std::move(x)); }, toml_value(kv[py::int_(1)], child, source));
+    std::visit([&t, &key](auto&& x) { t.insert_or_assign(key, std::move(x)); }, toml_value(kv[py::int_(1)], child, source, depth));
   }
   return t;
+}
+}  // namespace
+
+toml::table to_toml_table(py::handle mapping, const std::string& path, const std::string& source) {
+  return table_of(mapping, path, source, 0);
 }
 
 std::vector<std::string> overrides_of(py::handle set) {

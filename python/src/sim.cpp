@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "eostab/io/output.hpp"
+#include "eostab/io/parse.hpp"
 #include "eostab/sim/simulator.hpp"
 
 namespace eostab::python {
@@ -191,7 +192,7 @@ void bind_sim(py::module_& m) {
       .def(
           "to_dict",
           [](const PyScenario& s) {
-            return to_python(toml::parse(scenario_toml(s.text, s.source, s.overrides), s.source));
+            return to_python(io::parse_toml(scenario_toml(s.text, s.source, s.overrides), s.source));
           },
           "The scenario as a dict (overrides written in); from_dict(to_dict()) gives the same scenario.")
       .def(

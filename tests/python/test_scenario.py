@@ -186,3 +186,22 @@ def test_key_table():
     for k in keys:
         if k["section"] == "plant":
             assert k["key"] in listed
+
+
+def test_deep_or_cyclic_dicts_are_refused_not_recursed():
+    deep = {}
+    cur = deep
+    for _ in range(100_000):
+        cur["a"] = {}
+        cur = cur["a"]
+    with pytest.raises(eostab.ScenarioError, match="nested deeper than 64 levels"):
+        eostab.Scenario.from_dict(deep)
+    cyclic = {"name": "x"}
+    cyclic["plant"] = cyclic
+    with pytest.raises(eostab.ScenarioError, match="nested deeper than 64 levels"):
+        eostab.Scenario.from_dict(cyclic)
+    lists = []
+    for _ in range(1000):
+        lists = [lists]
+    with pytest.raises(eostab.ScenarioError, match="nested deeper than 64 levels"):
+        eostab.load(STEP, set={"plant.inertia_kg_m2": lists})
