@@ -5,7 +5,7 @@ set -euo pipefail
 pkgs=(build-essential cmake pkg-config libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
       libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev gnuplot-nox
       pybind11-dev python3-dev python3-pytest python3-numpy python3-pandas python3-matplotlib python3-distributed
-      python3-nbclient python3-nbconvert python3-ipykernel parallel slurm-wlm munge ccache "$@")
+      python3-nbclient python3-nbconvert python3-ipykernel mypy parallel slurm-wlm munge ccache "$@")
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

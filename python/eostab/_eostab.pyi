@@ -12,11 +12,11 @@ import numpy.typing as npt
 
 __version__: str
 
-PathLike = Union[str, os.PathLike]
-SetArg = Union[None, Mapping[str, Any], Sequence[str]]
-ShardArg = Union[None, str, Tuple[int, int]]
-ArrayLike = npt.ArrayLike
-FloatArray = npt.NDArray[np.float64]
+_PathLike = Union[str, os.PathLike]
+_SetArg = Union[None, Mapping[str, Any], Sequence[str]]
+_ShardArg = Union[None, str, Tuple[int, int]]
+_ArrayLike = npt.ArrayLike
+_FloatArray = npt.NDArray[np.float64]
 
 class ScenarioError(ValueError):
     """A scenario (or a value in one) that is not valid, with the CLI's one-line message
@@ -50,17 +50,17 @@ class Scenario:
     """
 
     @staticmethod
-    def from_toml(text: str, *, source: str = "<string>", set: SetArg = None) -> "Scenario":
+    def from_toml(text: str, *, source: str = "<string>", set: _SetArg = None) -> "Scenario":
         """A scenario from TOML text; errors are located as SOURCE:LINE:COL."""
     @staticmethod
-    def from_dict(d: Mapping[str, Any], *, set: SetArg = None) -> "Scenario":
+    def from_dict(d: Mapping[str, Any], *, set: _SetArg = None) -> "Scenario":
         """A scenario from a dict shaped like the TOML file (tables as dicts, ``[[controller]]``
         as a list of dicts). Errors name ``<dict>`` and the key, with the loader's message."""
     def to_dict(self) -> Dict[str, Any]:
         """The scenario as a dict, overrides written in; ``from_dict(to_dict())`` is the same scenario."""
     def to_toml(self) -> str:
         """The scenario as TOML with the overrides written in (comments are not kept)."""
-    def with_set(self, set: SetArg) -> "Scenario":
+    def with_set(self, set: _SetArg) -> "Scenario":
         """A new scenario with more overrides, applied and validated as ``--set`` does."""
     @property
     def name(self) -> str: ...
@@ -84,7 +84,7 @@ class Scenario:
         """The controller names, in the file's order."""
     def __eq__(self, other: object) -> bool: ...
 
-def load(path: PathLike, *, set: SetArg = None) -> Scenario:
+def load(path: _PathLike, *, set: _SetArg = None) -> Scenario:
     """Load and validate a scenario file, like ``eostab run PATH --set KEY=VALUE ...``.
 
     set: ``{"plant.inertia_kg_m2": 0.7}`` (values written as TOML) or
@@ -99,40 +99,40 @@ class Result:
     """
 
     @property
-    def t_s(self) -> FloatArray:
+    def t_s(self) -> _FloatArray:
         """time [s] (view)"""
     @property
-    def theta_rad(self) -> FloatArray:
+    def theta_rad(self) -> _FloatArray:
         """pitch angle θ [rad] (view)"""
     @property
-    def theta_ref_rad(self) -> FloatArray:
+    def theta_ref_rad(self) -> _FloatArray:
         """reference θd [rad] (view)"""
     @property
-    def error_rad(self) -> FloatArray:
+    def error_rad(self) -> _FloatArray:
         """tracking error e = θ - θd [rad] (view)"""
     @property
-    def omega_rad_s(self) -> FloatArray:
+    def omega_rad_s(self) -> _FloatArray:
         """pitch rate ω [rad/s] (view)"""
     @property
-    def u_V(self) -> FloatArray:
+    def u_V(self) -> _FloatArray:
         """applied command U [V] (view)"""
     @property
-    def s(self) -> FloatArray:
+    def s(self) -> _FloatArray:
         """sliding variable s (PID: angle error) (view)"""
     @property
-    def d(self) -> FloatArray:
+    def d(self) -> _FloatArray:
         """true lumped disturbance D of eq. (2) [rad/s^2] (view)"""
     @property
-    def d_hat(self) -> FloatArray:
+    def d_hat(self) -> _FloatArray:
         """observer estimate D̂ [rad/s^2] (view)"""
     @property
-    def gamma(self) -> FloatArray:
+    def gamma(self) -> _FloatArray:
         """time-varying switching gain γ [rad/s^2] (view)"""
     @property
     def columns(self) -> Tuple[str, ...]:
         """The column names, in the order of the CSV header of ``eostab run``."""
-    def __getitem__(self, column: str) -> FloatArray: ...
-    def __iter__(self) -> Iterator[FloatArray]: ...
+    def __getitem__(self, column: str) -> _FloatArray: ...
+    def __iter__(self) -> Iterator[_FloatArray]: ...
     @property
     def controller(self) -> str:
         """The controller's name."""
@@ -157,7 +157,7 @@ class Result:
     def message(self) -> str:
         """``controller X diverged at t = ... s: ...``, empty when ok."""
     @property
-    def ticks(self) -> Optional[Dict[str, FloatArray]]:
+    def ticks(self) -> Optional[Dict[str, _FloatArray]]:
         """With ``simulate(..., ticks=True)``: every control tick (t_s, theta_rad, omega_rad_s,
         theta_ref_rad, omega_ref_rad_s, alpha_ref_rad_s2, u_V, s, gamma, d_hat, sigma) as
         float64 arrays (copies); otherwise None."""
@@ -185,32 +185,32 @@ class Run:
         """{controller: metrics} as in metrics.json."""
     def to_dict(self) -> Dict[str, Any]:
         """The content of metrics.json (``eostab run``), also ``eostab compare --format json``."""
-    def write(self, out: PathLike) -> None:
+    def write(self, out: _PathLike) -> None:
         """Write OUT/metrics.json and OUT/<controller>.csv, the files of ``eostab run --out OUT``."""
     def to_pandas(self) -> Any:
         """The metrics table, one row per controller, as a pandas DataFrame."""
 
-def simulate(scenario: Union[Scenario, PathLike], *, jobs: int = 0, ticks: bool = False) -> Run:
+def simulate(scenario: Union[Scenario, _PathLike], *, jobs: int = 0, ticks: bool = False) -> Run:
     """Simulate every controller of the scenario on up to ``jobs`` threads (0 = one per core),
     the GIL released; Ctrl-C stops between simulations. The result does not depend on ``jobs``.
     ticks=True also records every control tick (Result.ticks)."""
 
-def simulate_many(scenarios: Sequence[Union[Scenario, PathLike]], *, jobs: int = 0) -> List[Run]:
+def simulate_many(scenarios: Sequence[Union[Scenario, _PathLike]], *, jobs: int = 0) -> List[Run]:
     """Simulate many scenarios as one pool of simulations on ``jobs`` engine threads (GIL released);
     each Run is identical to ``simulate(scenario)`` alone."""
 
-def compare(scenario: Union[Scenario, PathLike], *, jobs: int = 0) -> Dict[str, Any]:
+def compare(scenario: Union[Scenario, _PathLike], *, jobs: int = 0) -> Dict[str, Any]:
     """The output of ``eostab compare SCENARIO --format json`` as a dict."""
 
 def metrics(
-    t: ArrayLike,
-    y: ArrayLike,
-    reference: Union[float, ArrayLike],
+    t: _ArrayLike,
+    y: _ArrayLike,
+    reference: Union[float, _ArrayLike],
     *,
-    u: Optional[ArrayLike] = None,
-    omega: Optional[ArrayLike] = None,
-    d: Optional[ArrayLike] = None,
-    d_hat: Optional[ArrayLike] = None,
+    u: Optional[_ArrayLike] = None,
+    omega: Optional[_ArrayLike] = None,
+    d: Optional[_ArrayLike] = None,
+    d_hat: Optional[_ArrayLike] = None,
     step_response: Union[bool, str] = "auto",
     settling_band: float = 0.02,
     convergence_threshold_rad: float = 0.001,
@@ -228,7 +228,7 @@ def metrics(
 class Sweep:
     """A validated sweep file (docs/sweeps.md). Picklable (by its path)."""
 
-    def __init__(self, path: PathLike) -> None: ...
+    def __init__(self, path: _PathLike) -> None: ...
     @property
     def name(self) -> str: ...
     @property
@@ -251,19 +251,19 @@ class Sweep:
     @property
     def vary(self) -> List[str]:
         """The varied keys."""
-    def shard_range(self, shard: ShardArg) -> Tuple[int, int]:
+    def shard_range(self, shard: _ShardArg) -> Tuple[int, int]:
         """Runs [begin, end) of shard "I/N" or (I, N)."""
-    def manifest(self, shard: ShardArg = None) -> Dict[str, Any]:
+    def manifest(self, shard: _ShardArg = None) -> Dict[str, Any]:
         """The sweep.json of a shard (or of the whole sweep)."""
     def record(self, index: int) -> Dict[str, Any]:
         """Simulate run ``index`` and return its results.jsonl record."""
 
 def sweep(
-    sweep: Union[Sweep, PathLike],
+    sweep: Union[Sweep, _PathLike],
     *,
-    out: Optional[PathLike] = None,
+    out: Optional[_PathLike] = None,
     jobs: int = 0,
-    shard: ShardArg = None,
+    shard: _ShardArg = None,
     resume: bool = False,
     figures: bool = False,
     callback: Optional[Callable[[Dict[str, Any]], Optional[bool]]] = None,
@@ -277,7 +277,7 @@ def sweep(
     summary}.
     """
 
-def merge(dirs: Sequence[PathLike], out: PathLike, *, figures: bool = False) -> Dict[str, Any]:
+def merge(dirs: Sequence[_PathLike], out: _PathLike, *, figures: bool = False) -> Dict[str, Any]:
     """Join shard folders into OUT as ``eostab merge`` does; returns summary.json's content."""
 
 class ControllerStatus:
@@ -315,7 +315,7 @@ class Controller:
         table (``eostab list``); model: [plant] keys, {"a_per_s": a, "b_rad_s2_per_V": b}, or a
         Scenario (its nominal plant); None: the [plant] defaults. Raises ScenarioError."""
     @staticmethod
-    def from_scenario(scenario: Union[Scenario, PathLike], name: str) -> "Controller":
+    def from_scenario(scenario: Union[Scenario, _PathLike], name: str) -> "Controller":
         """The controller ``name`` of a scenario, exactly as the simulator builds it."""
     def step(
         self,
@@ -345,10 +345,10 @@ class Controller:
         """the nominal model's b [rad/s^2 per V]"""
 
 def paper(
-    scenario_dir: Optional[PathLike] = None,
+    scenario_dir: Optional[_PathLike] = None,
     *,
-    out: Optional[PathLike] = None,
-    set: SetArg = None,
+    out: Optional[_PathLike] = None,
+    set: _SetArg = None,
     jobs: int = 0,
     figures: bool = False,
 ) -> Dict[str, Any]:

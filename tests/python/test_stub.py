@@ -5,11 +5,13 @@ import inspect
 import re
 from pathlib import Path
 
+import pytest
+
 import eostab
 import eostab._eostab as ext
 
 STUB = Path(eostab.__file__).with_name("_eostab.pyi")
-ALIASES = {"PathLike", "SetArg", "ShardArg", "ArrayLike", "FloatArray"}  # typing helpers of the stub only
+ALIASES = {"_PathLike", "_SetArg", "_ShardArg", "_ArrayLike", "_FloatArray"}  # typing helpers of the stub only
 
 
 def stub_tree():
@@ -21,6 +23,7 @@ def public(names):
 
 
 def stub_top_level():
+    """The stub's top-level names (the private typing aliases left out)."""
     out = {}
     for node in stub_tree().body:
         if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
@@ -33,19 +36,30 @@ def stub_top_level():
     return out
 
 
+def literal(text):
+    """A default value as a Python value when it is a literal, else its text."""
+    try:
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return text
+
+
 def stub_params(fn):
+    """[(name, default)] of a stub function, default None when there is none ("<none>" for None)."""
     a = fn.args
-    names = [x.arg for x in a.posonlyargs + a.args + a.kwonlyargs]
-    return [n for n in names if n != "self"]
+    positional = a.posonlyargs + a.args
+    defaults = [None] * (len(positional) - len(a.defaults)) + list(a.defaults)
+    out = [(x.arg, d) for x, d in zip(positional, defaults)] + list(zip([x.arg for x in a.kwonlyargs], a.kw_defaults))
+    return [(n, None if d is None else literal(ast.unparse(d))) for n, d in out if n != "self"]
 
 
 def module_params(obj):
-    """Parameter names from pybind11's signature line(s) "name(a: T, *, b: T = ...) -> R"."""
+    """[(name, default)] from pybind11's signature line "name(a: T, *, b: T = 0) -> R"."""
     doc = obj.__doc__ or ""
     first = doc.strip().splitlines()[0]
     m = re.match(r"^[\w.]+\((.*)\)\s*->", first)
     assert m, first
-    names = []
+    params = []
     depth = 0
     cur = ""
     for ch in m.group(1) + ",":
@@ -57,15 +71,18 @@ def module_params(obj):
             part = cur.strip()
             cur = ""
             if part and part != "*":
-                names.append(part.split(":")[0].strip())
+                name = part.split(":")[0].strip()
+                default = literal(part.split(" = ", 1)[1]) if " = " in part else None
+                params.append((name, default))
             continue
         cur += ch
-    return [n for n in names if n != "self"]
+    return [p for p in params if p[0] != "self"]
 
 
 def test_every_public_name_is_in_the_stub_and_back():
     module_names = public(dir(ext))
     stub_names = set(stub_top_level()) - ALIASES
+    assert ALIASES <= set(stub_top_level())
     assert module_names == stub_names
 
 
@@ -110,3 +127,22 @@ def test_the_package_exports_the_module_and_iter_sweep():
         assert getattr(eostab, n) is not None
     assert "buffer" in inspect.signature(eostab.iter_sweep).parameters
     assert eostab.dask.sweep.__module__ == "eostab.dask"
+
+
+ALLOWLIST = Path(__file__).with_name("stubtest-allowlist.txt")
+
+
+def test_mypy_stubtest_agrees():
+    """mypy's stubtest compares names, parameter kinds and defaults with the runtime objects.
+
+    The allowlist holds only pybind11's own differences (its metaclass, the placeholder
+    __init__ of classes without a constructor)."""
+    import os
+    import subprocess
+    import sys
+
+    pytest.importorskip("mypy.stubtest")
+    env = dict(os.environ, MYPY_CACHE_DIR=os.devnull)
+    p = subprocess.run([sys.executable, "-m", "mypy.stubtest", "eostab._eostab", "--allowlist", str(ALLOWLIST)],
+                       capture_output=True, text=True, env=env, cwd="/")
+    assert p.returncode == 0, p.stdout + p.stderr
