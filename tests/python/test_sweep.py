@@ -130,3 +130,30 @@ def test_existing_results_need_resume(tmp_path):
     eostab.sweep(SWEEP, out=out, jobs=2)
     with pytest.raises(eostab.OutputError, match="already exists; pass --resume"):
         eostab.sweep(SWEEP, out=out)
+
+
+def test_ctrl_c_stops_a_sweep_and_leaves_a_resumable_folder(tmp_path):
+    import subprocess
+    import sys
+
+    from conftest import SCENARIOS
+
+    out = tmp_path / "rob"
+    code = f"""
+import os, signal, threading, eostab
+threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+try:
+    eostab.sweep({str(SCENARIOS / 'robustness.toml')!r}, out={str(out)!r}, jobs=2)
+    print("finished")
+except KeyboardInterrupt:
+    print("interrupted")
+"""
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == "interrupted"
+    lines = (out / "results.jsonl").read_bytes().split(b"\n")
+    assert lines[-1] == b""  # every line written is complete
+    runs = [json.loads(l)["run"] for l in lines[:-1]]
+    assert runs == list(range(len(runs))) and len(runs) < 1000
+    assert not (out / "summary.json").exists()
+    assert json.loads((out / "sweep.json").read_text())["runs"] == 1000  # the manifest --resume checks
