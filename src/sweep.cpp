@@ -717,7 +717,8 @@ SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
         cv_room.notify_all();
         if (opt.on_record) {
           lk.unlock();
-          const bool go = hook([&] { return opt.on_record(written - 1, std::string_view(line).substr(0, line.size() - 1)); });
+          const bool go =
+              hook([&] { return opt.on_record(written - 1, std::string_view(line).substr(0, line.size() - 1)); });
           lk.lock();
           if (!go) break;
         }

@@ -65,7 +65,8 @@ TEST(RunScenarios, EachResultEqualsRunScenarioWhateverTheJobs) {
   }
   // With a poll hook that always says go on: the same again, the hook called on this thread.
   int polls = 0;
-  const std::vector<ScenarioRun> polled = run_scenarios(scs, 2, [&polls] { return ++polls > 0; }, 1);
+  const std::vector<ScenarioRun> polled = run_scenarios(
+      scs, 2, [&polls] { return ++polls > 0; }, 1);
   for (std::size_t i = 0; i < scs.size(); ++i) expect_same(serial[i], polled[i]);
   EXPECT_TRUE(run_scenarios({}, 2).empty());
 }
@@ -73,10 +74,13 @@ TEST(RunScenarios, EachResultEqualsRunScenarioWhateverTheJobs) {
 TEST(RunScenarios, KeepGoingFalseStopsBeforeTheNextSimulation) {
   std::vector<Scenario> scs(40, load_scenario_file(kDir + "/sine-disturbed.toml", {"duration_s=2.0"}));
   std::atomic<int> polls{0};
-  EXPECT_THROW((void)run_scenarios(scs, 1, [&polls] { return ++polls < 2; }, 1), RunCancelled);
+  EXPECT_THROW((void)run_scenarios(
+                   scs, 1, [&polls] { return ++polls < 2; }, 1),
+               RunCancelled);
   EXPECT_EQ(polls.load(), 2);  // not polled again once stopping
   // An exception thrown by the hook stops the run the same way and comes out unchanged.
-  EXPECT_THROW((void)run_scenarios(scs, 2, [] () -> bool { throw std::invalid_argument("from the hook"); }, 1),
+  EXPECT_THROW((void)run_scenarios(
+                   scs, 2, []() -> bool { throw std::invalid_argument("from the hook"); }, 1),
                std::invalid_argument);
 }
 

@@ -129,8 +129,9 @@ struct TempDir {
 py::dict run_sweep_py(py::handle sweep_file, py::handle out, int jobs, py::handle shard, bool resume, bool figures,
                       py::handle callback) {
   const PySweep sw = sweep_arg(sweep_file);
-  if (jobs < 0) throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " +
-                                      std::to_string(jobs) + ")");
+  if (jobs < 0)
+    throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " + std::to_string(jobs) +
+                          ")");
   if (!callback.is_none() && PyCallable_Check(callback.ptr()) == 0)
     throw py::type_error("callback: expected a callable taking one run record (a dict)");
   std::optional<TempDir> tmp;
@@ -186,8 +187,8 @@ void bind_analysis(py::module_& m) {
       [](py::handle t, py::handle y, py::handle reference, py::handle u, py::handle omega, py::handle d,
          py::handle d_hat, py::handle step_response, double settling_band, double convergence_threshold_rad,
          double transient_s) {
-        return metrics_of(t, y, reference, u, omega, d, d_hat, step_response, settling_band,
-                          convergence_threshold_rad, transient_s);
+        return metrics_of(t, y, reference, u, omega, d, d_hat, step_response, settling_band, convergence_threshold_rad,
+                          transient_s);
       },
       py::arg("t"), py::arg("y"), py::arg("reference"), py::kw_only(), py::arg("u") = py::none(),
       py::arg("omega") = py::none(), py::arg("d") = py::none(), py::arg("d_hat") = py::none(),
@@ -203,8 +204,8 @@ void bind_analysis(py::module_& m) {
       .def_property_readonly("name", [](const PySweep& s) { return s.spec->name; })
       .def_property_readonly("source", [](const PySweep& s) { return s.spec->source; })
       .def_property_readonly("scenario", [](const PySweep& s) { return s.spec->scenario_path; })
-      .def_property_readonly("mode",
-                             [](const PySweep& s) { return s.spec->mode == sweep::Mode::kGrid ? "grid" : "monte-carlo"; })
+      .def_property_readonly(
+          "mode", [](const PySweep& s) { return s.spec->mode == sweep::Mode::kGrid ? "grid" : "monte-carlo"; })
       .def_property_readonly("runs", [](const PySweep& s) { return s.spec->runs; })
       .def_property_readonly("seed", [](const PySweep& s) { return s.spec->seed; })
       .def_property_readonly("hash", [](const PySweep& s) { return s.spec->hash; })
@@ -217,12 +218,11 @@ void bind_analysis(py::module_& m) {
                              })
       .def(
           "shard_range",
-          [](const PySweep& s, py::handle shard) {
-            return sweep::shard_range(s.spec->runs, shard_arg(shard));
-          },
+          [](const PySweep& s, py::handle shard) { return sweep::shard_range(s.spec->runs, shard_arg(shard)); },
           py::arg("shard"), "Runs [begin, end) of shard \"I/N\" or (I, N), as `eostab sweep --shard I/N` runs them.")
       .def(
-          "manifest", [](const PySweep& s, py::handle shard) { return to_python(sweep::manifest(*s.spec, shard_arg(shard))); },
+          "manifest",
+          [](const PySweep& s, py::handle shard) { return to_python(sweep::manifest(*s.spec, shard_arg(shard))); },
           py::arg("shard") = py::none(), "The sweep.json of a shard (or of the whole sweep).")
       .def(
           "record",

@@ -116,9 +116,9 @@ std::string toml_text(py::handle v, const std::string& key, int depth = 0) {
     if (!i) throw py::error_already_set();
     return py::str(i);
   }
-  if (PyFloat_Check(v.ptr()) || (PyObject_HasAttrString(v.ptr(), "__float__") == 1 && !PyUnicode_Check(v.ptr()) &&
-                                 !PyBytes_Check(v.ptr()) && !is_mapping(v) && !PyList_Check(v.ptr()) &&
-                                 !PyTuple_Check(v.ptr()))) {
+  if (PyFloat_Check(v.ptr()) ||
+      (PyObject_HasAttrString(v.ptr(), "__float__") == 1 && !PyUnicode_Check(v.ptr()) && !PyBytes_Check(v.ptr()) &&
+       !is_mapping(v) && !PyList_Check(v.ptr()) && !PyTuple_Check(v.ptr()))) {
     const double x = PyFloat_AsDouble(v.ptr());
     if (x == -1.0 && PyErr_Occurred()) throw py::error_already_set();
     if (std::isnan(x)) return "nan";
@@ -136,7 +136,8 @@ std::string toml_text(py::handle v, const std::string& key, int depth = 0) {
   if (is_mapping(v)) {
     std::string out = "{";
     for (py::handle k : v) {
-      if (!PyUnicode_Check(k.ptr())) fail_value("--set " + key, "", "table keys must be strings (got " + type_name(k) + ")");
+      if (!PyUnicode_Check(k.ptr()))
+        fail_value("--set " + key, "", "table keys must be strings (got " + type_name(k) + ")");
       out += std::string(out.size() > 1 ? ", " : " ") + std::string(py::str(dumps(k))) + " = " +
              toml_text(v[k], key, depth + 1);
     }
@@ -150,13 +151,12 @@ std::string toml_text(py::handle v, const std::string& key, int depth = 0) {
 }  // namespace
 
 void bind_errors(py::module_& m) {
-  g_scenario_error = new_exception(
-      m, "ScenarioError", PyExc_ValueError,
-      "A scenario (or trace) that is not valid, with the CLI's one-line message\n"
-      "'FILE:LINE:COL: KEY: what was expected (got VALUE)'.\n\n"
-      "Attributes: file (the file, '--set KEY=VALUE' or '<dict>'), line and column\n"
-      "(None when there is no place in a file), key (None when the error is not\n"
-      "about one key).");
+  g_scenario_error = new_exception(m, "ScenarioError", PyExc_ValueError,
+                                   "A scenario (or trace) that is not valid, with the CLI's one-line message\n"
+                                   "'FILE:LINE:COL: KEY: what was expected (got VALUE)'.\n\n"
+                                   "Attributes: file (the file, '--set KEY=VALUE' or '<dict>'), line and column\n"
+                                   "(None when there is no place in a file), key (None when the error is not\n"
+                                   "about one key).");
   for (const char* a : {"file", "line", "column", "key"})
     PyObject_SetAttrString(g_scenario_error, a, Py_None);  // defaults for instances made by hand
   g_sweep_error = new_exception(m, "SweepError", PyExc_ValueError,
@@ -228,17 +228,18 @@ py::object to_python(const toml::node& n) {
 namespace {
 toml::table table_of(py::handle mapping, const std::string& path, const std::string& source, int depth) {
   if (depth > io::kMaxTomlDepth) too_deep(source, path);
-  if (!is_mapping(mapping))
-    fail_value(source, path, "expected a table (a dict) (got " + type_name(mapping) + ")");
+  if (!is_mapping(mapping)) fail_value(source, path, "expected a table (a dict) (got " + type_name(mapping) + ")");
   toml::table t;
   py::object items = mapping.attr("items")();
   for (py::handle kv : items) {
     py::handle k = kv[py::int_(0)];
     if (!PyUnicode_Check(k.ptr()))
-      fail_value(source, path, "table keys must be strings (got " + type_name(k) + " " + std::string(py::repr(k)) + ")");
+      fail_value(source, path,
+                 "table keys must be strings (got " + type_name(k) + " " + std::string(py::repr(k)) + ")");
     const std::string key = k.cast<std::string>();
     const std::string child = path.empty() ? key : path + "." + key;
-    std::visit([&t, &key](auto&& x) { t.insert_or_assign(key, std::move(x)); }, toml_value(kv[py::int_(1)], child, source, depth));
+    std::visit([&t, &key](auto&& x) { t.insert_or_assign(key, std::move(x)); },
+               toml_value(kv[py::int_(1)], child, source, depth));
   }
   return t;
 }

@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 #include <toml++/toml.h>
+#include <nlohmann/json.hpp>
 
 #include "eostab/io/input.hpp"
 #include "eostab/sim/scenario.hpp"

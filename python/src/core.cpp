@@ -30,9 +30,9 @@ PyController ready(ControllerSpec spec) {
   if (err != core::ParamError::kOk) {
     // Only a model given as a_per_s / b_rad_s2_per_V reaches here unvalidated.
     const std::string key = err == core::ParamError::kModelA ? "model.a_per_s" : "model.b_rad_s2_per_V";
-    const double v = err == core::ParamError::kModelA ? c.spec.params.model.a_per_s : c.spec.params.model.b_rad_s2_per_V;
-    throw ScenarioError("<dict>", 0, 0, key,
-                        std::string(core::error_name(err)) + " (got " + num(v) + ")");
+    const double v =
+        err == core::ParamError::kModelA ? c.spec.params.model.a_per_s : c.spec.params.model.b_rad_s2_per_V;
+    throw ScenarioError("<dict>", 0, 0, key, std::string(core::error_name(err)) + " (got " + num(v) + ")");
   }
   return c;
 }
@@ -117,7 +117,8 @@ void bind_core(py::module_& m) {
             }
             throw py::key_error("no controller \"" + name + "\" in " + sc.source + " (have: " + have + ")");
           },
-          py::arg("scenario"), py::arg("name"), "The controller `name` of a scenario, exactly as the simulator builds it.")
+          py::arg("scenario"), py::arg("name"),
+          "The controller `name` of a scenario, exactly as the simulator builds it.")
       .def(
           "step",
           [](PyController& c, double theta_rad, double omega_rad_s, double theta_ref_rad, double omega_ref_rad_s,

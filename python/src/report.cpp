@@ -36,8 +36,9 @@ void bind_report(py::module_& m) {
   m.def(
       "paper",
       [](py::handle scenario_dir, py::handle out, py::handle set, int jobs, bool figures) {
-        if (jobs < 0) throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " +
-                                            std::to_string(jobs) + ")");
+        if (jobs < 0)
+          throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " +
+                                std::to_string(jobs) + ")");
         PaperOptions po;
         po.scenario_dir = scenario_dir.is_none() ? std::string(EOSTAB_SOURCE_DIR "/scenarios")
                                                  : path_of(scenario_dir, "scenario_dir");

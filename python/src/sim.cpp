@@ -33,8 +33,8 @@ static_assert(header_columns() == 10, "the trace has 10 columns: update the memb
 const std::vector<Column>& columns() {
   static const std::vector<Column> cols = [] {
     const std::array<std::vector<double> Trace::*, 10> members{
-        &Trace::t_s, &Trace::theta_rad, &Trace::theta_ref_rad, &Trace::error_rad, &Trace::omega_rad_s,
-        &Trace::u_V, &Trace::s,         &Trace::d,             &Trace::d_hat,     &Trace::gamma};
+        &Trace::t_s, &Trace::theta_rad, &Trace::theta_ref_rad, &Trace::error_rad, &Trace::omega_rad_s, &Trace::u_V,
+        &Trace::s,   &Trace::d,         &Trace::d_hat,         &Trace::gamma};
     std::vector<Column> out;
     std::stringstream header(kTraceCsvHeader);
     std::string name;
@@ -136,8 +136,9 @@ PyRun run_with_ticks(const PyScenario& ps) {
 }
 
 unsigned jobs_arg(int jobs) {
-  if (jobs < 0) throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " +
-                                      std::to_string(jobs) + ")");
+  if (jobs < 0)
+    throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " + std::to_string(jobs) +
+                          ")");
   return static_cast<unsigned>(jobs);
 }
 
@@ -219,13 +220,14 @@ void bind_sim(py::module_& m) {
                                for (const ControllerSpec& c : s.scenario->controllers) names.push_back(c.name);
                                return names;
                              })
-      .def("__eq__",
-           [](const PyScenario& a, py::handle b) {
-             if (!py::isinstance<PyScenario>(b)) return false;
-             const PyScenario& o = b.cast<const PyScenario&>();
-             return scenario_toml(a.text, a.source, a.overrides) == scenario_toml(o.text, o.source, o.overrides);
-           },
-           py::arg("other"))
+      .def(
+          "__eq__",
+          [](const PyScenario& a, py::handle b) {
+            if (!py::isinstance<PyScenario>(b)) return false;
+            const PyScenario& o = b.cast<const PyScenario&>();
+            return scenario_toml(a.text, a.source, a.overrides) == scenario_toml(o.text, o.source, o.overrides);
+          },
+          py::arg("other"))
       .def("__repr__",
            [](const PyScenario& s) {
              std::string names;
@@ -286,12 +288,9 @@ void bind_sim(py::module_& m) {
           },
           py::arg("column"))
       .def("__iter__",
-           [](const PyResult& r) {
-             return py::iter(py::make_tuple(column(r, columns()[0]), column(r, columns()[1])));
-           })
+           [](const PyResult& r) { return py::iter(py::make_tuple(column(r, columns()[0]), column(r, columns()[1]))); })
       .def_property_readonly("controller", [](const PyResult& r) { return r.run().result.controller; })
-      .def_property_readonly("type",
-                             [](const PyResult& r) { return r.data->run.scenario.controllers[r.index].type; })
+      .def_property_readonly("type", [](const PyResult& r) { return r.data->run.scenario.controllers[r.index].type; })
       .def_property_readonly("samples", [](const PyResult& r) { return r.run().result.trace.size(); })
       .def_property_readonly(
           "metrics", [](const PyResult& r) { return to_python(metrics_json(r.run())); },
@@ -371,7 +370,8 @@ void bind_sim(py::module_& m) {
           "metrics",
           [](const PyRun& r) {
             py::dict d;
-            for (const ControllerRun& c : r.data->run.runs) d[py::str(c.result.controller)] = to_python(metrics_json(c));
+            for (const ControllerRun& c : r.data->run.runs)
+              d[py::str(c.result.controller)] = to_python(metrics_json(c));
             return d;
           },
           "{controller: metrics} as in metrics.json.")
@@ -390,7 +390,8 @@ void bind_sim(py::module_& m) {
           "to_pandas",
           [](const PyRun& r) {
             py::dict rows;
-            for (const ControllerRun& c : r.data->run.runs) rows[py::str(c.result.controller)] = to_python(metrics_json(c));
+            for (const ControllerRun& c : r.data->run.runs)
+              rows[py::str(c.result.controller)] = to_python(metrics_json(c));
             return pandas().attr("DataFrame").attr("from_dict")(rows, py::arg("orient") = "index");
           },
           "The metrics table (one row per controller) as a pandas DataFrame.")
