@@ -233,7 +233,7 @@ void bind_sim(py::module_& m) {
              std::string names;
              for (const ControllerSpec& c : s.scenario->controllers) names += (names.empty() ? "" : ", ") + c.name;
              return "<eostab.Scenario " + s.scenario->name + " from " + s.source + ": " +
-                    std::to_string(s.scenario->duration_s) + " s, controllers " + names +
+                    std::string(py::repr(py::float_(s.scenario->duration_s))) + " s, controllers " + names +
                     (s.overrides.empty() ? "" : ", " + std::to_string(s.overrides.size()) + " overrides") + ">";
            })
       .def(py::pickle([](const PyScenario& s) { return py::make_tuple(s.text, s.source, s.overrides); },
