@@ -21,6 +21,7 @@ option(EOSTAB_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(EOSTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EOSTAB_WERROR "Treat compiler warnings as errors" ${PROJECT_IS_TOP_LEVEL})
 option(EOSTAB_INSTALL "Generate the install rules (cmake --install)" ${PROJECT_IS_TOP_LEVEL})
+option(EOSTAB_PYTHON "Build the Python module eostab (pybind11, docs/python.md)" OFF)
 set(EOSTAB_GIT_COMMIT "" CACHE STRING
     "commit reported by --version when building without git metadata (a source tarball); empty: ask git")
 
@@ -154,6 +155,9 @@ if(EOSTAB_BUILD_BENCH)
 endif()
 if(EOSTAB_FUZZ)
   add_subdirectory(fuzz)
+endif()
+if(EOSTAB_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(EOSTAB_INSTALL)

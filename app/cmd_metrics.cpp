@@ -66,7 +66,7 @@ int metrics_command(const MetricsCmdOptions& o) {
       " max |e| [rad]  max |D-D^|  chattering [V/s]\n";
   for (std::size_t i = 0; i < traces.size(); ++i) {
     MetricsOptions mo;
-    mo.step_response = o.step == "on" || (o.step == "auto" && looks_like_step(traces[i]));
+    mo.step_response = o.step == "on" || (o.step == "auto" && is_single_step(traces[i]));
     mo.settling_band = o.settling_band;
     mo.convergence_threshold_rad = o.threshold_rad;
     mo.transient_s = o.transient_s;
@@ -74,13 +74,7 @@ int metrics_command(const MetricsCmdOptions& o) {
     run.result.controller = o.traces[i];
     run.result.trace = traces[i];
     run.metrics = compute_metrics(traces[i], mo);
-    nlohmann::json j = metrics_json(run);
-    j.erase("diverged");
-    j.erase("diverged_time_s");
-    j.erase("message");
-    j.erase("status");  // a recorded trace has no run status
-    j.erase("signal");
-    all[o.traces[i]] = j;
+    all[o.traces[i]] = trace_metrics_json(run.result.trace, run.metrics);
     const Metrics& m = run.metrics;
     char line[400];
     std::snprintf(
