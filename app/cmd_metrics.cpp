@@ -29,18 +29,6 @@ struct MetricsCmdOptions {
   std::string format{"table"};
 };
 
-/// "auto": a step when the reference is constant after its first change.
-bool looks_like_step(const Trace& t) {
-  const double last = t.theta_ref_rad.back();
-  bool changed = false;
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    if (t.theta_ref_rad[i] != t.theta_ref_rad[i - 1]) {
-      if (changed || t.theta_ref_rad[i] != last) return false;
-      changed = true;
-    }
-  }
-  return true;
-}
 
 std::string opt_text(const std::optional<double>& v) {
   if (!v) return "-";

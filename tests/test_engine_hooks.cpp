@@ -183,7 +183,7 @@ TEST(Metrics, TraceMetricsJsonIsMetricsJsonWithoutTheRunStatus) {
   const ScenarioRun run = run_scenario(load_scenario_file(kDir + "/step.toml", {"duration_s=1.0"}), 1);
   nlohmann::json full = metrics_json(run.runs[0]);
   const nlohmann::json trace_only = trace_metrics_json(run.runs[0].result.trace, run.runs[0].metrics);
-  for (const char* k : {"diverged", "diverged_time_s", "message"}) {
+  for (const char* k : {"diverged", "diverged_time_s", "message", "status", "signal"}) {
     EXPECT_TRUE(full.contains(k));
     EXPECT_FALSE(trace_only.contains(k));
     full.erase(k);

@@ -25,7 +25,7 @@ void write_file_atomic(const std::string& path, const std::string& content);
 [[nodiscard]] nlohmann::json metrics_json(const ControllerRun& run);
 /// JSON of the metrics of a recorded trace (`eostab metrics --format json`,
 /// eostab.metrics): metrics_json without the run status keys "diverged",
-/// "diverged_time_s" and "message".
+/// "diverged_time_s", "message", "status" and "signal".
 [[nodiscard]] nlohmann::json trace_metrics_json(const Trace& trace, const Metrics& metrics);
 /// {"scenario": name, "source": file, "duration_s", "controllers": {name: metrics_json}}
 [[nodiscard]] nlohmann::json scenario_json(const ScenarioRun& run);
