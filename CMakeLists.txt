@@ -34,6 +34,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 
 file(GLOB EOSTAB_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp src/*/*.cpp)
+list(FILTER EOSTAB_LIB_SOURCES EXCLUDE REGEX "/src/serve/")  # its own library: cmake/serve.cmake
 add_library(eostab STATIC ${EOSTAB_LIB_SOURCES})
 target_include_directories(eostab PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(eostab PRIVATE ${EOSTAB_WARNINGS})
@@ -46,6 +47,7 @@ add_executable(eostab_cli ${EOSTAB_APP_SOURCES})
 set_target_properties(eostab_cli PROPERTIES OUTPUT_NAME eostab)
 target_compile_options(eostab_cli PRIVATE ${EOSTAB_WARNINGS})
 target_link_libraries(eostab_cli PRIVATE eostab CLI11::CLI11)
+include(cmake/serve.cmake)
 
 if(EOSTAB_BUILD_TESTS)
   enable_testing()

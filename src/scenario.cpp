@@ -403,7 +403,7 @@ void check_multiple(const Reader& r, const std::string& key, double period, doub
 }
 
 // [sensors], [actuator], [base_motion]: all off unless set (docs/sweeps.md).
-void read_realism(const toml::table& root, const std::string& file, Scenario& sc) {
+void read_realism(const toml::table& root, const std::string& file, FileAccess files, Scenario& sc) {
   if (const toml::table* t = sub_table(root, "sensors", file)) {
     const Reader r(*t, schema::section("sensors"), "sensors", file);
     SensorSpec& s = sc.sensors;
@@ -444,6 +444,9 @@ void read_realism(const toml::table& root, const std::string& file, Scenario& sc
     if (b.kind == BaseMotionKind::kCsv) {
       b.file = r.has("file") ? r.str("file") : "";
       if (b.file.empty()) r.fail("profile", "profile = \"csv\" needs file = \"PATH\" (columns t_s,rate_rad_s)");
+      if (files == FileAccess::kDeny)
+        r.fail("file", "this scenario may not open files (the page server never reads a path sent to it); run it "
+                       "with `eostab run` (got \"" + b.file + "\")");
       std::filesystem::path path(b.file);
       if (path.is_relative() && file != "<string>") path = std::filesystem::path(file).parent_path() / path;
       std::error_code fs_ec;
@@ -462,7 +465,7 @@ void read_realism(const toml::table& root, const std::string& file, Scenario& sc
   }
 }
 
-Scenario build(const toml::table& root, const std::string& file) {
+Scenario build(const toml::table& root, const std::string& file, FileAccess files) {
   Scenario sc;
   sc.source = file;
   const Reader top(root, schema::section(""), "", file);
@@ -566,7 +569,7 @@ Scenario build(const toml::table& root, const std::string& file) {
                "expected at most 2e9 steps of dt_s (got " + num(sc.duration_s / sc.simulation.dt_s) + ")");
   }
 
-  read_realism(root, file, sc);
+  read_realism(root, file, files, sc);
 
   // [metrics]
   if (const toml::table* mt = sub_table(root, "metrics", file)) {
@@ -747,7 +750,7 @@ void apply_override(toml::table& root, const std::string& arg) {
 }  // namespace
 
 Scenario load_scenario_string(std::string_view text, const std::string& source,
-                              const std::vector<std::string>& overrides) {
+                              const std::vector<std::string>& overrides, FileAccess files) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -761,11 +764,11 @@ Scenario load_scenario_string(std::string_view text, const std::string& source,
     ~ClearSetNodes() { t_set_nodes.clear(); }
   } clear_set_nodes;
   for (const std::string& o : overrides) apply_override(root, o);
-  return build(root, source);
+  return build(root, source, files);
 }
 
 std::string scenario_toml(std::string_view text, const std::string& source,
-                          const std::vector<std::string>& overrides) {
+                          const std::vector<std::string>& overrides, FileAccess files) {
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -779,7 +782,7 @@ std::string scenario_toml(std::string_view text, const std::string& source,
     ~ClearSetNodes() { t_set_nodes.clear(); }
   } clear_set_nodes;
   for (const std::string& o : overrides) apply_override(root, o);
-  (void)build(root, source);  // the same validation as a load: only a valid scenario is written out
+  (void)build(root, source, files);  // the same validation as a load: only a valid scenario is written out
   std::ostringstream os;
   os << toml::toml_formatter(root);
   return os.str() + "\n";

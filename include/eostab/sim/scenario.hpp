@@ -79,13 +79,20 @@ class ScenarioError : public std::runtime_error {
   std::string key_;
 };
 
+/// Whether a load may open the files a scenario names (the [base_motion]
+/// `file`). The page server (eostab/serve) loads text received in a request
+/// with kDeny: a path written in a request is never opened; such a scenario
+/// gets a ScenarioError at the `file` key instead.
+enum class FileAccess { kAllow, kDeny };
+
 /// Load and validate a scenario. `overrides` are "KEY=VALUE" strings (the CLI's
 /// --set), applied before validation: "plant.inertia_kg_m2=0.7",
 /// "controller.i-nftsmc.k=2.5" (controller by name), "disturbance.0.amplitude_rad_s2=0.2".
 /// Throws ScenarioError.
 [[nodiscard]] Scenario load_scenario_file(const std::string& path, const std::vector<std::string>& overrides = {});
 [[nodiscard]] Scenario load_scenario_string(std::string_view text, const std::string& source_name,
-                                            const std::vector<std::string>& overrides = {});
+                                            const std::vector<std::string>& overrides = {},
+                                            FileAccess files = FileAccess::kAllow);
 
 /// The scenario text with the overrides written in: a TOML document that
 /// loads to the same Scenario as load_scenario_string(text, source, overrides).
@@ -93,7 +100,8 @@ class ScenarioError : public std::runtime_error {
 /// original are not kept. This is how eostab writes a scenario back out (a
 /// tuned scenario, an exported page state) without a serializer per field.
 [[nodiscard]] std::string scenario_toml(std::string_view text, const std::string& source,
-                                        const std::vector<std::string>& overrides = {});
+                                        const std::vector<std::string>& overrides = {},
+                                        FileAccess files = FileAccess::kAllow);
 
 /// Number of integration steps in duration_s (rounded to the nearest step).
 [[nodiscard]] std::int64_t step_count(const Scenario& sc) noexcept;

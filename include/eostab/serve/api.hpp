@@ -1,0 +1,144 @@
+// eostab serve: what the page's API routes compute, as plain functions over
+// request JSON, so they are tested without a socket (tests/test_serve_api.cpp)
+// and the HTTP layer (eostab/serve/server.hpp) only moves bytes. Every input
+// is validated here; a problem is an ApiError with its HTTP status and a
+// message shaped like the CLI's (a scenario problem is ScenarioError's what(),
+// a page value is named `--set KEY=VALUE` as on the command line).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "eostab/analysis/run.hpp"
+#include "eostab/io/schema.hpp"
+#include "eostab/sim/scenario.hpp"
+
+namespace eostab::serve {
+
+/// What one request may ask of the simulator (docs/serve.md, "Limits").
+struct Limits {
+  std::size_t max_body_bytes{1u << 20};    ///< request body [bytes]; 413 beyond
+  double max_duration_s{120.0};            ///< simulated time per scenario [s]
+  std::int64_t max_steps{4'000'000};       ///< integration steps per request, summed over controllers
+  std::int64_t max_samples{1'000'000};     ///< logged samples per request, summed over controllers
+  std::size_t max_controllers{8};          ///< [[controller]] blocks per scenario
+  std::size_t max_overrides{256};          ///< entries of "overrides"
+  std::size_t min_points{16};              ///< pixel columns a request may ask for
+  std::size_t max_points{4096};
+};
+
+/// An API failure: the HTTP status and the JSON body {"error": message, ...}.
+class ApiError : public std::runtime_error {
+ public:
+  ApiError(int status, const std::string& message, nlohmann::json detail = nlohmann::json::object());
+  [[nodiscard]] int status() const noexcept { return status_; }
+  /// {"error": what(), "status": status, plus the detail's members}.
+  [[nodiscard]] nlohmann::json body() const;
+
+ private:
+  int status_;
+  nlohmann::json detail_;
+};
+
+/// The JSON body of a 400 for a ScenarioError: "error" is e.what() (the line
+/// the CLI prints after "eostab: "), plus "file", "line", "column", "key" and,
+/// when the culprit is an override, "set" ("KEY=VALUE") and "set_key" (KEY), so
+/// the page can show the message beside that field.
+[[nodiscard]] ApiError scenario_error(const ScenarioError& e);
+
+/// A scenario as the page holds it: the TOML text (never a path), a label for
+/// messages (the file name the browser read, or the startup file) and the
+/// overrides, "KEY=VALUE" exactly as `--set` takes them.
+struct ScenarioInput {
+  std::string text;
+  std::string source{"page.toml"};
+  std::vector<std::string> overrides;
+};
+
+/// What a simulation request computed: the scenario and one result per
+/// controller, in the scenario's order (shared with the client's cache).
+struct PageRun {
+  Scenario scenario;
+  std::vector<std::shared_ptr<const ControllerRun>> runs;
+};
+
+/// A simulation request (POST /api/simulate).
+struct SimulateRequest {
+  ScenarioInput scenario;
+  std::string client;         ///< the page's id; "" = anonymous (no coalescing, no reuse)
+  std::uint64_t seq{0};       ///< increases with every request of a client
+  std::size_t points{800};    ///< pixel columns of the plots: min/max per column
+  std::optional<double> t0_s;  ///< plotted window; the whole run when absent
+  std::optional<double> t1_s;
+};
+
+/// Parses a body as JSON (400 "request body: malformed JSON ..." otherwise).
+[[nodiscard]] nlohmann::json parse_body(const std::string& body);
+/// {"scenario", "source", "overrides"} of a body; unknown members are a 400
+/// unless listed in `also_allowed`.
+[[nodiscard]] ScenarioInput parse_scenario_input(const nlohmann::json& body, const Limits& limits,
+                                                 const std::vector<std::string>& also_allowed = {});
+[[nodiscard]] SimulateRequest parse_simulate_request(const nlohmann::json& body, const Limits& limits);
+
+/// Loads a scenario from page input: never opens a file (FileAccess::kDeny),
+/// then applies the limits (400 naming the key and the limit).
+[[nodiscard]] Scenario load_checked(const ScenarioInput& in, const Limits& limits);
+/// The same limits on an already loaded scenario (the startup check of `eostab serve`).
+void check_limits(const Scenario& sc, const Limits& limits);
+
+/// GET /api/schema: every section and key of the key table (the same table as
+/// `eostab list`), the metric columns of the table on the page, and the limits.
+[[nodiscard]] nlohmann::json schema_json(const Limits& limits);
+
+/// POST /api/parameters: the scenario's tunable parameters, grouped (each
+/// controller by name, plant, friction, reference, each disturbance, ...), each
+/// with its override key, value (from the text, else the key table default),
+/// unit, valid range and the slider it gets (derived from the key table's
+/// range: log scale for a positive real, docs/serve.md).
+[[nodiscard]] nlohmann::json parameters_json(const ScenarioInput& in, const Limits& limits);
+
+/// The slider of one key, given its current value: {"min", "max", "scale": "log"|"linear", "step"}.
+[[nodiscard]] nlohmann::json slider_json(const schema::Param& p, double value);
+
+/// The metric columns: key (as in metrics.json), label, unit, "better"
+/// ("lower" or "none") and the printed format {"kind": "fixed"|"sci"|"general", "digits"}.
+[[nodiscard]] nlohmann::json metric_columns_json();
+
+/// For every metric with a "better" direction: the controllers with the best
+/// value (ties all listed; diverged runs and undefined values take no part).
+[[nodiscard]] nlohmann::json best_per_metric(const std::vector<std::shared_ptr<const ControllerRun>>& runs);
+
+/// Min/max decimation of sampled signals for a plot `columns` pixels wide:
+/// each column of the window [t0_s, t1_s] gives two points, its first and last
+/// sample time, carrying the column's minimum and maximum in the order they
+/// occur, so every extreme of the full trace stays visible. Windows with no more
+/// than 2 samples per column are returned as they are. A series shorter than
+/// `t_s` (a diverged run) gets NaN where it has no samples; non-finite samples
+/// are skipped.
+struct Decimated {
+  std::vector<double> t_s;
+  std::vector<std::vector<double>> series;
+};
+[[nodiscard]] Decimated decimate_minmax(std::span<const double> t_s, const std::vector<std::span<const double>>& series,
+                                        double t0_s, double t1_s, std::size_t columns);
+
+/// The body of a 200 from POST /api/simulate: the decimated traces (shared
+/// time axis "t_s", "reference_rad", and per controller theta_rad, error_rad,
+/// u_V, d, d_hat), each controller's metrics (metrics_json, full precision:
+/// computed from the full trace), "best" and "seq". Plot values carry 6
+/// significant digits. Written as text: JSON built without a DOM per sample.
+[[nodiscard]] std::string simulate_response(const PageRun& run, const SimulateRequest& req,
+                                            const nlohmann::json& extra = nlohmann::json::object());
+
+/// POST /api/export: {"toml": scenario_toml(text, source, overrides), "filename": "<name>.toml"}.
+[[nodiscard]] nlohmann::json export_json(const ScenarioInput& in, const Limits& limits);
+
+}  // namespace eostab::serve

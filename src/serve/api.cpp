@@ -1,0 +1,303 @@
+// eostab serve: request parsing, limits, errors and the simulate/export
+// bodies (eostab/serve/api.hpp).
+#include "eostab/serve/api.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+
+#include "eostab/io/output.hpp"
+
+namespace eostab::serve {
+
+namespace {
+
+using nlohmann::json;
+
+std::string num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+std::string kind_of(const json& j) {
+  switch (j.type()) {
+    case json::value_t::object: return "an object";
+    case json::value_t::array: return "an array";
+    case json::value_t::string: return "a string";
+    case json::value_t::boolean: return "a boolean";
+    case json::value_t::null: return "null";
+    case json::value_t::discarded: return "nothing";
+    default: return "a number";
+  }
+}
+
+[[noreturn]] void bad_request(const std::string& message) { throw ApiError(400, "request body: " + message); }
+
+void check_members(const json& body, const std::vector<std::string>& allowed) {
+  for (auto it = body.begin(); it != body.end(); ++it) {
+    if (std::find(allowed.begin(), allowed.end(), it.key()) != allowed.end()) continue;
+    std::string list;
+    for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    bad_request("unknown key \"" + it.key() + "\" (expected: " + list + ")");
+  }
+}
+
+/// A label for messages: the last path component, printable, at most 200 bytes.
+std::string source_label(const std::string& s) {
+  const std::size_t slash = s.find_last_of("/\\");
+  std::string base = slash == std::string::npos ? s : s.substr(slash + 1);
+  if (base.size() > 200) bad_request("source: expected a file name of at most 200 bytes (got " +
+                                     std::to_string(base.size()) + ")");
+  for (const char c : base)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) bad_request("source: expected a printable file name");
+  return base.empty() ? std::string("page.toml") : base;
+}
+
+/// Appends a number with 6 significant digits (null when not finite): a plot 1000 px
+/// tall needs 3 or 4; 6 keeps a zoomed axis smooth.
+void append_number(std::string& out, double v) {
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
+  }
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 6);
+  out.append(buf, r.ptr);
+}
+
+void append_array(std::string& out, const std::vector<double>& v) {
+  out += '[';
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) out += ',';
+    append_number(out, v[i]);
+  }
+  out += ']';
+}
+
+std::string dump(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+
+}  // namespace
+
+ApiError::ApiError(int status, const std::string& message, nlohmann::json detail)
+    : std::runtime_error(message), status_(status), detail_(std::move(detail)) {}
+
+nlohmann::json ApiError::body() const {
+  json j = detail_.is_object() ? detail_ : json::object();
+  j["error"] = what();
+  j["status"] = status_;
+  return j;
+}
+
+ApiError scenario_error(const ScenarioError& e) {
+  json d = json::object();
+  d["file"] = e.file();
+  d["line"] = e.line();
+  d["column"] = e.column();
+  d["key"] = e.key();
+  const std::string prefix = "--set ";
+  if (e.file().rfind(prefix, 0) == 0) {
+    const std::string set = e.file().substr(prefix.size());
+    d["set"] = set;
+    d["set_key"] = set.substr(0, set.find('='));
+  }
+  return ApiError(400, e.what(), d);
+}
+
+nlohmann::json parse_body(const std::string& body) {
+  if (body.empty()) bad_request("empty (expected a JSON object)");
+  json j;
+  try {
+    j = json::parse(body);
+  } catch (const json::parse_error& e) {
+    // "[json.exception.parse_error.101] parse error at line 1, column 2: ..." -> from "parse error"
+    std::string what = e.what();
+    const std::size_t at = what.find("parse error");
+    bad_request("malformed JSON: " + (at == std::string::npos ? what : what.substr(at)));
+  }
+  if (!j.is_object()) bad_request("expected a JSON object (got " + kind_of(j) + ")");
+  return j;
+}
+
+ScenarioInput parse_scenario_input(const nlohmann::json& body, const Limits& limits,
+                                   const std::vector<std::string>& also_allowed) {
+  std::vector<std::string> allowed{"scenario", "source", "overrides"};
+  allowed.insert(allowed.end(), also_allowed.begin(), also_allowed.end());
+  check_members(body, allowed);
+  ScenarioInput in;
+  const auto sc = body.find("scenario");
+  if (sc == body.end()) bad_request("missing key \"scenario\" (the scenario's TOML text)");
+  if (!sc->is_string()) bad_request("scenario: expected the TOML text as a string (got " + kind_of(*sc) + ")");
+  in.text = sc->get<std::string>();
+  if (const auto src = body.find("source"); src != body.end()) {
+    if (!src->is_string()) bad_request("source: expected a string (got " + kind_of(*src) + ")");
+    in.source = source_label(src->get<std::string>());
+  }
+  if (const auto ov = body.find("overrides"); ov != body.end()) {
+    if (!ov->is_array()) bad_request("overrides: expected an array of \"KEY=VALUE\" strings (got " + kind_of(*ov) + ")");
+    if (ov->size() > limits.max_overrides)
+      bad_request("overrides: at most " + std::to_string(limits.max_overrides) + " entries (got " +
+                  std::to_string(ov->size()) + ")");
+    for (const json& o : *ov) {
+      if (!o.is_string()) bad_request("overrides: expected \"KEY=VALUE\" strings (got " + kind_of(o) + ")");
+      in.overrides.push_back(o.get<std::string>());
+    }
+  }
+  return in;
+}
+
+SimulateRequest parse_simulate_request(const nlohmann::json& body, const Limits& limits) {
+  SimulateRequest r;
+  r.scenario = parse_scenario_input(body, limits, {"client", "seq", "points", "window"});
+  if (const auto c = body.find("client"); c != body.end()) {
+    if (!c->is_string()) bad_request("client: expected a string (got " + kind_of(*c) + ")");
+    r.client = c->get<std::string>();
+    const bool ok = !r.client.empty() && r.client.size() <= 64 &&
+                    std::all_of(r.client.begin(), r.client.end(), [](char ch) {
+                      return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+                             ch == '-' || ch == '_' || ch == '.';
+                    });
+    if (!ok) bad_request("client: expected 1 to 64 characters of A-Z a-z 0-9 - _ . (got \"" + r.client + "\")");
+  }
+  if (const auto s = body.find("seq"); s != body.end()) {
+    if (!s->is_number_unsigned()) bad_request("seq: expected a non-negative integer (got " + dump(*s) + ")");
+    r.seq = s->get<std::uint64_t>();
+  } else if (!r.client.empty()) {
+    bad_request("seq: required with \"client\" (a number that increases with every request)");
+  }
+  if (const auto p = body.find("points"); p != body.end()) {
+    if (!p->is_number_integer() || p->get<std::int64_t>() < static_cast<std::int64_t>(limits.min_points) ||
+        p->get<std::int64_t>() > static_cast<std::int64_t>(limits.max_points))
+      bad_request("points: expected an integer in [" + std::to_string(limits.min_points) + ", " +
+                  std::to_string(limits.max_points) + "] (got " + dump(*p) + ")");
+    r.points = static_cast<std::size_t>(p->get<std::int64_t>());
+  }
+  if (const auto w = body.find("window"); w != body.end() && !w->is_null()) {
+    const bool ok = w->is_array() && w->size() == 2 && (*w)[0].is_number() && (*w)[1].is_number() &&
+                    std::isfinite((*w)[0].get<double>()) && std::isfinite((*w)[1].get<double>()) &&
+                    (*w)[0].get<double>() < (*w)[1].get<double>();
+    if (!ok) bad_request("window: expected [t0_s, t1_s] with t0_s < t1_s, or null (got " + dump(*w) + ")");
+    r.t0_s = (*w)[0].get<double>();
+    r.t1_s = (*w)[1].get<double>();
+  }
+  return r;
+}
+
+void check_limits(const Scenario& sc, const Limits& limits) {
+  const auto fail = [&](const std::string& key, const std::string& msg) {
+    throw scenario_error(ScenarioError(sc.source, 0, 0, key, msg));
+  };
+  if (sc.controllers.size() > limits.max_controllers)
+    fail("controller", "at most " + std::to_string(limits.max_controllers) +
+                           " controllers per scenario in eostab serve (got " + std::to_string(sc.controllers.size()) +
+                           ")");
+  if (sc.duration_s > limits.max_duration_s)
+    fail("duration_s", "at most " + num(limits.max_duration_s) +
+                           " s of simulated time per request in eostab serve (--max-duration) (got " +
+                           num(sc.duration_s) + ")");
+  const auto n = static_cast<std::int64_t>(sc.controllers.size());
+  const std::int64_t steps = step_count(sc) * n;
+  if (steps > limits.max_steps)
+    fail("simulation.dt_s", "at most " + std::to_string(limits.max_steps) +
+                                " integration steps per request in eostab serve (--max-steps) (got " +
+                                std::to_string(step_count(sc)) + " steps of " + num(sc.simulation.dt_s) + " s x " +
+                                std::to_string(n) + " controllers = " + std::to_string(steps) + ")");
+  const auto samples = static_cast<std::int64_t>(std::floor(sc.duration_s / sc.simulation.log_period_s + 1e-9)) + 1;
+  if (samples * n > limits.max_samples)
+    fail("simulation.log_period_s", "at most " + std::to_string(limits.max_samples) +
+                                        " logged samples per request in eostab serve (got " + std::to_string(samples) +
+                                        " x " + std::to_string(n) + " controllers)");
+}
+
+Scenario load_checked(const ScenarioInput& in, const Limits& limits) {
+  Scenario sc;
+  try {
+    sc = load_scenario_string(in.text, in.source, in.overrides, FileAccess::kDeny);
+  } catch (const ScenarioError& e) {
+    throw scenario_error(e);
+  }
+  check_limits(sc, limits);
+  return sc;
+}
+
+std::string simulate_response(const PageRun& run, const SimulateRequest& req, const nlohmann::json& extra) {
+  // The time base: the longest trace (a diverged run stops early; all share the log period).
+  const Trace* base = nullptr;
+  for (const auto& r : run.runs)
+    if (base == nullptr || r->result.trace.size() > base->size()) base = &r->result.trace;
+  std::vector<std::span<const double>> series;
+  if (base != nullptr) series.emplace_back(base->theta_ref_rad);
+  for (const auto& r : run.runs) {
+    const Trace& t = r->result.trace;
+    series.emplace_back(t.theta_rad);
+    series.emplace_back(t.error_rad);
+    series.emplace_back(t.u_V);
+    series.emplace_back(t.d);
+    series.emplace_back(t.d_hat);
+  }
+  const double t_end = run.scenario.duration_s;
+  const double t0 = std::clamp(req.t0_s.value_or(0.0), 0.0, t_end);
+  const double t1 = std::clamp(req.t1_s.value_or(t_end), 0.0, t_end);
+  const Decimated d = base != nullptr ? decimate_minmax(base->t_s, series, t0, t1, req.points) : Decimated{};
+
+  std::string out;
+  out.reserve(64 + (d.t_s.size() + 1) * 12 * (series.size() + 1));
+  out += "{\"seq\":" + std::to_string(req.seq);
+  out += ",\"scenario\":" + dump(run.scenario.name);
+  out += ",\"source\":" + dump(run.scenario.source);
+  out += ",\"duration_s\":";
+  append_number(out, t_end);
+  out += ",\"window\":[";
+  append_number(out, t0);
+  out += ',';
+  append_number(out, t1);
+  out += "],\"points\":" + std::to_string(req.points);
+  out += ",\"t_s\":";
+  append_array(out, d.t_s);
+  out += ",\"reference_rad\":";
+  append_array(out, d.series.empty() ? std::vector<double>{} : d.series[0]);
+  out += ",\"controllers\":[";
+  static constexpr const char* kColumns[] = {"theta_rad", "error_rad", "u_V", "d", "d_hat"};
+  for (std::size_t i = 0; i < run.runs.size(); ++i) {
+    const ControllerRun& r = *run.runs[i];
+    if (i) out += ',';
+    out += "{\"name\":" + dump(r.result.controller);
+    out += ",\"type\":" + dump(i < run.scenario.controllers.size() ? run.scenario.controllers[i].type : "");
+    for (std::size_t c = 0; c < 5; ++c) {
+      out += ",\"" + std::string(kColumns[c]) + "\":";
+      append_array(out, d.series[1 + 5 * i + c]);
+    }
+    out += ",\"metrics\":" + dump(metrics_json(r)) + "}";
+  }
+  out += "],\"best\":" + dump(best_per_metric(run.runs));
+  for (auto it = extra.begin(); it != extra.end(); ++it) out += "," + dump(it.key()) + ":" + dump(it.value());
+  out += "}";
+  return out;
+}
+
+nlohmann::json export_json(const ScenarioInput& in, const Limits& limits) {
+  (void)limits;  // an exported file is for `eostab run`, which has no page limits
+  std::string text;
+  Scenario sc;
+  try {
+    sc = load_scenario_string(in.text, in.source, in.overrides, FileAccess::kDeny);
+    text = scenario_toml(in.text, in.source, in.overrides, FileAccess::kDeny);
+  } catch (const ScenarioError& e) {
+    throw scenario_error(e);
+  }
+  // Provenance as comments (eostab ignores them); control characters cannot break a line.
+  std::string head = "# Exported by eostab serve from " + in.source + "\n";
+  for (const std::string& o : in.overrides) {
+    std::string clean = o;
+    for (char& c : clean)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+    head += "#   --set " + clean + "\n";
+  }
+  json j;
+  j["toml"] = head + "\n" + text;
+  j["filename"] = sc.name + ".toml";
+  return j;
+}
+
+}  // namespace eostab::serve

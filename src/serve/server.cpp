@@ -1,0 +1,329 @@
+// eostab serve: the HTTP layer (eostab/serve/server.hpp). cpp-httplib moves
+// the bytes; every request goes through dispatch(): the Host and Origin
+// checks, the route table (404, 405), the Content-Type check (415), then the
+// handler, whose exceptions become JSON errors with their status.
+#include "eostab/serve/server.hpp"
+
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <thread>
+
+#include <httplib.h>
+
+#include "eostab/serve/assets.hpp"
+#include "eostab/serve/session.hpp"
+
+namespace eostab::serve {
+
+namespace {
+
+using nlohmann::json;
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+const char* reason(int status) {
+  switch (status) {
+    case 400: return "bad request";
+    case 403: return "forbidden";
+    case 404: return "not found";
+    case 405: return "method not allowed";
+    case 408: return "request timeout";
+    case 413: return "payload too large";
+    case 414: return "URI too long";
+    case 415: return "unsupported media type";
+    case 500: return "internal error";
+    case 503: return "busy";
+    default: return "error";
+  }
+}
+
+void send_json(httplib::Response& res, int status, const std::string& body) {
+  res.status = status;
+  res.set_header("Cache-Control", "no-store");
+  res.set_content(body, "application/json");
+}
+
+void send_error(httplib::Response& res, const ApiError& e) {
+  send_json(res, e.status(), e.body().dump(-1, ' ', false, json::error_handler_t::replace));
+}
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+struct Server::Impl {
+  struct Route {
+    std::string method;  ///< "GET" (also answers HEAD) or "POST"
+    std::string path;    ///< exact
+    bool json_body;      ///< requires Content-Type: application/json
+    std::function<void(const httplib::Request&, httplib::Response&)> handle;
+  };
+
+  explicit Impl(ServerOptions o)
+      : options(std::move(o)),
+        gate(options.max_simulations != 0 ? options.max_simulations
+                                          : std::max(1u, std::thread::hardware_concurrency()),
+             options.max_clients) {}
+
+  ServerOptions options;
+  SimulationGate gate;
+  std::vector<Route> routes;
+  httplib::Server http;
+  std::thread listener;
+  std::atomic<int> bound_port{0};
+  bool started{false};
+  bool stopped{false};
+  std::atomic<bool> listen_returned{false};
+
+  [[nodiscard]] std::vector<std::string> hosts() const {
+    const std::string p = std::to_string(bound_port.load());
+    if (options.host == "::1") return {"[::1]:" + p, "localhost:" + p};
+    return {"127.0.0.1:" + p, "localhost:" + p};
+  }
+
+  void add_routes();
+  void dispatch(const httplib::Request& req, httplib::Response& res);
+  void simulate(const httplib::Request& req, httplib::Response& res);
+};
+
+void Server::Impl::add_routes() {
+  for (const Asset& a : page_assets()) {
+    const std::string type(a.content_type);
+    const std::string_view bytes = a.bytes;
+    routes.push_back({"GET", std::string(a.path), false, [type, bytes](const httplib::Request&, httplib::Response& res) {
+                        res.set_header("Cache-Control", "no-cache");
+                        res.set_content(bytes.data(), bytes.size(), type.c_str());
+                      }});
+  }
+  routes.push_back({"GET", "/api/schema", false, [this](const httplib::Request&, httplib::Response& res) {
+                      send_json(res, 200, schema_json(options.limits).dump());
+                    }});
+  routes.push_back({"GET", "/api/scenarios", false, [this](const httplib::Request&, httplib::Response& res) {
+                      json examples = json::array();
+                      for (const Asset& e : example_scenarios())
+                        examples.push_back({{"source", e.path}, {"text", e.bytes}});
+                      const ScenarioInput& s = options.startup;
+                      send_json(res, 200,
+                                json{{"startup", {{"source", s.source}, {"text", s.text}, {"overrides", s.overrides}}},
+                                     {"examples", std::move(examples)}}
+                                    .dump(-1, ' ', false, json::error_handler_t::replace));
+                    }});
+  routes.push_back({"GET", "/api/status", false, [this](const httplib::Request&, httplib::Response& res) {
+                      send_json(res, 200,
+                                json{{"version", EOSTAB_VERSION},
+                                     {"running", gate.running()},
+                                     {"max_simulations", gate.max_running()},
+                                     {"clients", gate.clients()},
+                                     {"max_clients", options.max_clients}}
+                                    .dump());
+                    }});
+  routes.push_back({"POST", "/api/parameters", true, [this](const httplib::Request& req, httplib::Response& res) {
+                      const ScenarioInput in = parse_scenario_input(parse_body(req.body), options.limits);
+                      send_json(res, 200,
+                                parameters_json(in, options.limits).dump(-1, ' ', false, json::error_handler_t::replace));
+                    }});
+  routes.push_back({"POST", "/api/simulate", true,
+                    [this](const httplib::Request& req, httplib::Response& res) { simulate(req, res); }});
+  routes.push_back({"POST", "/api/export", true, [this](const httplib::Request& req, httplib::Response& res) {
+                      const ScenarioInput in = parse_scenario_input(parse_body(req.body), options.limits);
+                      send_json(res, 200,
+                                export_json(in, options.limits).dump(-1, ' ', false, json::error_handler_t::replace));
+                    }});
+}
+
+void Server::Impl::simulate(const httplib::Request& req, httplib::Response& res) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const SimulateRequest r = parse_simulate_request(parse_body(req.body), options.limits);
+  // A bad value is answered at once, without waiting for a turn.
+  const Scenario sc = load_checked(r.scenario, options.limits);
+  const SimulationGate::Decision d = gate.enter(r.client, r.seq);
+  if (d.outcome == SimulationGate::Outcome::kBusy) {
+    res.set_header("Retry-After", "1");
+    throw ApiError(503, "busy: " + d.reason + "; retry later", {{"seq", r.seq}});
+  }
+  if (d.outcome != SimulationGate::Outcome::kRun)
+    throw ApiError(409, d.reason,
+                   {{"seq", r.seq},
+                    {"newest_seq", d.newest_seq},
+                    {"superseded", d.outcome == SimulationGate::Outcome::kSuperseded}});
+  struct Leave {
+    SimulationGate& g;
+    const std::string& client;
+    ~Leave() { g.leave(client); }
+  } leave{gate, r.client};
+  const double waited_ms = ms_since(t_start);
+  const auto t_run = std::chrono::steady_clock::now();
+  std::vector<std::string> reused;
+  const PageRun run = run_with_reuse(sc, r.scenario, gate.cache(r.client), 0, &reused);
+  const double simulate_ms = ms_since(t_run);
+  const json extra{{"reused", reused}, {"timing_ms", {{"wait", waited_ms}, {"simulate", simulate_ms}}}};
+  const auto t_json = std::chrono::steady_clock::now();
+  std::string text = simulate_response(run, r, extra);
+  // The same figures for the browser's network panel (and the load test).
+  res.set_header("Server-Timing", "wait;dur=" + std::to_string(waited_ms) + ", sim;dur=" +
+                                      std::to_string(simulate_ms) + ", json;dur=" + std::to_string(ms_since(t_json)));
+  send_json(res, 200, text);
+}
+
+void Server::Impl::dispatch(const httplib::Request& req, httplib::Response& res) {
+  // No compression: Debian's cpp-httplib is built with Brotli and compresses
+  // every JSON or text response for a browser that accepts "br", at quality 11
+  // (about 2 s for a 300 kB simulation answer on this machine); on loopback
+  // that only costs. cpp-httplib 0.11 has no switch for it, and it picks the
+  // encoding from the request's Accept-Encoding after the handler, so the
+  // header is dropped here. The Request is cpp-httplib's own non-const object,
+  // handed to handlers as const.
+  const_cast<httplib::Request&>(req).headers.erase("Accept-Encoding");
+  // DNS rebinding: a page of another site that resolves its name to 127.0.0.1
+  // still sends its own name as Host.
+  const std::vector<std::string> allowed = hosts();
+  const std::string host = lower(req.get_header_value("Host"));
+  if (std::find(allowed.begin(), allowed.end(), host) == allowed.end())
+    throw ApiError(403, "Host \"" + req.get_header_value("Host") + "\" is not this server (expected " + allowed[0] +
+                            "): eostab serve answers loopback names only");
+  // Another origin's page may send requests, but never gets an answer (and no CORS headers).
+  if (req.has_header("Origin")) {
+    const std::string origin = lower(req.get_header_value("Origin"));
+    bool same = false;
+    for (const std::string& h : allowed) same = same || origin == "http://" + h;
+    if (!same) throw ApiError(403, "Origin \"" + req.get_header_value("Origin") + "\" is not this server's");
+  }
+  const std::string method = req.method == "HEAD" ? "GET" : req.method;
+  const Route* route = nullptr;
+  std::string allow;
+  for (const Route& r : routes) {
+    if (r.path != req.path) continue;
+    allow += (allow.empty() ? "" : ", ") + r.method;
+    if (r.method == method) route = &r;
+  }
+  if (allow.empty()) throw ApiError(404, "no such resource: " + req.path);
+  if (route == nullptr) {
+    res.set_header("Allow", allow);
+    throw ApiError(405, req.method + " is not allowed on " + req.path + " (allowed: " + allow + ")");
+  }
+  if (route->json_body) {
+    const std::string type = req.get_header_value("Content-Type");
+    std::string media = lower(type.substr(0, type.find(';')));
+    media.erase(media.find_last_not_of(" \t") + 1);
+    if (media != "application/json")
+      throw ApiError(415, "expected Content-Type: application/json (got \"" + type + "\")");
+  }
+  route->handle(req, res);
+}
+
+Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+
+Server::~Server() { stop(); }
+
+void Server::start() {
+  Impl& m = *impl_;
+  if (m.started) return;
+  if (m.stopped) throw ServeError("a stopped server cannot be started again");
+  if (m.options.host != "127.0.0.1" && m.options.host != "::1")
+    throw ServeError("--host: expected 127.0.0.1 or ::1, a loopback address (got \"" + m.options.host + "\")");
+  if (m.options.port < 0 || m.options.port > 65535)
+    throw ServeError("--port: expected 0 (any free port) to 65535 (got " + std::to_string(m.options.port) + ")");
+  httplib::Server& h = m.http;
+  if (m.options.host == "::1") h.set_address_family(AF_INET6);
+  h.set_payload_max_length(m.options.limits.max_body_bytes);
+  h.set_read_timeout(m.options.read_timeout_s, 0);
+  h.set_write_timeout(m.options.write_timeout_s, 0);
+  h.set_keep_alive_timeout(m.options.keep_alive_timeout_s);
+  h.set_keep_alive_max_count(1000);
+  h.set_tcp_nodelay(true);
+  const unsigned threads = std::max(4u, m.options.http_threads);
+  h.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  h.set_default_headers({{"X-Content-Type-Options", "nosniff"},
+                         {"Referrer-Policy", "no-referrer"},
+                         {"X-Frame-Options", "DENY"},
+                         {"Cross-Origin-Resource-Policy", "same-origin"},
+                         {"Cross-Origin-Opener-Policy", "same-origin"},
+                         {"Content-Security-Policy",
+                          "default-src 'self'; img-src 'self' data: blob:; style-src 'self'; connect-src 'self'; "
+                          "object-src 'none'; base-uri 'none'; form-action 'none'; frame-ancestors 'none'"}});
+  const auto handler = [&m](const httplib::Request& req, httplib::Response& res) {
+    try {
+      m.dispatch(req, res);
+    } catch (const ApiError& e) {
+      send_error(res, e);
+    } catch (const ScenarioError& e) {
+      send_error(res, scenario_error(e));
+    } catch (const std::exception& e) {
+      send_error(res, ApiError(500, std::string("internal error: ") + e.what()));
+    }
+  };
+  // Every method and path reaches dispatch(), which owns the route table.
+  h.Get(".*", handler);
+  h.Post(".*", handler);
+  h.Put(".*", handler);
+  h.Patch(".*", handler);
+  h.Delete(".*", handler);
+  h.Options(".*", handler);
+  // Errors cpp-httplib answers itself (413, 400 for a bad request line, 408) get a JSON body too.
+  h.set_error_handler(httplib::Server::HandlerWithResponse([](const httplib::Request&, httplib::Response& res) {
+    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+    std::string msg = reason(res.status);
+    if (res.status == 413) msg = "payload too large: the request body exceeds the limit (--max-body)";
+    send_json(res, res.status, json{{"error", msg}, {"status", res.status}}.dump());
+    return httplib::Server::HandlerResponse::Handled;
+  }));
+  h.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+    std::string what = "unknown exception";
+    try {
+      if (ep) std::rethrow_exception(ep);
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+    }
+    send_error(res, ApiError(500, "internal error: " + what));
+  });
+  m.add_routes();
+
+  int port = m.options.port;
+  if (port == 0) {
+    port = h.bind_to_any_port(m.options.host);
+    if (port <= 0) throw ServeError("cannot listen on " + m.options.host + " (no free port)");
+  } else if (!h.bind_to_port(m.options.host, port)) {
+    throw ServeError("cannot listen on " + m.options.host + ":" + std::to_string(port) +
+                     " (in use? `--port 0` picks a free port)");
+  }
+  m.bound_port = port;
+  m.listener = std::thread([&m] {
+    m.http.listen_after_bind();
+    m.listen_returned = true;
+  });
+  // stop() only acts on a running server: wait until the accept loop runs.
+  while (!h.is_running() && !m.listen_returned) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  m.started = true;
+}
+
+void Server::stop() {
+  if (!impl_ || !impl_->started) return;
+  Impl& m = *impl_;
+  m.gate.shutdown();  // waiting requests return 503 instead of holding their worker
+  m.http.stop();      // closes the listening socket; listen_after_bind() returns after joining the workers
+  if (m.listener.joinable()) m.listener.join();
+  m.started = false;
+  m.stopped = true;
+}
+
+int Server::port() const noexcept { return impl_->bound_port; }
+
+std::string Server::url() const {
+  const std::string p = std::to_string(impl_->bound_port.load());
+  return impl_->options.host == "::1" ? "http://[::1]:" + p + "/" : "http://127.0.0.1:" + p + "/";
+}
+
+std::vector<std::string> Server::allowed_hosts() const { return impl_->hosts(); }
+
+}  // namespace eostab::serve

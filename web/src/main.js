@@ -1,0 +1,365 @@
+// The page of `eostab serve` (docs/serve.md). It holds the scenario as text
+// plus the overrides ("KEY=VALUE", as `--set` takes them), sends them with
+// every request and draws the answers: the server validates, simulates,
+// decimates and ranks. Every slider input is sent at once with a sequence
+// number; the server runs only a client's newest request (older waiting ones
+// are answered 409) and the page drops any answer older than the one drawn.
+import "uplot/dist/uPlot.min.css";
+import "./style.css";
+import { Controls } from "./controls.js";
+import { COLORS, Plots } from "./plots.js";
+import { formatMetric, renderMetrics } from "./metrics.js";
+import { decodeView, encodeView } from "./url-state.js";
+
+const $ = (id) => document.getElementById(id);
+const client = "page-" + crypto.randomUUID();
+const refClient = client + "-ref";
+
+const state = {
+  schema: null,
+  examples: [],
+  startup: null,
+  source: "",
+  text: "",
+  overrides: new Map(), // key -> value text, in the order they were first set
+  good: new Map(), // the overrides of the last request that simulated
+  window: null, // [t0, t1] or null (the whole run)
+  seq: 0, // last sent
+  applied: 0, // last drawn
+  errorSeq: 0, // last answered with a 400
+  inFlight: 0,
+  inputTime: new Map(), // seq -> performance.now() of the input that caused it
+  last: null, // last drawn response
+  ref: null, // frozen reference: {data, input, window}
+  refSeq: 0,
+  stats: { sent: 0, applied: 0, dropped: 0, superseded: 0, busy: 0, rejected: 0 },
+  latencies: [], // {seq, ms, simulate_ms, reused}
+};
+
+const controls = new Controls($("controls"), onParamChange);
+const plots = new Plots($("plots"), onWindow);
+
+function overrideList(map = state.overrides) {
+  return [...map].map(([k, v]) => `${k}=${v}`);
+}
+
+function isExample() {
+  return state.examples.some((e) => e.source === state.source && e.text === state.text);
+}
+
+async function post(path, body) {
+  const t = performance.now();
+  const res = await fetch(path, {
+    method: "POST",
+    headers: { "Content-Type": "application/json" },
+    body: JSON.stringify(body),
+  });
+  let json = null;
+  try {
+    json = await res.json();
+  } catch {
+    json = { error: `${res.status} ${res.statusText}` };
+  }
+  return {
+    status: res.status,
+    json,
+    retryAfter: Number(res.headers.get("Retry-After") || 1),
+    sent: t, // performance.now() when the request left
+    received: performance.now(), // ... and when its JSON was parsed
+  };
+}
+
+function banner(message) {
+  const b = $("banner");
+  b.querySelector(".text").textContent = message || "";
+  b.hidden = !message;
+}
+
+function status(text) {
+  $("status").textContent = text;
+}
+
+// ---- simulation --------------------------------------------------------------
+
+async function simulate(tInput = performance.now()) {
+  const seq = ++state.seq;
+  state.inputTime.set(seq, tInput);
+  const sent = new Map(state.overrides);
+  const body = {
+    client,
+    seq,
+    scenario: state.text,
+    source: state.source,
+    overrides: overrideList(sent),
+    points: plots.width(),
+    window: state.window,
+  };
+  state.stats.sent++;
+  state.inFlight++;
+  let res;
+  try {
+    res = await post("/api/simulate", body);
+  } catch (e) {
+    banner(`no answer from eostab serve (${e.message}); is it still running?`);
+    return;
+  } finally {
+    state.inFlight--;
+  }
+  if (res.status === 409) {
+    state.stats.superseded++; // a newer input of this page replaced it on the server
+    return;
+  }
+  if (res.status === 503) {
+    state.stats.busy++;
+    if (seq === state.seq) setTimeout(() => seq === state.seq && simulate(tInput), 1000 * res.retryAfter);
+    return;
+  }
+  if (seq < state.applied) {
+    state.stats.dropped++; // older than what is drawn
+    return;
+  }
+  if (res.status !== 200) {
+    state.stats.rejected++;
+    state.errorSeq = Math.max(state.errorSeq, seq);
+    showError(res.json);
+    return;
+  }
+  state.applied = seq;
+  state.stats.applied++;
+  state.good = sent;
+  state.last = res.json;
+  if (seq > state.errorSeq) {
+    controls.clearErrors();
+    banner("");
+  }
+  const tDraw = performance.now();
+  await draw();
+  const tPainted = performance.now();
+  const tIn = state.inputTime.get(seq);
+  const ms = tPainted - tIn;
+  for (const s of state.inputTime.keys()) if (s <= seq) state.inputTime.delete(s);
+  const t = res.json.timing_ms;
+  state.latencies.push({
+    seq,
+    ms,
+    simulate_ms: t.simulate,
+    request_ms: res.received - res.sent, // sent -> response parsed (server work + transfer + JSON.parse)
+    draw_ms: tPainted - tDraw, // setData of the four plots + the table + the next frame
+    queued_ms: res.sent - tIn, // input -> request sent
+    reused: res.json.reused,
+  });
+  const n = res.json.controllers.length;
+  const reused = res.json.reused.length ? `, ${res.json.reused.length} reused` : "";
+  status(`${n} controllers: simulated in ${t.simulate.toFixed(0)} ms${reused} · input → plot ${ms.toFixed(0)} ms`);
+  updateUrl();
+}
+
+function showError(body) {
+  const message = body.error || "error";
+  if (body.set_key && controls.showError(body.set_key, message)) {
+    // Keep the last value that worked, so the other sliders go on working.
+    if (state.good.has(body.set_key)) state.overrides.set(body.set_key, state.good.get(body.set_key));
+    else state.overrides.delete(body.set_key);
+    banner("");
+  } else {
+    banner(message);
+  }
+}
+
+async function draw() {
+  if (!state.last) return;
+  await plots.draw(state.last, state.ref);
+  renderMetrics($("metrics"), state.schema.metrics, state.last, state.ref);
+}
+
+function onParamChange(key, text, origin, tInput) {
+  if (text === "") state.overrides.delete(key);
+  else state.overrides.set(key, text);
+  simulate(tInput);
+}
+
+async function onWindow(window) {
+  state.window = window;
+  await refreshReference();
+  simulate();
+}
+
+// ---- the frozen reference ----------------------------------------------------
+
+async function refreshReference() {
+  const ref = state.ref;
+  if (!ref || JSON.stringify(ref.window) === JSON.stringify(state.window)) return;
+  const seq = ++state.refSeq;
+  const res = await post("/api/simulate", {
+    client: refClient,
+    seq,
+    ...ref.input,
+    points: plots.width(),
+    window: state.window,
+  });
+  if (res.status === 200 && seq === state.refSeq && state.ref === ref) {
+    ref.data = res.json;
+    ref.window = state.window;
+  }
+}
+
+function freeze() {
+  if (!state.last) return;
+  state.ref = {
+    data: state.last,
+    window: state.window,
+    input: { scenario: state.text, source: state.source, overrides: overrideList(state.good) },
+  };
+  $("clear-ref").disabled = false;
+  draw();
+}
+
+function clearReference() {
+  state.ref = null;
+  $("clear-ref").disabled = true;
+  draw();
+}
+
+// ---- scenarios: built-in, loaded from disk, from a link -----------------------
+
+async function loadScenario({ text, source, overrides = [], window = null }) {
+  const res = await post("/api/parameters", { scenario: text, source });
+  if (res.status !== 200) {
+    banner(res.json.error);
+    return false;
+  }
+  state.text = text;
+  state.source = source;
+  state.overrides = new Map();
+  state.good = new Map();
+  state.window = window;
+  controls.build(res.json.groups, COLORS);
+  for (const o of overrides) {
+    const eq = o.indexOf("=");
+    if (eq <= 0) continue;
+    const key = o.slice(0, eq);
+    state.overrides.set(key, o.slice(eq + 1));
+    controls.show(key, o.slice(eq + 1));
+  }
+  $("scenario-name").textContent = res.json.scenario;
+  $("scenario-name").title = res.json.description;
+  $("examples").value = isExample() ? source : "";
+  banner("");
+  await simulate();
+  return true;
+}
+
+async function loadFile(file) {
+  if (file.size > state.schema.limits.max_body_bytes) {
+    banner(`${file.name}: larger than the server's limit of ${state.schema.limits.max_body_bytes} bytes`);
+    return;
+  }
+  await loadScenario({ text: await file.text(), source: file.name });
+}
+
+async function updateUrl() {
+  const hash = await encodeView({
+    example: isExample(),
+    source: state.source,
+    text: state.text,
+    overrides: overrideList(state.good),
+    window: state.window,
+  });
+  history.replaceState(null, "", hash);
+}
+
+async function copyLink() {
+  await updateUrl();
+  const field = $("link");
+  field.value = location.href;
+  field.hidden = false;
+  field.select();
+  try {
+    await navigator.clipboard.writeText(location.href);
+    status("link copied: it holds the scenario, the overrides and the window");
+  } catch {
+    status("the link is selected above: copy it with Ctrl+C");
+  }
+}
+
+async function exportToml() {
+  const res = await post("/api/export", { scenario: state.text, source: state.source, overrides: overrideList(state.good) });
+  if (res.status !== 200) {
+    banner(res.json.error);
+    return;
+  }
+  const url = URL.createObjectURL(new Blob([res.json.toml], { type: "application/toml" }));
+  const a = document.createElement("a");
+  a.href = url;
+  a.download = res.json.filename;
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 10000);
+  status(`exported ${res.json.filename}: \`eostab run ${res.json.filename} --out DIR\` gives these metrics`);
+}
+
+// ---- start -------------------------------------------------------------------
+
+async function boot() {
+  const [schema, scenarios] = await Promise.all([
+    fetch("/api/schema").then((r) => r.json()),
+    fetch("/api/scenarios").then((r) => r.json()),
+  ]);
+  state.schema = schema;
+  state.examples = scenarios.examples;
+  state.startup = scenarios.startup;
+  const sel = $("examples");
+  sel.append(new Option("(loaded scenario)", ""));
+  for (const e of state.examples) sel.append(new Option(e.source, e.source));
+  sel.addEventListener("change", () => {
+    const e = state.examples.find((x) => x.source === sel.value);
+    if (e) loadScenario({ text: e.text, source: e.source });
+  });
+  $("file").addEventListener("change", (ev) => ev.target.files[0] && loadFile(ev.target.files[0]));
+  $("export").addEventListener("click", exportToml);
+  $("copy-link").addEventListener("click", copyLink);
+  $("freeze").addEventListener("click", freeze);
+  $("clear-ref").addEventListener("click", clearReference);
+  $("reset").addEventListener("click", () =>
+    loadScenario({ text: state.text, source: state.source, window: null }),
+  );
+  $("banner").querySelector("button").addEventListener("click", () => banner(""));
+  let resizeTimer = 0;
+  window.addEventListener("resize", () => {
+    clearTimeout(resizeTimer);
+    resizeTimer = setTimeout(() => {
+      plots.resize();
+      simulate();
+    }, 200);
+  });
+
+  let view = null;
+  try {
+    view = await decodeView(location.hash);
+  } catch (e) {
+    banner(`the link's state cannot be read (${e.message}); showing the server's scenario`);
+  }
+  if (view && view.example) {
+    const e = state.examples.find((x) => x.source === view.example);
+    if (e) view = { ...view, text: e.text, source: e.source };
+    else {
+      banner(`this eostab has no example "${view.example}"; showing the server's scenario`);
+      view = null;
+    }
+  }
+  if (view && view.text === undefined) view = { ...view, text: state.startup.text, source: state.startup.source };
+  if (!view) view = { ...state.startup, window: null };
+  await loadScenario(view);
+}
+
+// What the browser test reads (web/test/browser.test.mjs).
+window.eostab = {
+  state,
+  fingerprint: () => plots.fingerprint(),
+  formatMetric,
+  idle: () => state.inFlight === 0,
+  settled: () => state.inFlight === 0 && state.applied === state.seq,
+};
+
+boot().catch((e) => banner(`the page could not start: ${e.message}`));
