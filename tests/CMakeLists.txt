@@ -10,4 +10,5 @@ target_compile_definitions(eostab_tests PRIVATE
 add_dependencies(eostab_tests eostab_cli)
 gtest_discover_tests(eostab_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 include(${CMAKE_CURRENT_SOURCE_DIR}/firmware.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/serve.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)

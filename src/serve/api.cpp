@@ -161,7 +161,8 @@ SimulateRequest parse_simulate_request(const nlohmann::json& body, const Limits&
     if (!ok) bad_request("client: expected 1 to 64 characters of A-Z a-z 0-9 - _ . (got \"" + r.client + "\")");
   }
   if (const auto s = body.find("seq"); s != body.end()) {
-    if (!s->is_number_unsigned()) bad_request("seq: expected a non-negative integer (got " + dump(*s) + ")");
+    if (!s->is_number_integer() || (!s->is_number_unsigned() && s->get<std::int64_t>() < 0))
+      bad_request("seq: expected a non-negative integer (got " + dump(*s) + ")");
     r.seq = s->get<std::uint64_t>();
   } else if (!r.client.empty()) {
     bad_request("seq: required with \"client\" (a number that increases with every request)");

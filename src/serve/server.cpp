@@ -122,6 +122,7 @@ void Server::Impl::add_routes() {
                       send_json(res, 200,
                                 json{{"version", EOSTAB_VERSION},
                                      {"running", gate.running()},
+                                     {"waiting", gate.waiting()},
                                      {"max_simulations", gate.max_running()},
                                      {"clients", gate.clients()},
                                      {"max_clients", options.max_clients}}
@@ -241,6 +242,13 @@ void Server::start() {
   h.set_keep_alive_timeout(m.options.keep_alive_timeout_s);
   h.set_keep_alive_max_count(1000);
   h.set_tcp_nodelay(true);
+  // SO_REUSEADDR only: cpp-httplib's default also sets SO_REUSEPORT, with which
+  // a second `eostab serve` on the same port binds too and the kernel splits
+  // the connections between the two.
+  h.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   const unsigned threads = std::max(4u, m.options.http_threads);
   h.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   h.set_default_headers({{"X-Content-Type-Options", "nosniff"},

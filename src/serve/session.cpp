@@ -161,6 +161,13 @@ unsigned SimulationGate::running() const {
   return running_;
 }
 
+unsigned SimulationGate::waiting() const {
+  const std::lock_guard lock(mu_);
+  unsigned n = 0;
+  for (const auto& [id, c] : clients_) n += static_cast<unsigned>(c.waiting);
+  return n;
+}
+
 std::size_t SimulationGate::clients() const {
   const std::lock_guard lock(mu_);
   return clients_.size();

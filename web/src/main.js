@@ -357,6 +357,7 @@ async function boot() {
 window.eostab = {
   state,
   fingerprint: () => plots.fingerprint(),
+  seriesCount: () => plots.seriesCount(),
   formatMetric,
   idle: () => state.inFlight === 0,
   settled: () => state.inFlight === 0 && state.applied === state.seq,

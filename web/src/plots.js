@@ -14,31 +14,40 @@ const PLOTS = [
   { id: "dist", title: "disturbance: D̂ (solid) and D (dashed)", unit: "rad/s²", column: "d_hat", also: "d" },
 ];
 
-function seriesFor(plot, names, ref) {
-  const s = [{ label: "t [s]", value: (u, v) => (v == null ? "–" : v.toFixed(3)) }];
-  const fmt = (u, v) => (v == null ? "–" : Number(v.toPrecision(5)).toString());
-  if (plot.reference) s.push({ label: "θd", stroke: "#000", width: 1, dash: [6, 4], value: fmt });
-  names.forEach((n, i) => {
-    s.push({ label: n, stroke: COLORS[i % COLORS.length], width: 1.5, value: fmt });
-    if (plot.also) s.push({ label: `${n} D`, stroke: COLORS[i % COLORS.length], width: 1, dash: [5, 3], value: fmt });
-  });
-  if (ref) {
-    ref.names.forEach((n) => {
-      s.push({ label: `ref ${n}`, stroke: GREY, width: 1.5, value: fmt });
-      if (plot.also) s.push({ label: `ref ${n} D`, stroke: GREY, width: 1, dash: [5, 3], value: fmt });
-    });
+function seriesFor(plot, names, refNames) {
+  const s = [{ label: "t [s]" }];
+  // The reference first, so the current curves are drawn over it.
+  for (const n of refNames || []) {
+    s.push({ label: `ref ${n}`, stroke: GREY, width: 1.5 });
+    if (plot.also) s.push({ label: `ref ${n} D`, stroke: GREY, width: 1, dash: [5, 3] });
   }
+  if (plot.reference) s.push({ label: "θd", stroke: "#000", width: 1, dash: [6, 4] });
+  names.forEach((n, i) => {
+    s.push({ label: n, stroke: COLORS[i % COLORS.length], width: 1.5 });
+    if (plot.also) s.push({ label: `${n} D`, stroke: COLORS[i % COLORS.length], width: 1, dash: [5, 3] });
+  });
   return s;
 }
 
-function table(plot, data) {
+/** [x, (θd,) one or two columns per controller] of a response. */
+function table(plot, data, withReference) {
   const cols = [data.t_s];
-  if (plot.reference) cols.push(data.reference_rad);
+  if (plot.reference && withReference) cols.push(data.reference_rad);
   for (const c of data.controllers) {
     cols.push(c[plot.column]);
     if (plot.also) cols.push(c[plot.also]);
   }
   return cols;
+}
+
+function legendItem(text, color, dashed) {
+  const item = document.createElement("span");
+  item.className = "key";
+  const line = document.createElement("span");
+  line.className = dashed ? "line dashed" : "line";
+  line.style.borderTopColor = color; // CSSOM: allowed by the CSP
+  item.append(line, text);
+  return item;
 }
 
 export class Plots {
@@ -55,11 +64,17 @@ export class Plots {
     return Math.max(200, Math.floor(this.root.clientWidth - 8));
   }
 
-  build(names, ref) {
+  build(names, refNames) {
     for (const p of this.plots) p.u.destroy();
     this.root.replaceChildren();
     this.plots = [];
     const width = this.width();
+    const legend = document.createElement("div");
+    legend.className = "legend";
+    names.forEach((n, i) => legend.append(legendItem(n, COLORS[i % COLORS.length], false)));
+    legend.append(legendItem("θd (reference input)", "#000", true), legendItem("D (true disturbance)", "#555", true));
+    if (refNames) legend.append(legendItem(`frozen reference (${refNames.join(", ")})`, GREY, false));
+    this.root.append(legend);
     for (const plot of PLOTS) {
       const box = document.createElement("div");
       box.className = "plot";
@@ -72,9 +87,9 @@ export class Plots {
           height: 210,
           scales: { x: { time: false } },
           axes: [{ label: "t [s]" }, { label: plot.unit, size: 70 }],
-          series: seriesFor(plot, names, ref),
+          series: seriesFor(plot, names, refNames),
           cursor: { sync: { key: this.sync.key }, drag: { x: true, y: false, setScale: false } },
-          legend: { live: true },
+          legend: { show: false },
           hooks: {
             setSelect: [
               (self) => {
@@ -93,26 +108,31 @@ export class Plots {
       u.over.addEventListener("dblclick", () => this.onWindow(null));
       this.plots.push({ plot, u });
     }
-    this.layout = JSON.stringify([names, ref ? ref.names : null]);
+    this.layout = JSON.stringify([names, refNames || null]);
   }
 
   /** Draws a response; `ref` is a frozen response (or null). Resolves after the frame is painted. */
   draw(data, ref) {
     const names = data.controllers.map((c) => c.name);
-    const layout = JSON.stringify([names, ref ? ref.data.controllers.map((c) => c.name) : null]);
-    if (layout !== this.layout) this.build(names, ref ? { names: ref.data.controllers.map((c) => c.name) } : null);
+    const refNames = ref ? ref.data.controllers.map((c) => c.name) : null;
+    const layout = JSON.stringify([names, refNames]);
+    if (layout !== this.layout) this.build(names, refNames);
     for (const { plot, u } of this.plots) {
-      const cur = table(plot, data);
+      const cur = table(plot, data, true);
       let aligned = cur;
       if (ref) {
-        const r = table(plot, ref.data);
-        if (plot.reference) r.splice(1, 1);  // one θd is enough
+        const r = table(plot, ref.data, false);
         const sameX = r[0].length === cur[0].length && r[0].every((x, i) => x === cur[0][i]);
-        aligned = sameX ? cur.concat(r.slice(1)) : uPlot.join([cur, r]);
+        aligned = sameX ? [cur[0], ...r.slice(1), ...cur.slice(1)] : uPlot.join([r, cur]);
       }
       u.setData(aligned);
     }
     return new Promise((resolve) => requestAnimationFrame(() => resolve()));
+  }
+
+  /** Series drawn per plot (without x). */
+  seriesCount() {
+    return this.plots.map(({ u }) => u.series.length - 1);
   }
 
   /** A fingerprint of what is drawn (the browser test waits for it to change). */

@@ -287,8 +287,9 @@ try {
   await settled(page);
   const refs = await page.$$eval("#metrics-table td .ref", (r) => r.length);
   check(refs > 0, "the table shows the reference's values");
-  const series = await page.evaluate(() => document.querySelectorAll(".plot .u-legend .u-series").length);
-  check(series >= 4 * 4, `the plots carry the reference series (${series} legend entries)`);
+  // Per plot: the reference's curves, then θd (tracking only), then the current ones.
+  const series = await page.evaluate(() => window.eostab.seriesCount());
+  check(JSON.stringify(series) === JSON.stringify([7, 6, 6, 12]), `the plots carry the reference series (${series})`);
   await page.screenshot({ path: join(artifacts, "2-reference.png"), fullPage: true });
   if (process.env.EOSTAB_DOCS_SCREENSHOT === "1") {
     mkdirSync(join(repo, "docs", "images"), { recursive: true });

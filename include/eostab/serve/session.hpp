@@ -65,6 +65,9 @@ class SimulationGate {
   void shutdown();
 
   [[nodiscard]] unsigned running() const;
+  /// Requests waiting for their client's running one (at most one each, but
+  /// for the moment a newer one arrives and the older one leaves).
+  [[nodiscard]] unsigned waiting() const;
   [[nodiscard]] std::size_t clients() const;
   [[nodiscard]] unsigned max_running() const noexcept { return max_running_; }
 

@@ -1,0 +1,459 @@
+// eostab serve without a socket: decimation, ranking, sliders, the parameter
+// list, request parsing, limits, file access, export, result reuse and the
+// per-client gate (eostab/serve/api.hpp, session.hpp).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include "cli_harness.hpp"
+#include "eostab/io/output.hpp"
+#include "eostab/io/schema.hpp"
+#include "eostab/serve/api.hpp"
+#include "eostab/serve/session.hpp"
+
+using namespace eostab;
+using namespace eostab::serve;
+using nlohmann::json;
+
+namespace {
+
+std::string read(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string scenario_text(const std::string& name) { return read(std::string(EOSTAB_SCENARIO_DIR) + "/" + name); }
+
+/// The ApiError a callable throws (fails the test if it throws none).
+template <class F>
+ApiError api_error(F&& f) {
+  try {
+    f();
+  } catch (const ApiError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "expected an ApiError";
+  return ApiError(0, "");
+}
+
+/// A short scenario with two controllers (0.5 s at 10 kHz).
+const char* kSmall = R"(name = "small"
+duration_s = 0.5
+[reference]
+type = "step"
+amplitude_rad = 1.0
+[[controller]]
+type = "i-nftsmc"
+F = 4.0
+[[controller]]
+type = "smc"
+c = 4.5
+)";
+
+}  // namespace
+
+// ---- decimation -------------------------------------------------------------
+
+TEST(ServeDecimate, MinAndMaxOfEveryColumnInTheOrderTheyOccur) {
+  // 100 samples, t = 0.1 i; y is 0 but y[37] = 5 and y[42] = -3.
+  std::vector<double> t(100), y(100, 0.0), z(55);
+  for (std::size_t i = 0; i < 100; ++i) t[i] = 0.1 * static_cast<double>(i);
+  y[37] = 5.0;
+  y[42] = -3.0;
+  for (std::size_t i = 0; i < 55; ++i) z[i] = static_cast<double>(i);  // a run that stopped at sample 54
+  const Decimated d = decimate_minmax(t, {y, z}, 0.0, 9.9, 10);       // 10 columns of 10 samples
+  ASSERT_EQ(d.t_s.size(), 20u);
+  for (std::size_t b = 0; b < 10; ++b) {
+    EXPECT_DOUBLE_EQ(d.t_s[2 * b], t[10 * b]);
+    EXPECT_DOUBLE_EQ(d.t_s[2 * b + 1], t[10 * b + 9]);
+  }
+  // Column 3 (samples 30-39): min 0 first (at 30), then max 5 (at 37).
+  EXPECT_EQ(d.series[0][6], 0.0);
+  EXPECT_EQ(d.series[0][7], 5.0);
+  // Column 4 (40-49): max 0 at 40 comes before min -3 at 42.
+  EXPECT_EQ(d.series[0][8], 0.0);
+  EXPECT_EQ(d.series[0][9], -3.0);
+  // The short series: column 5 holds samples 50-54 only, columns 6-9 nothing.
+  EXPECT_EQ(d.series[1][10], 50.0);
+  EXPECT_EQ(d.series[1][11], 54.0);
+  for (std::size_t k = 12; k < 20; ++k) EXPECT_TRUE(std::isnan(d.series[1][k])) << k;
+}
+
+TEST(ServeDecimate, AWindowAndASmallTraceAreReturnedSampleBySample) {
+  std::vector<double> t(100), y(100);
+  for (std::size_t i = 0; i < 100; ++i) {
+    t[i] = 0.1 * static_cast<double>(i);
+    y[i] = std::sin(t[i]);
+  }
+  // [2.0, 2.95] holds samples 20..29: 10 samples for 5 columns = 2 per column, kept as they are.
+  const Decimated d = decimate_minmax(t, {y}, 2.0, 2.95, 5);
+  ASSERT_EQ(d.t_s.size(), 10u);
+  for (std::size_t k = 0; k < 10; ++k) {
+    EXPECT_EQ(d.t_s[k], t[20 + k]);
+    EXPECT_EQ(d.series[0][k], y[20 + k]);
+  }
+  // An empty window gives nothing.
+  EXPECT_TRUE(decimate_minmax(t, {y}, 20.0, 30.0, 5).t_s.empty());
+}
+
+TEST(ServeDecimate, EveryExtremeOfTheFullTraceSurvives) {
+  // A noisy trace of 20001 samples onto 777 columns, checked against a brute-force scan.
+  const std::size_t n = 20001, columns = 777;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::vector<double> t(n), y(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    t[i] = 1e-3 * static_cast<double>(i);
+    y[i] = std::sin(t[i]) + 0.1 * noise(rng);
+  }
+  y[12345] = 9.0;  // a single-sample spike
+  const Decimated d = decimate_minmax(t, {y}, 0.0, 20.0, columns);
+  ASSERT_EQ(d.t_s.size(), 2 * columns);
+  for (std::size_t b = 0; b < columns; ++b) {
+    const std::size_t lo = b * n / columns, hi = (b + 1) * n / columns;
+    double mn = y[lo], mx = y[lo];
+    for (std::size_t i = lo; i < hi; ++i) {
+      mn = std::min(mn, y[i]);
+      mx = std::max(mx, y[i]);
+    }
+    const double a = d.series[0][2 * b], c = d.series[0][2 * b + 1];
+    EXPECT_EQ(std::min(a, c), mn) << b;
+    EXPECT_EQ(std::max(a, c), mx) << b;
+  }
+  EXPECT_EQ(*std::max_element(d.series[0].begin(), d.series[0].end()), 9.0);
+}
+
+// ---- ranking, metric columns -------------------------------------------------
+
+TEST(ServeBest, LowestWinsTiesAreSharedDivergedAndUndefinedTakeNoPart) {
+  const auto run = [](const std::string& name, double iae, std::optional<double> settling, double overshoot,
+                      bool diverged) {
+    auto r = std::make_shared<ControllerRun>();
+    r->result.controller = name;
+    r->result.diverged = diverged;
+    r->metrics.iae = iae;
+    r->metrics.settling_time_s = settling;
+    r->metrics.overshoot_pct = overshoot;
+    return std::shared_ptr<const ControllerRun>(r);
+  };
+  const json best = best_per_metric({run("a", 0.5, 2.0, 1.0, false), run("b", 0.25, std::nullopt, 1.0, false),
+                                     run("c", 0.1, 1.0, 0.0, true)});
+  EXPECT_EQ(best["iae_rad_s"], json({"b"}));               // c is lower but diverged
+  EXPECT_EQ(best["settling_time_s"], json({"a"}));         // b never settled
+  EXPECT_EQ(best["overshoot_pct"], json({"a", "b"}));      // a tie
+  EXPECT_FALSE(best.contains("peak_rad"));                 // no "better" direction
+  EXPECT_EQ(best["rise_time_s"], json::array());           // undefined for all
+}
+
+TEST(ServeBest, TheMetricColumnsAreTheKeysOfMetricsJson) {
+  ControllerRun r;
+  const json m = metrics_json(r);
+  for (const json& c : metric_columns_json()) EXPECT_TRUE(m.contains(c["key"].get<std::string>())) << c["key"];
+}
+
+// ---- sliders and the parameter list -------------------------------------------
+
+TEST(ServeSlider, DerivedFromTheKeyTablesRange) {
+  const schema::Section& nft = schema::section("controller.i-nftsmc");
+  // F >= 0, at 4: a decade either side on a log scale.
+  const json f = slider_json(*schema::find(nft, "F"), 4.0);
+  EXPECT_EQ(f["scale"], "log");
+  EXPECT_DOUBLE_EQ(f["min"].get<double>(), 0.4);
+  EXPECT_DOUBLE_EQ(f["max"].get<double>(), 40.0);
+  // N >= 0 at 0 (off): linear from 0 to 4 (4 x max(value, default, 1)).
+  const json n = slider_json(*schema::find(nft, "N"), 0.0);
+  EXPECT_EQ(n["scale"], "linear");
+  EXPECT_EQ(n["min"], 0.0);
+  EXPECT_EQ(n["max"], 4.0);
+  // g, an odd integer at 5: 1 .. 11 in steps of 2.
+  const json g = slider_json(*schema::find(nft, "g"), 5.0);
+  EXPECT_EQ(g["min"], 1.0);
+  EXPECT_EQ(g["max"], 11.0);
+  EXPECT_EQ(g["step"], 2.0);
+  // settling_band in (0, 1): the open range, pulled in by 1/1000 of it.
+  const json band = slider_json(*schema::find(schema::section("metrics"), "settling_band"), 0.02);
+  EXPECT_DOUBLE_EQ(band["min"].get<double>(), 0.001);
+  EXPECT_DOUBLE_EQ(band["max"].get<double>(), 0.999);
+  // phase_rad, any real, at 2: value ± 2|value|.
+  const json phase = slider_json(*schema::find(schema::section("reference.sine"), "phase_rad"), 2.0);
+  EXPECT_EQ(phase["min"], -2.0);
+  EXPECT_EQ(phase["max"], 6.0);
+  // computation_delay_samples, integers 0..64: the whole range.
+  const json delay = slider_json(*schema::find(schema::section("simulation"), "computation_delay_samples"), 0.0);
+  EXPECT_EQ(delay["min"], 0.0);
+  EXPECT_EQ(delay["max"], 64.0);
+  EXPECT_EQ(delay["step"], 1.0);
+}
+
+TEST(ServeParameters, EveryTunableKeyOfTheScenarioWithItsValueUnitAndRange) {
+  const json p = parameters_json({scenario_text("sine-disturbed.toml"), "sine-disturbed.toml", {}}, Limits{});
+  std::vector<std::string> ids;
+  for (const json& g : p["groups"]) ids.push_back(g["id"]);
+  EXPECT_EQ(ids, (std::vector<std::string>{"controller.i-nftsmc", "controller.nftsmc-fixed", "controller.smc", "plant",
+                                            "friction", "reference", "disturbance.0", "metrics"}));
+  const json& nft = p["groups"][0];
+  const schema::Section& sec = schema::section("controller.i-nftsmc");
+  std::size_t expected = 0;
+  for (const schema::Param& k : sec.params)
+    if (k.type != schema::Type::kString && k.key != "type") ++expected;
+  ASSERT_EQ(nft["params"].size(), expected);
+  for (const json& e : nft["params"]) {
+    const schema::Param* k = schema::find(sec, e["key"].get<std::string>());
+    ASSERT_NE(k, nullptr) << e["key"];
+    EXPECT_EQ(e["set"], "controller.i-nftsmc." + k->key);
+    EXPECT_EQ(e["unit"], k->unit);
+    EXPECT_EQ(e["range"], schema::range_text(*k));
+    EXPECT_EQ(e["description"], k->description);
+  }
+  const auto value = [](const json& group, const std::string& key) {
+    for (const json& e : group["params"])
+      if (e["key"] == key) return e;
+    return json();
+  };
+  EXPECT_EQ(value(nft, "F")["value"], 4.0);  // from the file
+  EXPECT_EQ(value(nft, "F")["in_file"], true);
+  EXPECT_EQ(value(nft, "boundary_layer")["value"], 0.01);  // the key table's default
+  EXPECT_EQ(value(nft, "boundary_layer")["in_file"], false);
+  EXPECT_EQ(value(nft, "switching")["value"], "sign");
+  EXPECT_EQ(value(p["groups"][6], "amplitude_rad_s2")["value"], 0.1);
+  EXPECT_EQ(value(p["groups"][6], "amplitude_rad_s2")["set"], "disturbance.0.amplitude_rad_s2");
+}
+
+TEST(ServeParameters, TheTruePlantInheritsTheNominalValues) {
+  const std::string text = std::string(kSmall) + "[plant]\ninertia_kg_m2 = 0.7\n[plant.actual]\nresistance_ohm = 9.0\n";
+  const json p = parameters_json({text, "x.toml", {}}, Limits{});
+  const json* actual = nullptr;
+  for (const json& g : p["groups"])
+    if (g["id"] == "plant.actual") actual = &g;
+  ASSERT_NE(actual, nullptr);
+  for (const json& e : (*actual)["params"]) {
+    if (e["key"] == "resistance_ohm") {
+      EXPECT_EQ(e["value"], 9.0);
+    } else if (e["key"] == "inertia_kg_m2") {
+      EXPECT_EQ(e["value"], 0.7);  // [plant]'s
+    } else if (e["key"] == "amplifier_gain") {
+      EXPECT_EQ(e["value"], 11.0);  // the table default, via [plant]
+    }
+  }
+}
+
+// ---- requests, errors, limits ---------------------------------------------------
+
+TEST(ServeRequest, MalformedJsonUnknownKeysAndWrongTypesAre400s) {
+  const Limits lim;
+  EXPECT_EQ(std::string(api_error([] { (void)parse_body("{\"scenario\": "); }).what()).rfind(
+                "request body: malformed JSON: parse error at line 1, column 14", 0),
+            0u);
+  EXPECT_STREQ(api_error([] { (void)parse_body("[1]"); }).what(), "request body: expected a JSON object (got an array)");
+  EXPECT_STREQ(api_error([] { (void)parse_body(""); }).what(), "request body: empty (expected a JSON object)");
+  const auto sim = [&](const json& body) { return api_error([&] { (void)parse_simulate_request(body, lim); }); };
+  EXPECT_STREQ(sim({{"scenario", "x"}, {"scenaro", 1}}).what(),
+               "request body: unknown key \"scenaro\" (expected: scenario, source, overrides, client, seq, points, "
+               "window)");
+  EXPECT_STREQ(sim({{"source", "a"}}).what(), "request body: missing key \"scenario\" (the scenario's TOML text)");
+  EXPECT_STREQ(sim({{"scenario", 3}}).what(), "request body: scenario: expected the TOML text as a string (got a number)");
+  EXPECT_STREQ(sim({{"scenario", "x"}, {"overrides", "F=1"}}).what(),
+               "request body: overrides: expected an array of \"KEY=VALUE\" strings (got a string)");
+  EXPECT_STREQ(sim({{"scenario", "x"}, {"points", 5}}).what(),
+               "request body: points: expected an integer in [16, 4096] (got 5)");
+  EXPECT_STREQ(sim({{"scenario", "x"}, {"client", "a b"}, {"seq", 1}}).what(),
+               "request body: client: expected 1 to 64 characters of A-Z a-z 0-9 - _ . (got \"a b\")");
+  EXPECT_STREQ(sim({{"scenario", "x"}, {"client", "a"}}).what(),
+               "request body: seq: required with \"client\" (a number that increases with every request)");
+  EXPECT_STREQ(sim({{"scenario", "x"}, {"window", {2, 1}}}).what(),
+               "request body: window: expected [t0_s, t1_s] with t0_s < t1_s, or null (got [2,1])");
+  const SimulateRequest ok = parse_simulate_request(
+      {{"scenario", "x"}, {"source", "/home/me/my.toml"}, {"client", "p-1"}, {"seq", 7}, {"points", 640}}, lim);
+  EXPECT_EQ(ok.scenario.source, "my.toml");  // a label: the last component only
+  EXPECT_EQ(ok.seq, 7u);
+  EXPECT_EQ(ok.points, 640u);
+}
+
+TEST(ServeRequest, AScenarioProblemIsTheCliMessageLocatedAtTheOverride) {
+  const std::string text = scenario_text("sine-disturbed.toml");
+  const ApiError e = api_error([&] { (void)load_checked({text, "sine-disturbed.toml", {"controller.i-nftsmc.F=-1"}}, {}); });
+  EXPECT_EQ(e.status(), 400);
+  const json b = e.body();
+  EXPECT_EQ(b["set"], "controller.i-nftsmc.F=-1");
+  EXPECT_EQ(b["set_key"], "controller.i-nftsmc.F");
+  // The same line `eostab run` prints after "eostab: ".
+  const eostab::testing::TempDir dir;
+  const eostab::testing::CliResult run =
+      eostab::testing::run_cli(dir.path(), {"run", std::string(EOSTAB_SCENARIO_DIR) + "/sine-disturbed.toml", "--set",
+                                    "controller.i-nftsmc.F=-1", "--out", (dir / "o").string()});
+  EXPECT_EQ(run.status, 2);
+  EXPECT_EQ("eostab: " + b["error"].get<std::string>() + "\n", run.err);
+  // An unknown key and a malformed file are located too.
+  const json unknown = api_error([&] { (void)load_checked({text, "s.toml", {"plant.inertia_kg_m=1"}}, {}); }).body();
+  EXPECT_EQ(unknown["error"],
+            "--set plant.inertia_kg_m=1: unknown key \"inertia_kg_m\" in [plant]; did you mean \"inertia_kg_m2\"?");
+  const json malformed = api_error([] { (void)load_checked({"name = \"x\"\nduration_s = ", "mine.toml", {}}, {}); }).body();
+  EXPECT_EQ(malformed["file"], "mine.toml");
+  EXPECT_EQ(malformed["line"], 2);
+}
+
+TEST(ServeRequest, LimitsOnDurationStepsSamplesAndControllers) {
+  Limits lim;
+  lim.max_duration_s = 1.0;
+  const json d = api_error([&] { (void)load_checked({kSmall, "s.toml", {"duration_s=2"}}, lim); }).body();
+  EXPECT_EQ(d["error"],
+            "s.toml: duration_s: at most 1 s of simulated time per request in eostab serve (--max-duration) (got 2)");
+  lim = Limits{};
+  lim.max_steps = 9999;  // 0.5 s at 1e-4 s = 5000 steps x 2 controllers = 10000
+  const json s = api_error([&] { (void)load_checked({kSmall, "s.toml", {}}, lim); }).body();
+  EXPECT_EQ(s["key"], "simulation.dt_s");
+  EXPECT_NE(s["error"].get<std::string>().find("5000 steps of 0.0001 s x 2 controllers = 10000"), std::string::npos)
+      << s["error"];
+  lim.max_steps = 10000;
+  EXPECT_NO_THROW((void)load_checked({kSmall, "s.toml", {}}, lim));
+  lim.max_samples = 1001;  // 501 logged samples (1 ms) x 2
+  EXPECT_EQ(api_error([&] { (void)load_checked({kSmall, "s.toml", {}}, lim); }).body()["key"], "simulation.log_period_s");
+  lim = Limits{};
+  lim.max_controllers = 1;
+  EXPECT_EQ(api_error([&] { (void)load_checked({kSmall, "s.toml", {}}, lim); }).body()["key"], "controller");
+}
+
+TEST(ServeRequest, AFileNamedInARequestIsNeverOpened) {
+  // A real, valid base-rate profile: loading with file access reads it, the server's load refuses.
+  const eostab::testing::TempDir dir;
+  eostab::testing::write_text(dir / "rate.csv", "t_s,rate_rad_s\n0,0\n1,0.1\n");
+  const std::string path = (dir / "rate.csv").string();
+  const std::string text = std::string(kSmall) + "[base_motion]\nprofile = \"csv\"\nfile = \"" + path + "\"\n";
+  EXPECT_NO_THROW((void)load_scenario_string(text, "x.toml"));
+  const json e = api_error([&] { (void)load_checked({text, "x.toml", {}}, {}); }).body();
+  EXPECT_EQ(e["key"], "base_motion.file");
+  EXPECT_NE(e["error"].get<std::string>().find("may not open files"), std::string::npos) << e["error"];
+  // The same through overrides, and through the export.
+  const std::vector<std::string> sets{"base_motion.profile=csv", "base_motion.file=" + path};
+  EXPECT_EQ(api_error([&] { (void)load_checked({kSmall, "x.toml", sets}, {}); }).status(), 400);
+  EXPECT_EQ(api_error([&] { (void)export_json({kSmall, "x.toml", sets}, {}); }).status(), 400);
+}
+
+TEST(ServeExport, TheExportedFileRunsToTheSameBits) {
+  const std::string text = scenario_text("step-disturbed.toml");
+  const std::vector<std::string> sets{"controller.i-nftsmc.F=5.25", "plant.inertia_kg_m2=0.7", "duration_s=2"};
+  const json e = export_json({text, "step-disturbed.toml", sets}, {});
+  EXPECT_EQ(e["filename"], "step-disturbed.toml");
+  const std::string toml = e["toml"];
+  EXPECT_EQ(toml.rfind("# Exported by eostab serve from step-disturbed.toml\n#   --set controller.i-nftsmc.F=5.25\n", 0), 0u);
+  const ScenarioRun a = run_scenario(load_scenario_string(text, "a", sets), 1);
+  const ScenarioRun b = run_scenario(load_scenario_string(toml, "b"), 1);
+  ASSERT_EQ(a.runs.size(), b.runs.size());
+  for (std::size_t i = 0; i < a.runs.size(); ++i) {
+    EXPECT_EQ(a.runs[i].result.trace.theta_rad, b.runs[i].result.trace.theta_rad);
+    EXPECT_EQ(metrics_json(a.runs[i]), metrics_json(b.runs[i]));
+  }
+}
+
+// ---- result reuse ------------------------------------------------------------------
+
+TEST(ServeReuse, OnlyTheControllerWhoseParametersChangedIsSimulatedAgain) {
+  RunCache cache;
+  const auto run = [&](const std::vector<std::string>& sets, std::vector<std::string>& reused) {
+    const ScenarioInput in{kSmall, "s.toml", sets};
+    return run_with_reuse(load_checked(in, {}), in, &cache, 1, &reused);
+  };
+  std::vector<std::string> reused;
+  (void)run({"controller.i-nftsmc.F=5"}, reused);
+  EXPECT_TRUE(reused.empty());
+  reused.clear();
+  const PageRun second = run({"controller.i-nftsmc.F=6"}, reused);
+  EXPECT_EQ(reused, std::vector<std::string>{"smc"});
+  // Reused or not, every result is what a fresh run gives, bit for bit.
+  const ScenarioRun fresh = run_scenario(load_scenario_string(kSmall, "s.toml", {"controller.i-nftsmc.F=6"}), 1);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(second.runs[i]->result.trace.theta_rad, fresh.runs[i].result.trace.theta_rad);
+    EXPECT_EQ(metrics_json(*second.runs[i]), metrics_json(fresh.runs[i]));
+  }
+  reused.clear();
+  (void)run({"controller.i-nftsmc.F=6", "controller.smc.c=3"}, reused);
+  EXPECT_EQ(reused, std::vector<std::string>{"i-nftsmc"});
+  reused.clear();
+  (void)run({"controller.i-nftsmc.F=6", "controller.smc.c=3", "plant.inertia_kg_m2=0.7"}, reused);
+  EXPECT_TRUE(reused.empty());  // the plant is everyone's
+  reused.clear();
+  (void)run({"controller.i-nftsmc.F=6", "controller.smc.c=3", "plant.inertia_kg_m2=0.7"}, reused);
+  EXPECT_EQ(reused, (std::vector<std::string>{"i-nftsmc", "smc"}));
+  reused.clear();
+  (void)run({"controller.i-nftsmc.F=6", "controller.smc.c=3", "plant.inertia_kg_m2=0.7", "controller.smc.name=s"},
+            reused);
+  EXPECT_TRUE(reused.empty());  // a rename changes which controller later overrides address
+}
+
+// ---- the gate: a queue of one per client, a limit over all --------------------------
+
+namespace {
+template <class Pred>
+bool eventually(Pred p) {
+  for (int i = 0; i < 5000; ++i) {
+    if (p()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return false;
+}
+}  // namespace
+
+TEST(ServeGate, AnonymousRequestsRunOrGet503AtTheLimit) {
+  SimulationGate g(1, 4);
+  EXPECT_EQ(g.enter("", 0).outcome, SimulationGate::Outcome::kRun);
+  EXPECT_EQ(g.enter("", 0).outcome, SimulationGate::Outcome::kBusy);
+  EXPECT_EQ(g.enter("page", 1).outcome, SimulationGate::Outcome::kBusy);
+  g.leave("");
+  EXPECT_EQ(g.enter("", 0).outcome, SimulationGate::Outcome::kRun);
+  g.leave("");
+  EXPECT_EQ(g.running(), 0u);
+}
+
+TEST(ServeGate, ANewerRequestReplacesTheWaitingOneAndAnOlderSeqIsStale) {
+  SimulationGate g(2, 4);
+  ASSERT_EQ(g.enter("p", 1).outcome, SimulationGate::Outcome::kRun);
+  SimulationGate::Decision second, third;
+  std::thread t2([&] { second = g.enter("p", 2); });
+  ASSERT_TRUE(eventually([&] { return g.waiting() == 1; }));
+  std::thread t3([&] { third = g.enter("p", 3); });
+  t2.join();  // replaced by 3 at once
+  EXPECT_EQ(second.outcome, SimulationGate::Outcome::kSuperseded);
+  EXPECT_EQ(second.newest_seq, 3u);
+  ASSERT_TRUE(eventually([&] { return g.waiting() == 1; }));
+  EXPECT_EQ(g.running(), 1u);  // 3 waits for 1
+  g.leave("p");
+  t3.join();
+  EXPECT_EQ(third.outcome, SimulationGate::Outcome::kRun);
+  EXPECT_EQ(g.enter("p", 2).outcome, SimulationGate::Outcome::kStale);
+  EXPECT_EQ(g.enter("p", 3).outcome, SimulationGate::Outcome::kStale);
+  g.leave("p");
+  EXPECT_EQ(g.enter("p", 4).outcome, SimulationGate::Outcome::kRun);
+  g.leave("p");
+}
+
+TEST(ServeGate, TooManyActiveClientsGet503AndIdleOnesMakeRoom) {
+  SimulationGate g(8, 2);
+  ASSERT_EQ(g.enter("a", 1).outcome, SimulationGate::Outcome::kRun);
+  ASSERT_EQ(g.enter("b", 1).outcome, SimulationGate::Outcome::kRun);
+  EXPECT_EQ(g.enter("c", 1).outcome, SimulationGate::Outcome::kBusy);  // a and b are running
+  g.leave("a");
+  EXPECT_EQ(g.enter("c", 1).outcome, SimulationGate::Outcome::kRun);  // a was idle: dropped
+  EXPECT_EQ(g.clients(), 2u);
+  g.leave("b");
+  g.leave("c");
+}
+
+TEST(ServeGate, ShutdownReleasesTheWaitingRequests) {
+  SimulationGate g(2, 4);
+  ASSERT_EQ(g.enter("p", 1).outcome, SimulationGate::Outcome::kRun);
+  SimulationGate::Decision waiting;
+  std::thread t([&] { waiting = g.enter("p", 2); });
+  ASSERT_TRUE(eventually([&] { return g.waiting() == 1; }));
+  g.shutdown();
+  t.join();
+  EXPECT_EQ(waiting.outcome, SimulationGate::Outcome::kBusy);
+  g.leave("p");
+}
