@@ -16,7 +16,7 @@ jobs="${EOSTAB_JOBS:-2}"
 seconds="${EOSTAB_FUZZ_SECONDS:-60}"
 
 need=()
-for pkg in clang libclang-rt-14-dev cmake make libtomlplusplus-dev libcli11-dev nlohmann-json3-dev; do
+for pkg in clang libclang-rt-14-dev cmake make pkg-config libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libcpp-httplib-dev; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
 done
 if ((${#need[@]})); then

@@ -15,7 +15,7 @@ build="${EOSTAB_ASAN_BUILD:-$root/build-asan}"
 jobs="${EOSTAB_JOBS:-2}"
 
 need=()
-for pkg in g++ cmake make libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libgtest-dev gnuplot-nox; do
+for pkg in g++ cmake make pkg-config libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libgtest-dev gnuplot-nox libcpp-httplib-dev; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
 done
 if ((${#need[@]})); then

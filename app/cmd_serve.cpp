@@ -2,9 +2,7 @@
 // until Ctrl-C (SIGINT) or SIGTERM. The engine is eostab/serve/server.hpp.
 #include <csignal>
 #include <cstdio>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -12,6 +10,7 @@
 #include <pthread.h>
 
 #include "common.hpp"
+#include "eostab/io/input.hpp"
 #include "eostab/serve/assets.hpp"
 #include "eostab/serve/server.hpp"
 #include "eostab/sim/scenario.hpp"
@@ -34,20 +33,16 @@ int serve_command(ServeOptions& o) {
     start.text = std::string(ex->bytes);
     start.source = std::string(ex->path);
   } else {
-    // The file the operator named: checked (regular file, size) and validated
-    // like `eostab run` does, then held as text; the server never reopens it.
-    (void)load_scenario_file(o.scenario, o.sets);
-    std::ifstream in(o.scenario, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    start.text = ss.str();
+    // The file the operator named, through the one door in (regular file,
+    // size limit), held as text: the server never reopens it.
+    start.text = io::read_input(o.scenario, io::kScenarioFile);
     start.source = o.scenario;
   }
   start.overrides = o.sets;
   try {
-    // What the page will send back: it must load without file access and within the limits.
-    const Scenario sc = load_scenario_string(start.text, start.source, start.overrides, FileAccess::kDeny);
-    serve::check_limits(sc, o.server.limits);
+    // What the page will send back: it must load as a request does (no file
+    // access) and within the limits, or the page could not show it.
+    (void)serve::load_checked(start, o.server.limits);
   } catch (const serve::ApiError& e) {
     print_error(e.what());
     return kExitBadInput;

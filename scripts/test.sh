@@ -11,7 +11,7 @@ echo "== build and unit/integration tests (Release)"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
-for stage in .ci/sanitize.sh .ci/fuzz.sh .ci/firmware.sh; do
+for stage in .ci/sanitize.sh .ci/fuzz.sh .ci/firmware.sh .ci/browser.sh; do
   echo "== $stage"
   bash "$stage"
 done

@@ -174,6 +174,13 @@ TEST_F(ServeHttp, MalformedUnknownAndOutOfRangeAre400WithTheLocatedMessage) {
   EXPECT_EQ(json::parse(r->body)["set_key"], "controller.i-nftsmc.F");
   expect_json_error(post({{"scenario", "name = \"x\"\nduration_s = 1\n"}, {"source", "x.toml"}}, "/api/parameters"), 400,
                     "x.toml");
+  // Nesting is bounded before a parser recurses: JSON arrays, TOML arrays, an override's value.
+  expect_json_error(client().Post("/api/simulate", std::string(100000, '['), "application/json"), 400,
+                    "request body: malformed JSON: nested deeper than 64 levels");
+  expect_json_error(post({{"scenario", "a = " + std::string(100000, '[')}, {"source", "deep.toml"}}), 400,
+                    "deep.toml:1:");
+  expect_json_error(post({{"scenario", kSmall}, {"overrides", {"controller.smc.c=" + std::string(1000, '[')}}}), 400,
+                    "--set controller.smc.c=[");
 }
 
 TEST_F(ServeHttp, AForeignHostOrOriginIs403WithoutCorsHeaders) {

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "eostab/io/output.hpp"
+#include "eostab/io/parse.hpp"
 
 namespace eostab::serve {
 
@@ -109,12 +110,14 @@ nlohmann::json parse_body(const std::string& body) {
   if (body.empty()) bad_request("empty (expected a JSON object)");
   json j;
   try {
-    j = json::parse(body);
-  } catch (const json::parse_error& e) {
-    // "[json.exception.parse_error.101] parse error at line 1, column 2: ..." -> from "parse error"
+    j = io::parse_json(body, "request body");  // nesting bounded before the parser recurses
+  } catch (const ScenarioError& e) {
+    // "request body: malformed JSON: [json.exception.parse_error.101] parse error at ..." -> without the bracket
     std::string what = e.what();
-    const std::size_t at = what.find("parse error");
-    bad_request("malformed JSON: " + (at == std::string::npos ? what : what.substr(at)));
+    const std::size_t tag = what.find("[json.exception.");
+    const std::size_t end = tag == std::string::npos ? tag : what.find("] ", tag);
+    if (end != std::string::npos) what.erase(tag, end + 2 - tag);
+    throw ApiError(400, what);
   }
   if (!j.is_object()) bad_request("expected a JSON object (got " + kind_of(j) + ")");
   return j;
@@ -141,6 +144,9 @@ ScenarioInput parse_scenario_input(const nlohmann::json& body, const Limits& lim
                   std::to_string(ov->size()) + ")");
     for (const json& o : *ov) {
       if (!o.is_string()) bad_request("overrides: expected \"KEY=VALUE\" strings (got " + kind_of(o) + ")");
+      if (o.get_ref<const std::string&>().size() > 1024)
+        bad_request("overrides: expected entries of at most 1024 bytes (got " +
+                    std::to_string(o.get_ref<const std::string&>().size()) + ")");
       in.overrides.push_back(o.get<std::string>());
     }
   }
@@ -211,9 +217,18 @@ void check_limits(const Scenario& sc, const Limits& limits) {
                                         " x " + std::to_string(n) + " controllers)");
 }
 
+void check_depth(const ScenarioInput& in) {
+  io::check_toml_depth(in.text, in.source);
+  for (const std::string& o : in.overrides) {
+    const std::size_t eq = o.find('=');
+    if (eq != std::string::npos) io::check_toml_depth("v = " + o.substr(eq + 1), "--set " + o);
+  }
+}
+
 Scenario load_checked(const ScenarioInput& in, const Limits& limits) {
   Scenario sc;
   try {
+    check_depth(in);
     sc = load_scenario_string(in.text, in.source, in.overrides, FileAccess::kDeny);
   } catch (const ScenarioError& e) {
     throw scenario_error(e);
@@ -282,6 +297,7 @@ nlohmann::json export_json(const ScenarioInput& in, const Limits& limits) {
   std::string text;
   Scenario sc;
   try {
+    check_depth(in);
     sc = load_scenario_string(in.text, in.source, in.overrides, FileAccess::kDeny);
     text = scenario_toml(in.text, in.source, in.overrides, FileAccess::kDeny);
   } catch (const ScenarioError& e) {

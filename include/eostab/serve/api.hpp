@@ -88,8 +88,11 @@ struct SimulateRequest {
                                                  const std::vector<std::string>& also_allowed = {});
 [[nodiscard]] SimulateRequest parse_simulate_request(const nlohmann::json& body, const Limits& limits);
 
-/// Loads a scenario from page input: never opens a file (FileAccess::kDeny),
-/// then applies the limits (400 naming the key and the limit).
+/// The nesting of the text and of each override's value, bounded (io/parse.hpp)
+/// before toml++ recurses into them; throws ScenarioError.
+void check_depth(const ScenarioInput& in);
+/// Loads a scenario from page input: check_depth, never opens a file
+/// (FileAccess::kDeny), then applies the limits (400 naming the key and the limit).
 [[nodiscard]] Scenario load_checked(const ScenarioInput& in, const Limits& limits);
 /// The same limits on an already loaded scenario (the startup check of `eostab serve`).
 void check_limits(const Scenario& sc, const Limits& limits);
