@@ -133,7 +133,7 @@ async function simulate(tInput = performance.now()) {
     banner("");
   }
   const tDraw = performance.now();
-  await draw();
+  const parts = await draw();
   const tPainted = performance.now();
   const tIn = state.inputTime.get(seq);
   const ms = tPainted - tIn;
@@ -144,7 +144,8 @@ async function simulate(tInput = performance.now()) {
     ms,
     simulate_ms: t.simulate,
     request_ms: res.received - res.sent, // sent -> response parsed (server work + transfer + JSON.parse)
-    draw_ms: tPainted - tDraw, // setData of the four plots + the table + the next frame
+    draw_ms: tPainted - tDraw, // the four plots and the table, until painted
+    ...parts,
     queued_ms: res.sent - tIn, // input -> request sent
     reused: res.json.reused,
   });
@@ -166,10 +167,20 @@ function showError(body) {
   }
 }
 
+/** After the next frame has been painted: a task queued from requestAnimationFrame runs after that frame's paint. */
+const afterPaint = () => new Promise((resolve) => requestAnimationFrame(() => setTimeout(resolve, 0)));
+
+/** Draws the last response; resolves once it is on the screen, with where the time went. */
 async function draw() {
-  if (!state.last) return;
-  await plots.draw(state.last, state.ref);
+  if (!state.last) return {};
+  const t0 = performance.now();
+  plots.draw(state.last, state.ref);
   renderMetrics($("metrics"), state.schema.metrics, state.last, state.ref);
+  const t1 = performance.now();
+  await null; // uPlot's redraws were queued as microtasks before this one
+  const t2 = performance.now();
+  await afterPaint();
+  return { setdata_ms: t1 - t0, canvas_ms: t2 - t1, frame_ms: performance.now() - t2 };
 }
 
 function onParamChange(key, text, origin, tInput) {

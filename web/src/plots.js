@@ -111,7 +111,7 @@ export class Plots {
     this.layout = JSON.stringify([names, refNames || null]);
   }
 
-  /** Draws a response; `ref` is a frozen response (or null). Resolves after the frame is painted. */
+  /** Hands a response to the plots (`ref`: a frozen response, or null); uPlot draws in a microtask. */
   draw(data, ref) {
     const names = data.controllers.map((c) => c.name);
     const refNames = ref ? ref.data.controllers.map((c) => c.name) : null;
@@ -127,7 +127,6 @@ export class Plots {
       }
       u.setData(aligned);
     }
-    return new Promise((resolve) => requestAnimationFrame(() => resolve()));
   }
 
   /** Series drawn per plot (without x). */

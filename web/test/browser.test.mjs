@@ -14,14 +14,15 @@
 //  1. start `eostab serve --port 0`, read the URL it prints, open the page
 //  2. move the I-NFTSMC's F slider one step at a time (arrow key), wait for
 //     the plots to change after each, and time input -> painted plot
-//  3. a burst of inputs without waiting: only the newest is drawn (coalescing)
-//  4. the metrics table equals `eostab run --set controller.i-nftsmc.F=<value>`
+//  3. the same for the plant's inertia (every controller simulated again)
+//  4. a burst of inputs without waiting: only the newest is drawn (coalescing)
+//  5. the metrics table equals `eostab run --set controller.i-nftsmc.F=<value>`
 //     (full precision in data-value, and the printed text)
-//  5. export the state as TOML; `eostab run` of that file gives the same metrics
-//  6. type a bad value: the message beside the field is the CLI's
-//  7. the URL holds the state: a second tab opened with it shows the same metrics
-//  8. load a scenario file from disk into the page
-//  9. freeze a reference, change a parameter: grey curves stay; screenshots
+//  6. export the state as TOML; `eostab run` of that file gives the same metrics
+//  7. type a bad value: the message beside the field is the CLI's
+//  8. the URL holds the state: a second tab opened with it shows the same metrics
+//  9. load a scenario file from disk into the page
+// 10. freeze a reference, change a parameter: grey curves stay; screenshots
 import { spawn, spawnSync } from "node:child_process";
 import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync, copyFileSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -192,10 +193,41 @@ try {
     max: Math.max(...ms),
     min: Math.min(...ms),
     simulate_median: median(latencies.map((l) => l.simulate_ms)),
+    request_median: median(latencies.map((l) => l.request_ms)),
+    draw_median: median(latencies.map((l) => l.draw_ms)),
     all: ms.map((x) => Math.round(x * 10) / 10),
   };
   console.log(`   input -> plot: median ${results.latency_ms.median.toFixed(1)} ms, max ${results.latency_ms.max.toFixed(1)} ms ` +
-    `(server simulation median ${results.latency_ms.simulate_median.toFixed(1)} ms)`);
+    `(median: simulation ${results.latency_ms.simulate_median.toFixed(1)} ms, ` +
+    `request ${results.latency_ms.request_median.toFixed(1)} ms, draw ${results.latency_ms.draw_median.toFixed(1)} ms)`);
+
+  step("move the plant's inertia slider 5 times: every controller simulated again");
+  const inertia = page.locator('[data-set="plant.inertia_kg_m2"] input[type=range]');
+  await inertia.focus();
+  const plantMoves = [];
+  for (let i = 0; i < 5; i++) {
+    const before = await page.evaluate(() => ({ fp: window.eostab.fingerprint(), n: window.eostab.state.latencies.length }));
+    await page.keyboard.press("ArrowRight");
+    await page.waitForFunction(
+      (b) => window.eostab.settled() && window.eostab.state.latencies.length > b.n && window.eostab.fingerprint() !== b.fp,
+      before,
+      { timeout: 30000 },
+    );
+    const last = await page.evaluate(() => window.eostab.state.latencies.at(-1));
+    check(last.reused.length === 0, `inertia move ${i}: all three simulated again`);
+    plantMoves.push(last);
+  }
+  results.latency_plant_ms = {
+    moves: plantMoves.length,
+    median: median(plantMoves.map((l) => l.ms)),
+    max: Math.max(...plantMoves.map((l) => l.ms)),
+    simulate_median: median(plantMoves.map((l) => l.simulate_ms)),
+    all: plantMoves.map((l) => Math.round(l.ms * 10) / 10),
+  };
+  console.log(`   input -> plot: median ${results.latency_plant_ms.median.toFixed(1)} ms, max ${results.latency_plant_ms.max.toFixed(1)} ms`);
+  await page.click('[data-set="plant.inertia_kg_m2"] .reset');
+  await settled(page);
+  await slider.focus();
 
   step("a burst of 15 inputs without waiting: only the newest is drawn");
   const statsBefore = await page.evaluate(() => ({ ...window.eostab.state.stats }));
