@@ -446,6 +446,19 @@ TEST(ServeGate, TooManyActiveClientsGet503AndIdleOnesMakeRoom) {
   g.leave("c");
 }
 
+TEST(ServeGate, IdleClientsAreForgottenWithTheirCache) {
+  SimulationGate g(2, 8, std::chrono::milliseconds(0));
+  ASSERT_EQ(g.enter("a", 5).outcome, SimulationGate::Outcome::kRun);
+  g.leave("a");
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_EQ(g.enter("b", 1).outcome, SimulationGate::Outcome::kRun);  // forgets a
+  EXPECT_EQ(g.clients(), 1u);
+  g.leave("b");
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  EXPECT_EQ(g.enter("a", 1).outcome, SimulationGate::Outcome::kRun);  // a new client: seq 1 is not stale
+  g.leave("a");
+}
+
 TEST(ServeGate, ShutdownReleasesTheWaitingRequests) {
   SimulationGate g(2, 4);
   ASSERT_EQ(g.enter("p", 1).outcome, SimulationGate::Outcome::kRun);

@@ -74,8 +74,20 @@ PageRun run_with_reuse(const Scenario& sc, const ScenarioInput& in, RunCache* ca
   return out;
 }
 
-SimulationGate::SimulationGate(unsigned max_running, std::size_t max_clients)
-    : max_running_(std::max(1u, max_running)), max_clients_(std::max<std::size_t>(1, max_clients)) {}
+SimulationGate::SimulationGate(unsigned max_running, std::size_t max_clients,
+                               std::chrono::steady_clock::duration idle_expiry)
+    : max_running_(std::max(1u, max_running)),
+      max_clients_(std::max<std::size_t>(1, max_clients)),
+      idle_expiry_(idle_expiry) {}
+
+void SimulationGate::forget_idle() {
+  const auto now = std::chrono::steady_clock::now();
+  for (auto it = clients_.begin(); it != clients_.end();) {
+    const Client& c = it->second;
+    if (!c.running && c.waiting == 0 && now - c.last_used > idle_expiry_) it = clients_.erase(it);
+    else ++it;
+  }
+}
 
 bool SimulationGate::make_room() {
   auto victim = clients_.end();
@@ -97,6 +109,7 @@ SimulationGate::Decision SimulationGate::enter(const std::string& client, std::u
     ++running_;
     return {Outcome::kRun, 0, ""};
   }
+  forget_idle();
   auto it = clients_.find(client);
   if (it == clients_.end()) {
     if (clients_.size() >= max_clients_ && !make_room())

@@ -50,7 +50,9 @@ class SimulationGate {
     std::string reason;
   };
 
-  SimulationGate(unsigned max_running, std::size_t max_clients);
+  /// Clients idle for longer than `idle_expiry` are forgotten (with their cache).
+  SimulationGate(unsigned max_running, std::size_t max_clients,
+                 std::chrono::steady_clock::duration idle_expiry = std::chrono::minutes(10));
   SimulationGate(const SimulationGate&) = delete;
   SimulationGate& operator=(const SimulationGate&) = delete;
 
@@ -80,7 +82,8 @@ class SimulationGate {
     std::chrono::steady_clock::time_point last_used;
     RunCache cache;
   };
-  bool make_room();  ///< drops the least recently used idle client; false if none is idle
+  bool make_room();   ///< drops the least recently used idle client; false if none is idle
+  void forget_idle();  ///< drops the clients idle for longer than idle_expiry_
 
   mutable std::mutex mu_;
   std::condition_variable cv_;
@@ -88,6 +91,7 @@ class SimulationGate {
   unsigned running_{0};
   unsigned max_running_;
   std::size_t max_clients_;
+  std::chrono::steady_clock::duration idle_expiry_;
   bool shut_down_{false};
 };
 
