@@ -341,7 +341,8 @@ TEST(ServeExport, TheExportedFileRunsToTheSameBits) {
   const std::string text = scenario_text("step-disturbed.toml");
   const std::vector<std::string> sets{"controller.i-nftsmc.F=5.25", "plant.inertia_kg_m2=0.7", "duration_s=2"};
   const json e = export_json({text, "step-disturbed.toml", sets}, {});
-  EXPECT_EQ(e["filename"], "step-disturbed.toml");
+  EXPECT_EQ(e["filename"], "step-disturbed-tuned.toml");
+  EXPECT_EQ(export_json({text, "step-disturbed.toml", {}}, {})["filename"], "step-disturbed.toml");
   const std::string toml = e["toml"];
   EXPECT_EQ(toml.rfind("# Exported by eostab serve from step-disturbed.toml\n#   --set controller.i-nftsmc.F=5.25\n", 0), 0u);
   const ScenarioRun a = run_scenario(load_scenario_string(text, "a", sets), 1);

@@ -313,7 +313,8 @@ nlohmann::json export_json(const ScenarioInput& in, const Limits& limits) {
   }
   json j;
   j["toml"] = head + "\n" + text;
-  j["filename"] = sc.name + ".toml";
+  // Not the original's name: saving the download beside it must not read as the file itself.
+  j["filename"] = sc.name + (in.overrides.empty() ? ".toml" : "-tuned.toml");
   return j;
 }
 

@@ -141,7 +141,9 @@ struct Decimated {
 [[nodiscard]] std::string simulate_response(const PageRun& run, const SimulateRequest& req,
                                             const nlohmann::json& extra = nlohmann::json::object());
 
-/// POST /api/export: {"toml": scenario_toml(text, source, overrides), "filename": "<name>.toml"}.
+/// POST /api/export: {"toml": scenario_toml(text, source, overrides) after a
+/// comment header naming the source and the overrides, "filename":
+/// "<name>-tuned.toml" ("<name>.toml" without overrides)}.
 [[nodiscard]] nlohmann::json export_json(const ScenarioInput& in, const Limits& limits);
 
 }  // namespace eostab::serve
