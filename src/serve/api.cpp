@@ -262,13 +262,9 @@ std::string simulate_response(const PageRun& run, const SimulateRequest& req, co
   out += "{\"seq\":" + std::to_string(req.seq);
   out += ",\"scenario\":" + dump(run.scenario.name);
   out += ",\"source\":" + dump(run.scenario.source);
-  out += ",\"duration_s\":";
-  append_number(out, t_end);
-  out += ",\"window\":[";
-  append_number(out, t0);
-  out += ',';
-  append_number(out, t1);
-  out += "],\"points\":" + std::to_string(req.points);
+  out += ",\"duration_s\":" + dump(t_end);  // full precision: the page compares windows
+  out += ",\"window\":[" + dump(t0) + "," + dump(t1) + "]";
+  out += ",\"points\":" + std::to_string(req.points);
   out += ",\"t_s\":";
   append_array(out, d.t_s);
   out += ",\"reference_rad\":";

@@ -22,7 +22,8 @@
 //  7. type a bad value: the message beside the field is the CLI's
 //  8. the URL holds the state: a second tab opened with it shows the same metrics
 //  9. load a scenario file from disk into the page
-// 10. freeze a reference, change a parameter: grey curves stay; screenshots
+// 10. freeze a reference, change a parameter: grey curves stay; zoom into a
+//     window by dragging across a plot; screenshots
 import { spawn, spawnSync } from "node:child_process";
 import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync, copyFileSync } from "node:fs";
 import { tmpdir } from "node:os";
@@ -308,15 +309,31 @@ try {
   await compareWithCli(page, stepTable, stepCli.metrics, "step.toml loaded from disk");
   console.log("   step.toml: its metrics as eostab run prints them");
 
-  step("freeze a reference, change a parameter: the grey curves stay");
+  step("freeze a reference, change a parameter, zoom: the grey curves stay");
   await page.selectOption("#examples", "sine-disturbed.toml");
   await page.waitForFunction(() => document.querySelector("#scenario-name").textContent === "sine-disturbed");
   await settled(page);
   await page.click("#freeze");
   const observer = page.locator('[data-set="controller.i-nftsmc.observer_gain"] input.num');
-  await observer.fill("20");
+  await observer.fill("5");
   await observer.press("Enter");
   await settled(page);
+  // Zoom: drag across the first 15 % of the error plot; the server sends that
+  // window at full resolution (and the reference for it).
+  const over = await page.locator('.plot[data-plot="error"] .u-over').boundingBox();
+  await page.mouse.move(over.x + 1, over.y + over.height / 2);
+  await page.mouse.down();
+  await page.mouse.move(over.x + over.width * 0.15, over.y + over.height / 2, { steps: 5 });
+  await page.mouse.up();
+  await page.waitForFunction(() => window.eostab.state.window !== null);
+  await settled(page);
+  const zoom = await page.evaluate(() => ({ window: window.eostab.state.window, shown: window.eostab.state.last.window,
+    ref: window.eostab.state.ref.window, t: window.eostab.state.last.t_s }));
+  check(zoom.window[0] >= 0 && zoom.window[1] > 2 && zoom.window[1] < 4, `zoomed to ${zoom.window}`);
+  check(JSON.stringify(zoom.shown) === JSON.stringify(zoom.window) && JSON.stringify(zoom.ref) === JSON.stringify(zoom.window),
+    "the current run and the reference are shown for the window");
+  check(zoom.t[0] >= zoom.window[0] && zoom.t.at(-1) <= zoom.window[1], "the traces cover the window only");
+  await page.mouse.move(5, 5); // no cursor lines in the screenshot
   const refs = await page.$$eval("#metrics-table td .ref", (r) => r.length);
   check(refs > 0, "the table shows the reference's values");
   // Per plot: the reference's curves, then θd (tracking only), then the current ones.
