@@ -372,6 +372,7 @@ window.eostab = {
   formatMetric,
   idle: () => state.inFlight === 0,
   settled: () => state.inFlight === 0 && state.applied === state.seq,
+  redraw: () => draw(), // draws the last answer again, until painted (timing it without the server)
 };
 
 boot().catch((e) => banner(`the page could not start: ${e.message}`));

@@ -21,14 +21,14 @@ function cell(tag, text, attrs = {}) {
   return c;
 }
 
-export function renderMetrics(root, columns, data, ref) {
+function build(root, columns, names, withRef) {
   const table = document.createElement("table");
   table.id = "metrics-table";
   const head = document.createElement("tr");
   head.append(cell("th", "metric"));
-  data.controllers.forEach((c, i) => {
-    const th = cell("th", c.name, { "data-controller": c.name });
-    th.style.borderBottomColor = COLORS[i % COLORS.length];
+  names.forEach((n, i) => {
+    const th = cell("th", n, { "data-controller": n });
+    th.style.borderBottomColor = COLORS[i % COLORS.length]; // CSSOM: allowed by the CSP
     head.append(th);
   });
   head.append(cell("th", "best"));
@@ -36,37 +36,58 @@ export function renderMetrics(root, columns, data, ref) {
   thead.append(head);
   table.append(thead);
   const body = document.createElement("tbody");
-  const refBy = new Map((ref ? ref.data.controllers : []).map((c) => [c.name, c]));
-  for (const m of columns) {
+  const cells = new Map(); // "metric/controller" -> {td, value, ref}
+  for (const m of [...columns, { key: "status", label: "status", unit: "" }]) {
     const tr = document.createElement("tr");
     tr.dataset.metric = m.key;
     tr.append(cell("th", m.unit ? `${m.label} [${m.unit}]` : m.label, { scope: "row" }));
+    for (const n of names) {
+      const td = cell("td", "", { "data-controller": n, "data-metric": m.key });
+      const value = document.createTextNode("");
+      td.append(value);
+      let ref = null;
+      if (withRef && m.key !== "status") {
+        ref = cell("span", "", { class: "ref" });
+        td.append(ref);
+      }
+      cells.set(`${m.key}/${n}`, { td, value, ref });
+      tr.append(td);
+    }
+    const best = cell("td", "", { class: "best-name" });
+    cells.set(`${m.key}/best`, { td: best });
+    tr.append(best);
+    body.append(tr);
+  }
+  table.append(body);
+  root.replaceChildren(table);
+  return { key: JSON.stringify([columns.map((c) => c.key), names, withRef]), cells };
+}
+
+let current = null;
+
+/** Fills the table with an answer (and the frozen reference's values); the rows and columns are built once per layout. */
+export function renderMetrics(root, columns, data, ref) {
+  const names = data.controllers.map((c) => c.name);
+  const key = JSON.stringify([columns.map((c) => c.key), names, !!ref]);
+  if (!current || current.key !== key || !root.contains(current.cells.values().next().value.td))
+    current = build(root, columns, names, !!ref);
+  const refBy = new Map((ref ? ref.data.controllers : []).map((c) => [c.name, c]));
+  for (const m of columns) {
     const best = (data.best && data.best[m.key]) || [];
     for (const c of data.controllers) {
       const v = c.metrics[m.key];
-      const td = cell("td", formatMetric(v, m.format), {
-        "data-controller": c.name,
-        "data-metric": m.key,
-        "data-value": v === null ? "null" : String(v),
-      });
-      if (best.includes(c.name)) td.classList.add("best");
+      const e = current.cells.get(`${m.key}/${c.name}`);
+      e.value.nodeValue = formatMetric(v, m.format);
+      e.td.dataset.value = v === null ? "null" : String(v);
+      e.td.classList.toggle("best", best.includes(c.name));
       const r = refBy.get(c.name);
-      if (r) td.append(cell("span", ` (ref ${formatMetric(r.metrics[m.key], m.format)})`, { class: "ref" }));
-      tr.append(td);
+      if (e.ref) e.ref.textContent = r ? ` (ref ${formatMetric(r.metrics[m.key], m.format)})` : "";
     }
-    tr.append(cell("td", m.better === "none" ? "" : best.join(", ") || "–", { class: "best-name" }));
-    body.append(tr);
+    current.cells.get(`${m.key}/best`).td.textContent = m.better === "none" ? "" : best.join(", ") || "–";
   }
-  const status = document.createElement("tr");
-  status.append(cell("th", "status", { scope: "row" }));
-  for (const c of data.controllers)
-    status.append(cell("td", c.metrics.diverged ? `DIVERGED at ${c.metrics.diverged_time_s} s` : "ok", {
-      "data-controller": c.name,
-      "data-metric": "status",
-      title: c.metrics.message || "",
-    }));
-  status.append(cell("td", ""));
-  body.append(status);
-  table.append(body);
-  root.replaceChildren(table);
+  for (const c of data.controllers) {
+    const e = current.cells.get(`status/${c.name}`);
+    e.value.nodeValue = c.metrics.diverged ? `DIVERGED at ${c.metrics.diverged_time_s} s` : "ok";
+    e.td.title = c.metrics.message || "";
+  }
 }

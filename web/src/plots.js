@@ -6,25 +6,36 @@ import uPlot from "uplot";
 
 export const COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
 const GREY = "#9a9a9a";
+// Line width 1 and no dashes: the solid hairline is the fast path of a software rasterizer (Chromium
+// without a GPU draws a 1.5 px line about twice as slowly, and dashing dense min/max traces costs as much
+// as all the rest of a redraw). D is drawn in a lighter tone of its controller's colour instead.
+
+/** The colour halfway to white (opaque: no blending to pay for). */
+function light(hex) {
+  const n = parseInt(hex.slice(1), 16);
+  const mix = (v) => Math.round(v + (255 - v) * 0.55);
+  return "#" + [n >> 16, (n >> 8) & 255, n & 255].map((v) => mix(v).toString(16).padStart(2, "0")).join("");
+}
 
 const PLOTS = [
   { id: "theta", title: "tracking: θ and θd", unit: "rad", column: "theta_rad", reference: true },
   { id: "error", title: "error e = θ − θd", unit: "rad", column: "error_rad" },
   { id: "u", title: "command u", unit: "V", column: "u_V" },
-  { id: "dist", title: "disturbance: D̂ (solid) and D (dashed)", unit: "rad/s²", column: "d_hat", also: "d" },
+  { id: "dist", title: "disturbance: D̂ and D (lighter)", unit: "rad/s²", column: "d_hat", also: "d" },
 ];
 
 function seriesFor(plot, names, refNames) {
   const s = [{ label: "t [s]" }];
   // The reference first, so the current curves are drawn over it.
   for (const n of refNames || []) {
-    s.push({ label: `ref ${n}`, stroke: GREY, width: 1.5 });
-    if (plot.also) s.push({ label: `ref ${n} D`, stroke: GREY, width: 1, dash: [5, 3] });
+    s.push({ label: `ref ${n}`, stroke: GREY, width: 1 });
+    if (plot.also) s.push({ label: `ref ${n} D`, stroke: light(GREY), width: 1 });
   }
-  if (plot.reference) s.push({ label: "θd", stroke: "#000", width: 1, dash: [6, 4] });
+  if (plot.reference) s.push({ label: "θd", stroke: "#000", width: 1 });
   names.forEach((n, i) => {
-    s.push({ label: n, stroke: COLORS[i % COLORS.length], width: 1.5 });
-    if (plot.also) s.push({ label: `${n} D`, stroke: COLORS[i % COLORS.length], width: 1, dash: [5, 3] });
+    // D first, so D̂ (what the controller uses) is drawn over it.
+    if (plot.also) s.push({ label: `${n} D`, stroke: light(COLORS[i % COLORS.length]), width: 1 });
+    s.push({ label: n, stroke: COLORS[i % COLORS.length], width: 1 });
   });
   return s;
 }
@@ -34,17 +45,17 @@ function table(plot, data, withReference) {
   const cols = [data.t_s];
   if (plot.reference && withReference) cols.push(data.reference_rad);
   for (const c of data.controllers) {
-    cols.push(c[plot.column]);
     if (plot.also) cols.push(c[plot.also]);
+    cols.push(c[plot.column]);
   }
   return cols;
 }
 
-function legendItem(text, color, dashed) {
+function legendItem(text, color) {
   const item = document.createElement("span");
   item.className = "key";
   const line = document.createElement("span");
-  line.className = dashed ? "line dashed" : "line";
+  line.className = "line";
   line.style.borderTopColor = color; // CSSOM: allowed by the CSP
   item.append(line, text);
   return item;
@@ -71,9 +82,9 @@ export class Plots {
     const width = this.width();
     const legend = document.createElement("div");
     legend.className = "legend";
-    names.forEach((n, i) => legend.append(legendItem(n, COLORS[i % COLORS.length], false)));
-    legend.append(legendItem("θd (reference input)", "#000", true), legendItem("D (true disturbance)", "#555", true));
-    if (refNames) legend.append(legendItem(`frozen reference (${refNames.join(", ")})`, GREY, false));
+    names.forEach((n, i) => legend.append(legendItem(n, COLORS[i % COLORS.length])));
+    legend.append(legendItem("θd (the reference input)", "#000"), legendItem("D, the true disturbance (lighter tone)", light("#555555")));
+    if (refNames) legend.append(legendItem(`frozen reference (${refNames.join(", ")})`, GREY));
     this.root.append(legend);
     for (const plot of PLOTS) {
       const box = document.createElement("div");
