@@ -201,13 +201,19 @@ async function refreshReference() {
   const ref = state.ref;
   if (!ref || JSON.stringify(ref.window) === JSON.stringify(state.window)) return;
   const seq = ++state.refSeq;
-  const res = await post("/api/simulate", {
-    client: refClient,
-    seq,
-    ...ref.input,
-    points: plots.width(),
-    window: state.window,
-  });
+  state.inFlight++;
+  let res;
+  try {
+    res = await post("/api/simulate", {
+      client: refClient,
+      seq,
+      ...ref.input,
+      points: plots.width(),
+      window: state.window,
+    });
+  } finally {
+    state.inFlight--;
+  }
   if (res.status === 200 && seq === state.refSeq && state.ref === ref) {
     ref.data = res.json;
     ref.window = state.window;
