@@ -108,7 +108,8 @@ async function client(i) {
       j.seq === seq &&
       j.controllers.length === 3 &&
       j.controllers.every((c) => Number.isFinite(c.metrics.iae_rad_s) && !c.metrics.diverged) &&
-      j.reused.length === (vary === "plant" ? 0 : 2);
+      // --vary controller: the other two controllers come from the client's cache, but on its first answer
+      j.reused.length === (vary === "plant" || done === 0 ? 0 : 2);
     if (!ok) failures.push(`client ${i} seq ${seq}: unexpected answer ${text.slice(0, 200)}`);
     latencies.push(ms);
     done++;
