@@ -375,8 +375,10 @@ TEST(ServeReuse, OnlyTheControllerWhoseParametersChangedIsSimulatedAgain) {
     EXPECT_EQ(metrics_json(*second.runs[i]), metrics_json(fresh.runs[i]));
   }
   reused.clear();
-  (void)run({"controller.i-nftsmc.F=6", "controller.smc.c=3"}, reused);
+  const PageRun third = run({"controller.i-nftsmc.F=6", "controller.smc.c=3"}, reused);
   EXPECT_EQ(reused, std::vector<std::string>{"i-nftsmc"});
+  // `second` still holds its smc result: it was not lent out for the new smc run.
+  EXPECT_EQ(second.runs[1]->result.trace.theta_rad, fresh.runs[1].result.trace.theta_rad);
   reused.clear();
   (void)run({"controller.i-nftsmc.F=6", "controller.smc.c=3", "plant.inertia_kg_m2=0.7"}, reused);
   EXPECT_TRUE(reused.empty());  // the plant is everyone's
@@ -384,9 +386,19 @@ TEST(ServeReuse, OnlyTheControllerWhoseParametersChangedIsSimulatedAgain) {
   (void)run({"controller.i-nftsmc.F=6", "controller.smc.c=3", "plant.inertia_kg_m2=0.7"}, reused);
   EXPECT_EQ(reused, (std::vector<std::string>{"i-nftsmc", "smc"}));
   reused.clear();
-  (void)run({"controller.i-nftsmc.F=6", "controller.smc.c=3", "plant.inertia_kg_m2=0.7", "controller.smc.name=s"},
-            reused);
+  const std::vector<std::string> renamed{"controller.i-nftsmc.F=6", "controller.smc.c=3", "plant.inertia_kg_m2=0.7",
+                                         "controller.smc.name=s"};
+  const double* lent = cache.runs[0]->result.trace.theta_rad.data();
+  const PageRun last = run(renamed, reused);
+  EXPECT_EQ(last.runs[0]->result.trace.theta_rad.data(), lent);  // the same storage, written again
   EXPECT_TRUE(reused.empty());  // a rename changes which controller later overrides address
+  // Both ran into storage lent by cached results nothing else held: still the bits of a fresh run.
+  const ScenarioRun fresh_last = run_scenario(load_scenario_string(kSmall, "s.toml", renamed), 1);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(last.runs[i]->result.trace.theta_rad, fresh_last.runs[i].result.trace.theta_rad);
+    EXPECT_EQ(metrics_json(*last.runs[i]), metrics_json(fresh_last.runs[i]));
+  }
+  EXPECT_EQ(third.runs[1]->result.controller, "smc");  // what `third` holds is untouched
 }
 
 // ---- the gate: a queue of one per client, a limit over all --------------------------

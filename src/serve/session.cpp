@@ -4,6 +4,9 @@
 #include "eostab/serve/session.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
+#include <thread>
 
 namespace eostab::serve {
 
@@ -48,23 +51,59 @@ PageRun run_with_reuse(const Scenario& sc, const ScenarioInput& in, RunCache* ca
   if (cache != nullptr && cache->base_key == base_key && cache->runs.size() == sc.controllers.size())
     for (std::size_t i = 0; i < keys.size(); ++i) fresh[i] = cache->controller_keys[i] != keys[i];
 
+  // The cache is valid again only once this run has completed.
+  if (cache != nullptr) cache->base_key.clear();
   PageRun out;
   out.scenario = sc;
   out.runs.resize(sc.controllers.size());
-  if (std::find(fresh.begin(), fresh.end(), true) != fresh.end()) {
-    Scenario todo = sc;
-    todo.controllers.clear();
-    for (std::size_t i = 0; i < sc.controllers.size(); ++i)
-      if (fresh[i]) todo.controllers.push_back(sc.controllers[i]);
-    ScenarioRun part = run_scenario(todo, jobs);
-    std::size_t next = 0;
-    for (std::size_t i = 0; i < sc.controllers.size(); ++i)
-      if (fresh[i]) out.runs[i] = std::make_shared<const ControllerRun>(std::move(part.runs[next++]));
-  }
+  // The runs to do, each into a result of its own. A cached result that nothing
+  // else holds any more lends its trace storage (simulate_into): a 20 s run logged
+  // at 1 kHz is 1.6 MB per controller, whose fresh pages cost about a tenth of
+  // the run (docs/performance.md).
+  std::vector<std::size_t> todo;
+  std::vector<std::shared_ptr<ControllerRun>> slots(sc.controllers.size());
   for (std::size_t i = 0; i < sc.controllers.size(); ++i) {
-    if (fresh[i]) continue;
-    out.runs[i] = cache->runs[i];
-    if (reused != nullptr) reused->push_back(sc.controllers[i].name);
+    if (!fresh[i]) continue;
+    todo.push_back(i);
+    if (cache != nullptr && i < cache->runs.size() && cache->runs[i] && cache->runs[i].use_count() == 1)
+      slots[i] = std::const_pointer_cast<ControllerRun>(std::move(cache->runs[i]));  // made non-const, held once
+    else
+      slots[i] = std::make_shared<ControllerRun>();
+  }
+  // On up to `jobs` threads, as run_scenario() does; an exception reaches the caller.
+  const MetricsOptions mo = metrics_options(sc);
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mu;
+  const auto worker = [&] {
+    for (std::size_t k = next++; k < todo.size(); k = next++) {
+      try {
+        ControllerRun& r = *slots[todo[k]];
+        simulate_into(sc, sc.controllers[todo[k]], r.result);
+        r.metrics = compute_metrics(r.result.trace, mo);
+      } catch (...) {
+        const std::lock_guard lock(error_mu);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  unsigned threads = jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : jobs;
+  threads = std::min<unsigned>(threads, static_cast<unsigned>(todo.size()));
+  if (threads <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (unsigned t = 0; t < threads; ++t) pool.emplace_back(worker);
+    for (std::thread& th : pool) th.join();
+  }
+  if (error) std::rethrow_exception(error);
+  for (std::size_t i = 0; i < sc.controllers.size(); ++i) {
+    if (fresh[i]) {
+      out.runs[i] = std::move(slots[i]);
+    } else {
+      out.runs[i] = cache->runs[i];
+      if (reused != nullptr) reused->push_back(sc.controllers[i].name);
+    }
   }
   if (cache != nullptr) {
     cache->base_key = std::move(base_key);
