@@ -65,6 +65,10 @@ function build(root, columns, names, withRef) {
 
 let current = null;
 
+function set(target, property, value) {
+  if (target[property] !== value) target[property] = value;
+}
+
 /** Fills the table with an answer (and the frozen reference's values); the rows and columns are built once per layout. */
 export function renderMetrics(root, columns, data, ref) {
   const names = data.controllers.map((c) => c.name);
@@ -77,17 +81,18 @@ export function renderMetrics(root, columns, data, ref) {
     for (const c of data.controllers) {
       const v = c.metrics[m.key];
       const e = current.cells.get(`${m.key}/${c.name}`);
-      e.value.nodeValue = formatMetric(v, m.format);
-      e.td.dataset.value = v === null ? "null" : String(v);
-      e.td.classList.toggle("best", best.includes(c.name));
+      // Only what changed is touched: a controller that was not simulated again keeps its cells as they are.
+      set(e.value, "nodeValue", formatMetric(v, m.format));
+      set(e.td.dataset, "value", v === null ? "null" : String(v));
+      if (e.td.classList.contains("best") !== best.includes(c.name)) e.td.classList.toggle("best");
       const r = refBy.get(c.name);
-      if (e.ref) e.ref.textContent = r ? ` (ref ${formatMetric(r.metrics[m.key], m.format)})` : "";
+      if (e.ref) set(e.ref, "textContent", r ? ` (ref ${formatMetric(r.metrics[m.key], m.format)})` : "");
     }
-    current.cells.get(`${m.key}/best`).td.textContent = m.better === "none" ? "" : best.join(", ") || "–";
+    set(current.cells.get(`${m.key}/best`).td, "textContent", m.better === "none" ? "" : best.join(", ") || "–");
   }
   for (const c of data.controllers) {
     const e = current.cells.get(`status/${c.name}`);
-    e.value.nodeValue = c.metrics.diverged ? `DIVERGED at ${c.metrics.diverged_time_s} s` : "ok";
-    e.td.title = c.metrics.message || "";
+    set(e.value, "nodeValue", c.metrics.diverged ? `DIVERGED at ${c.metrics.diverged_time_s} s` : "ok");
+    set(e.td, "title", c.metrics.message || "");
   }
 }
