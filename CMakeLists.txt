@@ -107,6 +107,7 @@ add_custom_target(eostab_build_info COMMAND ${_eostab_build_info_cmd} BYPRODUCTS
 
 file(GLOB EOSTAB_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp src/*/*.cpp)
 list(FILTER EOSTAB_LIB_SOURCES EXCLUDE REGEX "/src/c_api/")  # eostab::ctrl
+list(FILTER EOSTAB_LIB_SOURCES EXCLUDE REGEX "/src/serve/")  # eostab_serve: cmake/serve.cmake
 add_library(eostab STATIC ${EOSTAB_LIB_SOURCES} "${EOSTAB_BUILD_INFO_CPP}")
 add_library(eostab::eostab ALIAS eostab)
 add_dependencies(eostab eostab_build_info)
@@ -138,6 +139,7 @@ if(EOSTAB_BUILD_CLI)
   # a locator next to it (kDataDirLocator); it is never installed.
   file(GENERATE OUTPUT "$<TARGET_FILE_DIR:eostab_cli>/eostab-data-dir.txt"
        CONTENT "${CMAKE_CURRENT_SOURCE_DIR}\n")
+  include(cmake/serve.cmake)  # eostab serve: the page server's own library (cpp-httplib)
 endif()
 
 if(EOSTAB_BUILD_TESTS)

@@ -438,7 +438,7 @@ std::filesystem::path resolve_relative(const std::string& rel, const std::string
   return path;
 }
 
-ControllerSpec read_controller(const toml::table& t, std::size_t index, const MotorConstants& nominal,
+ControllerSpec read_controller(const toml::table& t, std::size_t index, const MotorConstants& nominal, FileAccess files,
                                const std::string& file) {
   const std::string type = type_of(t, "controller", "controller." + std::to_string(index), file, nullptr);
   const toml::node* name_node = t.get("name");
@@ -463,6 +463,9 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
     // their (valid) defaults and are not used.
     const std::string rel = r.str("file");
     if (rel.empty()) r.fail("file", "expected the path of a command CSV (got \"\")");
+    if (files == FileAccess::kDeny)
+      r.fail("file", "this scenario may not open files (the page server never reads a path sent to it); run it "
+                     "with `eostab run` (got \"" + rel + "\")");
     const std::filesystem::path path = resolve_relative(rel, file);
     try {
       c.replay = std::make_shared<const CommandProfile>(
@@ -657,7 +660,7 @@ void check_reference_band(const toml::table& root, const std::string& file, cons
 }
 
 // [sensors], [actuator], [base_motion]: all off unless set (docs/sweeps.md).
-void read_realism(const toml::table& root, const std::string& file, Scenario& sc) {
+void read_realism(const toml::table& root, const std::string& file, FileAccess files, Scenario& sc) {
   if (const toml::table* t = sub_table(root, "sensors", file)) {
     const Reader r(*t, schema::section("sensors"), "sensors", file);
     SensorSpec& s = sc.sensors;
@@ -702,6 +705,9 @@ void read_realism(const toml::table& root, const std::string& file, Scenario& sc
       if (b.file.empty())
         r.fail("profile", psd ? "profile = \"psd\" needs file = \"PATH\" (columns frequency_hz,psd_rad2_s2_per_hz)"
                               : "profile = \"csv\" needs file = \"PATH\" (columns t_s,rate_rad_s)");
+      if (files == FileAccess::kDeny)
+        r.fail("file", "this scenario may not open files (the page server never reads a path sent to it); run it "
+                       "with `eostab run` (got \"" + b.file + "\")");
       std::filesystem::path path(b.file);
       if (path.is_relative() && file != "<string>") path = std::filesystem::path(file).parent_path() / path;
       std::string text;
@@ -731,7 +737,7 @@ void read_realism(const toml::table& root, const std::string& file, Scenario& sc
   }
 }
 
-Scenario build(const toml::table& root, const std::string& file) {
+Scenario build(const toml::table& root, const std::string& file, FileAccess files) {
   Scenario sc;
   sc.source = file;
   const Reader top(root, schema::section(""), "", file);
@@ -870,7 +876,7 @@ Scenario build(const toml::table& root, const std::string& file) {
     check_samples(top, nullptr, sc);
   }
 
-  read_realism(root, file, sc);
+  read_realism(root, file, files, sc);
   check_reference_band(root, file, sc);
 
   // [metrics]
@@ -893,7 +899,7 @@ Scenario build(const toml::table& root, const std::string& file) {
   std::set<std::string> names;
   for (std::size_t i = 0; i < ctrls->size(); ++i) {
     const toml::table& t = *ctrls->get(i)->as_table();
-    ControllerSpec c = read_controller(t, i, sc.nominal, file);
+    ControllerSpec c = read_controller(t, i, sc.nominal, files, file);
     if (!names.insert(c.name).second) {
       const toml::node* n = t.get("name");
       fail_at(n != nullptr ? n : &t, file, "controller." + c.name + ".name",
@@ -1082,7 +1088,7 @@ void insert_imported(toml::table& parent, const std::string& key, const toml::no
 /// writes). Its [plant] and [friction] keys are merged in, the scenario's own
 /// keys winning; its disturbances are appended after the scenario's. `from`
 /// is removed, so the result is a self-contained scenario.
-void import_plant_file(toml::table& root, const std::string& source) {
+void import_plant_file(toml::table& root, const std::string& source, FileAccess files) {
   toml::node* pn = root.get("plant");
   if (pn == nullptr || !pn->is_table()) return;
   toml::table& plant = *pn->as_table();
@@ -1091,6 +1097,10 @@ void import_plant_file(toml::table& root, const std::string& source) {
   if (!fn->is_string()) fail_at(fn, source, "plant.from", "expected a file name (got " + describe(*fn) + ")");
   const std::string rel = *fn->value<std::string>();
   if (rel.empty()) fail_at(fn, source, "plant.from", "expected a file name (got \"\")");
+  if (files == FileAccess::kDeny)
+    fail_at(fn, source, "plant.from",
+            "this scenario may not open files (the page server never reads a path sent to it); run it with `eostab "
+            "run` (got \"" + rel + "\")");
   std::filesystem::path path(rel);
   if (path.is_relative() && source != "<string>") path = std::filesystem::path(source).parent_path() / path;
   const std::string ps = path.string();
@@ -1152,7 +1162,8 @@ void import_plant_file(toml::table& root, const std::string& source) {
 /// Parse, apply the overrides and resolve the plant file, in the order that
 /// lets --set change the plant file (plant.from first) and override what it
 /// brought in (every other --set after the import).
-toml::table prepared_root(std::string_view text, const std::string& source, const std::vector<std::string>& overrides) {
+toml::table prepared_root(std::string_view text, const std::string& source, const std::vector<std::string>& overrides,
+                          FileAccess files) {
   toml::table root = io::parse_toml(text, source);  // bounded nesting, located parse errors
   const auto is_from = [](const std::string& o) {
     const std::size_t eq = o.find('=');
@@ -1161,7 +1172,7 @@ toml::table prepared_root(std::string_view text, const std::string& source, cons
   };
   for (const std::string& o : overrides)
     if (is_from(o)) apply_override(root, o);
-  import_plant_file(root, source);
+  import_plant_file(root, source, files);
   for (const std::string& o : overrides)
     if (!is_from(o)) apply_override(root, o);
   return root;
@@ -1184,17 +1195,17 @@ struct ClearSideTables {
 }  // namespace
 
 Scenario load_scenario_string(std::string_view text, const std::string& source,
-                              const std::vector<std::string>& overrides) {
+                              const std::vector<std::string>& overrides, FileAccess files) {
   const ClearSideTables clear;
-  const toml::table root = prepared_root(text, source, overrides);
-  return build(root, source);
+  const toml::table root = prepared_root(text, source, overrides, files);
+  return build(root, source, files);
 }
 
 std::string scenario_toml(std::string_view text, const std::string& source,
-                          const std::vector<std::string>& overrides) {
+                          const std::vector<std::string>& overrides, FileAccess files) {
   const ClearSideTables clear;
-  const toml::table root = prepared_root(text, source, overrides);
-  (void)build(root, source);  // the same validation as a load: only a valid scenario is written out
+  const toml::table root = prepared_root(text, source, overrides, files);
+  (void)build(root, source, files);  // the same validation as a load: only a valid scenario is written out
   std::ostringstream os;
   os << toml::toml_formatter(root);
   return os.str() + "\n";

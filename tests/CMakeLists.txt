@@ -19,6 +19,7 @@ add_test(NAME build_info_script
                  "-DGIT=${GIT_EXECUTABLE}" "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/build-info-check"
                  -P "${CMAKE_CURRENT_SOURCE_DIR}/check_build_info.cmake")
 include(${CMAKE_CURRENT_SOURCE_DIR}/firmware.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/serve.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)
 # GCC 12 reports a false -Wmaybe-uninitialized inside <regex>'s std::function
 # when optimising with the sanitizers (RelWithDebInfo + ASan): not our code.
