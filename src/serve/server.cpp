@@ -15,6 +15,7 @@
 
 #include <httplib.h>
 
+#include "eostab/version.hpp"
 #include "eostab/serve/assets.hpp"
 #include "eostab/serve/session.hpp"
 
@@ -120,7 +121,7 @@ void Server::Impl::add_routes() {
                     }});
   routes.push_back({"GET", "/api/status", false, [this](const httplib::Request&, httplib::Response& res) {
                       send_json(res, 200,
-                                json{{"version", EOSTAB_VERSION},
+                                json{{"version", eostab::version()},
                                      {"running", gate.running()},
                                      {"waiting", gate.waiting()},
                                      {"max_simulations", gate.max_running()},
