@@ -91,6 +91,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Ceres 2.1 REQUIRED)  # identification (src/ident): libceres-dev
 find_package(NLopt REQUIRED)  # eostab tune: derivative-free optimisation (libnlopt-cxx-dev)
+find_package(fmt REQUIRED)  # text tables (src/io/text.cpp): libfmt-dev; private
 
 # The version and the git commit: a generated source that changes only when
 # the commit (or the dirty state) does; see cmake/eostab-build-info.cmake.
@@ -114,7 +115,7 @@ target_compile_options(eostab PRIVATE ${EOSTAB_WARNINGS})
 # definitions (TOML_HEADER_ONLY=0 for Debian's shared build) reach consumers;
 # threads only inside the library.
 target_link_libraries(eostab PUBLIC eostab_core nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus
-                             PRIVATE Threads::Threads Ceres::ceres NLopt::nlopt)
+                             PRIVATE Threads::Threads Ceres::ceres NLopt::nlopt fmt::fmt)
 
 # The installed program finds its data relative to itself (bin -> share/eostab),
 # so a prefix can be moved; see include/eostab/io/data_dir.hpp.
@@ -131,7 +132,7 @@ if(EOSTAB_BUILD_CLI)
   add_executable(eostab_cli ${EOSTAB_APP_SOURCES})
   set_target_properties(eostab_cli PROPERTIES OUTPUT_NAME eostab)
   target_compile_options(eostab_cli PRIVATE ${EOSTAB_WARNINGS})
-  target_link_libraries(eostab_cli PRIVATE eostab CLI11::CLI11)
+  target_link_libraries(eostab_cli PRIVATE eostab CLI11::CLI11 fmt::fmt)
   # The build tree's program finds the scenarios of this source tree through
   # a locator next to it (kDataDirLocator); it is never installed.
   file(GENERATE OUTPUT "$<TARGET_FILE_DIR:eostab_cli>/eostab-data-dir.txt"

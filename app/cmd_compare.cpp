@@ -11,6 +11,7 @@
 #include "eostab/io/limits.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/plot.hpp"
+#include "eostab/io/text.hpp"
 #include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 
@@ -26,35 +27,11 @@ struct CompareOptions {
   unsigned jobs{0};
 };
 
-/// Aligned columns: the first left-aligned, the others right-aligned.
-std::string render_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
-  std::vector<std::size_t> w(header.size(), 0);
-  for (std::size_t c = 0; c < header.size(); ++c) w[c] = header[c].size();
-  for (const auto& r : rows)
-    for (std::size_t c = 0; c < r.size() && c < w.size(); ++c) w[c] = std::max(w[c], r[c].size());
-  const auto line = [&](const std::vector<std::string>& cells) {
-    std::string out;
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      const std::string pad(w[c] - cells[c].size(), ' ');
-      if (c) out += "  ";
-      out += c == 0 || c + 1 == cells.size() ? cells[c] + pad : pad + cells[c];
-    }
-    while (!out.empty() && out.back() == ' ') out.pop_back();
-    return out + "\n";
-  };
-  std::string out = line(header);
-  std::size_t total = 0;
-  for (std::size_t c = 0; c < w.size(); ++c) total += w[c] + (c ? 2 : 0);
-  out += std::string(total, '-') + "\n";
-  for (const auto& r : rows) out += line(r);
-  return out;
-}
-
 std::string metrics_table(const ScenarioRun& run) {
   const Scenario& sc = run.scenario;
   const std::vector<std::string> header{"controller",           "rise [s]",         "settling [s]", "overshoot [%]",
-                                        "convergence [s]",      "IAE [rad*s]",      "RMS e [rad]",  "max |e| [rad]",
-                                        "max |D-D^| [rad/s^2]", "chattering [V/s]", "u RMS [V]",    "status"};
+                                        "convergence [s]",      "IAE [rad·s]",      "RMS e [rad]",  "max |e| [rad]",
+                                        "max |D-D̂| [rad/s²]", "chattering [V/s]", "u RMS [V]",    "status"};
   std::vector<std::vector<std::string>> rows;
   for (const ControllerRun& r : run.runs) {
     const Metrics& m = r.metrics;
@@ -66,14 +43,14 @@ std::string metrics_table(const ScenarioRun& run) {
   std::string out = "scenario " + scenario_summary(sc) + "\n";
   out += "rise 10-90 %, settling band " + general(sc.metrics.settling_band * 100.0, 4) +
          " % of the step, convergence |e| < " + general(sc.metrics.convergence_threshold_rad, 4) +
-         " rad; RMS e, max |e| and max |D-D^| over t >= " + general(sc.metrics.transient_s, 4) +
+         " rad; RMS e, max |e| and max |D-D̂| over t >= " + general(sc.metrics.transient_s, 4) +
          " s; \"-\" = not defined (not a step, or never reached)\n";
   if (sc.metrics.transient_s >= sc.duration_s)
     out += "note: transient_s = " + general(sc.metrics.transient_s, 4) +
            " s >= duration_s = " + general(sc.duration_s, 4) +
-           " s, so RMS e, max |e| and max |D-D^| have no samples (shown as 0)\n";
+           " s, so RMS e, max |e| and max |D-D̂| have no samples (shown as 0)\n";
   out += "\n";
-  return out + render_table(header, rows);
+  return out + io::render_table(header, rows);
 }
 
 /// Points kept per trace for the overlay figures (what write_figure draws).
@@ -100,7 +77,7 @@ int compare_command(const CompareOptions& o) {
   ro.on_done = [&](ControllerRun& r) {
     if (!out) return;
     io::OutputFile& f = out->open_file(trace_file_name(r));
-    write_trace_csv(r.result.trace, f);
+    write_trace_csv(r.result.trace, f, &sc);
     f.close();
     for (std::size_t i = 0; i < sc.controllers.size(); ++i)
       if (sc.controllers[i].name == r.result.controller) kept[i] = decimate(r.result.trace, kFigurePoints);

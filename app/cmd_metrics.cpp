@@ -1,19 +1,24 @@
-// eostab metrics TRACE.csv... : the metrics of recorded traces (a simulated
-// run's CSV, or data logged from a real gimbal in the same columns), so that
-// bench data and simulation are measured by the same code.
+// eostab metrics LOG.csv... : the metrics of recorded logs (a simulated run's
+// trace CSV, or any CSV with a header logged from a real gimbal, its columns
+// named with --time/--output/--reference), so that bench data and simulation
+// are measured by the same code (eostab/io/trace_log.hpp, compute_metrics).
 #include <cmath>
-#include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "common.hpp"
 #include "eostab/analysis/metrics.hpp"
+#include "eostab/io/csv_log.hpp"
 #include "eostab/io/input.hpp"
 #include "eostab/io/output.hpp"
-#include "eostab/io/transaction.hpp"
+#include "eostab/io/provenance.hpp"
+#include "eostab/io/text.hpp"
+#include "eostab/io/trace_log.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -27,6 +32,13 @@ struct MetricsCmdOptions {
   double threshold_rad{1e-3};
   double transient_s{5.0};
   std::string format{"table"};
+  // Named columns (any of these reads the file as a log with a header).
+  std::string time, output, reference, command, rate;
+  std::optional<double> reference_value;
+  std::string angle_unit, time_unit;
+  std::optional<double> step_time;      // [time unit]
+  std::optional<double> initial_value;  // [angle unit]
+  std::string rise_limits{"0.1,0.9"};
 };
 
 /// "auto": a step when the reference is constant after its first change.
@@ -42,58 +54,118 @@ bool looks_like_step(const Trace& t) {
   return true;
 }
 
-std::string opt_text(const std::optional<double>& v) {
-  if (!v) return "-";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.4g", *v);
-  return buf;
+[[noreturn]] void bad_flag(const std::string& flag, const std::string& what) {
+  throw ScenarioError(flag, 0, 0, "", what);
+}
+
+std::string g(double v) { return fmt::format("{:.10g}", v); }
+
+/// --rise-limits LOW,HIGH with 0 <= LOW < HIGH <= 1.
+std::pair<double, double> parse_rise_limits(const std::string& text) {
+  const std::size_t comma = text.find(',');
+  double lo = 0, hi = 0;
+  try {
+    if (comma == std::string::npos) throw std::invalid_argument("");
+    std::size_t p1 = 0, p2 = 0;
+    lo = std::stod(text.substr(0, comma), &p1);
+    hi = std::stod(text.substr(comma + 1), &p2);
+    if (p1 != comma || p2 != text.size() - comma - 1) throw std::invalid_argument("");
+  } catch (const std::logic_error&) {
+    bad_flag("--rise-limits", "expected LOW,HIGH fractions of the step, e.g. 0.1,0.9 (got \"" + text + "\")");
+  }
+  if (!(lo >= 0.0 && lo < hi && hi <= 1.0))
+    bad_flag("--rise-limits", "expected 0 <= LOW < HIGH <= 1 (got \"" + text + "\")");
+  return {lo, hi};
 }
 
 int metrics_command(const MetricsCmdOptions& o) {
   if (!(o.settling_band > 0.0 && o.settling_band < 1.0))
-    throw ScenarioError("--settling-band", 0, 0, "",
-                        "expected a fraction in (0, 1) (got " + std::to_string(o.settling_band) + ")");
+    bad_flag("--settling-band", "expected a fraction in (0, 1) (got " + g(o.settling_band) + ")");
   if (!(o.threshold_rad > 0.0) || !std::isfinite(o.threshold_rad))
-    throw ScenarioError("--threshold", 0, 0, "", "expected > 0 [rad] (got " + std::to_string(o.threshold_rad) + ")");
+    bad_flag("--threshold", "expected > 0 [rad] (got " + g(o.threshold_rad) + ")");
   if (!(o.transient_s >= 0.0) || !std::isfinite(o.transient_s))
-    throw ScenarioError("--transient", 0, 0, "", "expected >= 0 [s] (got " + std::to_string(o.transient_s) + ")");
+    bad_flag("--transient", "expected >= 0 [s] (got " + g(o.transient_s) + ")");
+  const auto [rise_lo, rise_hi] = parse_rise_limits(o.rise_limits);
+  LogTraceSpec spec;
+  spec.eostab_trace = o.time.empty() && o.output.empty() && o.reference.empty() && !o.reference_value &&
+                      o.command.empty() && o.rate.empty() && o.angle_unit.empty() && o.time_unit.empty();
+  if (!o.time.empty()) spec.time = o.time;
+  if (!o.output.empty()) spec.output = o.output;
+  if (!o.reference.empty()) spec.reference = o.reference;
+  if (!o.reference.empty() && o.reference_value)
+    bad_flag("--reference-value", "give either --reference COL or --reference-value X, not both");
+  if (o.reference_value && !std::isfinite(*o.reference_value))
+    bad_flag("--reference-value", "expected a finite number (got " + g(*o.reference_value) + ")");
+  spec.reference_value = o.reference_value;
+  spec.command = o.command;
+  spec.rate = o.rate;
+  if (!o.angle_unit.empty()) spec.angle_unit = o.angle_unit;
+  if (!o.time_unit.empty()) spec.time_unit = o.time_unit;
+  const double to_s = unit_factor(Quantity::kTime, spec.time_unit, "--time-unit");
+  const double to_rad = unit_factor(Quantity::kAngle, spec.angle_unit, "--angle-unit");
+  if (o.step_time && !std::isfinite(*o.step_time))
+    bad_flag("--step-time", "expected a finite time (got " + g(*o.step_time) + ")");
+  if (o.initial_value && !std::isfinite(*o.initial_value))
+    bad_flag("--initial-value", "expected a finite angle (got " + g(*o.initial_value) + ")");
+
   // Read and validate every file before printing anything.
-  std::vector<Trace> traces;
-  for (const std::string& f : o.traces) traces.push_back(trace_from_csv(io::read_input(f, io::kTraceCsv), f));
-  nlohmann::json all = nlohmann::json::object();
-  std::string table =
-      "trace                          rise [s]  settling [s]  overshoot [%]  convergence [s]  IAE [rad*s]  RMS e [rad] "
-      " max |e| [rad]  max |D-D^|  chattering [V/s]\n";
-  for (std::size_t i = 0; i < traces.size(); ++i) {
+  std::vector<LogTrace> logs;
+  for (const std::string& f : o.traces) {
+    logs.push_back(read_trace_log(io::read_input(f, io::kTraceCsv), f, spec));
+    const Trace& t = logs.back().trace;
+    if (o.step_time && !(*o.step_time * to_s >= t.t_s.front() && *o.step_time * to_s <= t.t_s.back()))
+      bad_flag("--step-time", "expected a time within " + f + " (" + g(t.t_s.front() / to_s) + " to " +
+                                  g(t.t_s.back() / to_s) + " " + spec.time_unit + ") (got " + g(*o.step_time) + ")");
+  }
+  nlohmann::json all;
+  all["provenance"] = provenance(kLogMetricsFormat, kLogMetricsFormatVersion, nullptr);
+  all["logs"] = nlohmann::json::object();
+  const std::vector<std::string> header{"log",          "step at [s]", "rise [s]",        "settling [s]",
+                                        "overshoot [%]", "undershoot [%]", "peak [rad]",  "ss error [rad]",
+                                        "IAE [rad·s]",  "RMS e [rad]", "max |D-D̂| [rad/s²]", "chattering [V/s]"};
+  std::vector<std::vector<std::string>> rows;
+  for (std::size_t i = 0; i < logs.size(); ++i) {
+    const LogTrace& lt = logs[i];
     MetricsOptions mo;
-    mo.step_response = o.step == "on" || (o.step == "auto" && looks_like_step(traces[i]));
+    mo.step_response = o.step == "on" || (o.step == "auto" && (o.step_time || looks_like_step(lt.trace)));
     mo.settling_band = o.settling_band;
     mo.convergence_threshold_rad = o.threshold_rad;
     mo.transient_s = o.transient_s;
+    mo.rise_low = rise_lo;
+    mo.rise_high = rise_hi;
+    if (o.step_time) mo.step_time_s = *o.step_time * to_s;
+    if (o.initial_value) mo.initial_value_rad = *o.initial_value * to_rad;
+    mo.have_command = lt.has_command || spec.eostab_trace;
+    mo.have_observer = lt.has_observer;
     ControllerRun run;
     run.result.controller = o.traces[i];
-    run.result.trace = traces[i];
-    run.metrics = compute_metrics(traces[i], mo);
-    nlohmann::json j = metrics_json(run);
-    j.erase("diverged");
-    j.erase("diverged_time_s");
-    j.erase("message");
-    j.erase("status");  // a recorded trace has no run status
-    j.erase("signal");
-    all[o.traces[i]] = j;
+    run.result.trace = lt.trace;
+    run.metrics = compute_metrics(lt.trace, mo);
+    all["logs"][o.traces[i]] = metrics_json(run);  // the one shape of metrics.json's controllers
     const Metrics& m = run.metrics;
-    char line[400];
-    std::snprintf(
-        line, sizeof line, "%-30s %8s  %12s  %13s  %15s  %11.4g  %11.3e  %13.3e  %10.3e  %16.4g\n",
-        o.traces[i].size() > 30 ? ("..." + o.traces[i].substr(o.traces[i].size() - 27)).c_str() : o.traces[i].c_str(),
-        opt_text(m.rise_time_s).c_str(), opt_text(m.settling_time_s).c_str(), opt_text(m.overshoot_pct).c_str(),
-        opt_text(m.convergence_time_s).c_str(), m.iae, m.rms_error_rad, m.max_abs_error_rad, m.max_observer_error,
-        m.chattering_V_per_s);
-    table += line;
+    const auto opt = [](const std::optional<double>& v, const char* f) {
+      return v && std::isfinite(*v) ? fmt::format(fmt::runtime(f), *v) : std::string("-");
+    };
+    const auto num = [](double v, const char* f) {
+      return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : std::string("-");
+    };
+    rows.push_back({io::truncate_to_width(o.traces[i], 30), opt(m.step_time_s, "{:.4g}"), opt(m.rise_time_s, "{:.4g}"),
+                    opt(m.settling_time_s, "{:.4g}"), opt(m.overshoot_pct, "{:.3g}"), opt(m.undershoot_pct, "{:.3g}"),
+                    opt(m.peak_rad, "{:.4g}"), opt(m.steady_state_error_rad, "{:.3e}"), num(m.iae, "{:.4g}"),
+                    num(m.rms_error_rad, "{:.3e}"), num(m.max_observer_error, "{:.3e}"),
+                    num(m.chattering_V_per_s, "{:.4g}")});
   }
   // Checked: `eostab metrics ... --format json > full-disk/m.json` fails.
-  if (o.format == "json") io::write_stdout(all.dump(2) + "\n");
-  else io::write_stdout(table);
+  if (o.format == "json") {
+    io::write_stdout(all.dump(2) + "\n");
+  } else {
+    std::vector<io::Align> align(header.size(), io::Align::kRight);
+    align[0] = io::Align::kLeft;
+    io::write_stdout(io::render_table(header, rows, align) +
+                     fmt::format("rise {:g}-{:g} %, settling band {:g} % of the step, times from the step instant; "
+                                 "RMS e after {:g} s; \"-\" = not defined\n",
+                                 rise_lo * 100, rise_hi * 100, o.settling_band * 100, o.transient_s));
+  }
   return kExitOk;
 }
 
@@ -102,13 +174,35 @@ int metrics_command(const MetricsCmdOptions& o) {
 static Command add_metrics_command(CLI::App& root) {
   auto o = std::make_shared<MetricsCmdOptions>();
   CLI::App* app = root.add_subcommand(
-      "metrics", "metrics of recorded traces (CSV with the columns `eostab run` writes), e.g. from a real gimbal");
-  app->add_option("TRACE", o->traces,
-                  "trace CSV files: t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma")
+      "metrics", "metrics of recorded logs: an eostab trace CSV, or any CSV with a header (e.g. from a real gimbal)");
+  app->add_option("LOG", o->traces,
+                  std::string("CSV files with a header: an eostab trace (") + kTraceCsvHeader +
+                      ") read as it is, or any log whose columns --time, --output, --reference name")
       ->required()
       ->type_name("CSV...");
+  app->add_option("--time", o->time, "time column (default t_s)")->type_name("COL");
+  app->add_option("--output", o->output, "measured angle column θ (default theta_rad)")->type_name("COL");
+  app->add_option("--reference", o->reference, "reference angle column θ_ref (default theta_ref_rad)")
+      ->type_name("COL");
+  app->add_option("--reference-value", o->reference_value, "a constant reference instead of a column [angle unit]")
+      ->type_name("X");
+  app->add_option("--command", o->command, "optional command column u [V] (control-effort metrics)")
+      ->type_name("COL");
+  app->add_option("--rate", o->rate, "optional rate column ω [angle unit/time unit]")->type_name("COL");
+  app->add_option("--angle-unit", o->angle_unit, "unit of the angle columns: rad, deg, mrad (default rad)")
+      ->type_name("UNIT");
+  app->add_option("--time-unit", o->time_unit, "unit of the time column: s, ms, us (default s)")->type_name("UNIT");
   app->add_option("--step", o->step, "step-response metrics: auto (when the reference is a single step), on, off")
       ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->capture_default_str();
+  app->add_option("--step-time", o->step_time,
+                  "the step instant [time unit] (default: the reference's first change, else the first sample)")
+      ->type_name("T");
+  app->add_option("--initial-value", o->initial_value,
+                  "y0, the output before the step [angle unit] (default: the output at the step instant)")
+      ->type_name("Y0");
+  app->add_option("--rise-limits", o->rise_limits, "rise time from LOW to HIGH fractions of the step")
+      ->type_name("LOW,HIGH")
       ->capture_default_str();
   app->add_option("--settling-band", o->settling_band, "settling band as a fraction of the step size")
       ->capture_default_str();
@@ -120,10 +214,13 @@ static Command add_metrics_command(CLI::App& root) {
       ->check(CLI::IsMember({"table", "json"}))
       ->capture_default_str();
   app->footer(
-      "Columns you do not have (s, d, d_hat, gamma) may be written as 0.\n"
-      "Example:\n"
+      "Lines starting with '#' are skipped; columns not named are ignored. The error is recomputed as\n"
+      "θ - θ_ref; a trace whose error column disagrees is refused. Definitions: docs/output-format.md.\n"
+      "Examples:\n"
       "  eostab run scenarios/step.toml --out out/step && eostab metrics out/step/i-nftsmc.csv --format json\n"
-      "Exit status: 0 ok, 2 bad input (file, line and column named).");
+      "  eostab metrics bench.csv --time time_ms --time-unit ms --output pitch_deg --reference cmd_deg \\\n"
+      "      --angle-unit deg --command u_V\n"
+      "Exit status: 0 ok, 2 bad input (file, line and column named; nothing printed on stdout).");
   return {app, [o] { return metrics_command(*o); }};
 }
 

@@ -54,14 +54,7 @@ int run_command(const RunOptions& o) {
   ScenarioRunOptions ro;
   ro.jobs = o.jobs;
   ro.keep_traces = false;
-  ro.on_done = [&out, &sc](ControllerRun& r) {
-    io::OutputFile& f = out.open_file(trace_file_name(r));
-    write_trace_csv(r.result.trace, f);
-    f.close();
-    // [simulation] measured_log: NAME.measured.csv (a name cannot hold a dot, so it never meets another's NAME.csv)
-    if (sc.simulation.measured_log)
-      out.write_file(r.result.controller + ".measured.csv", measured_log_to_csv(r.result.measured));
-  };
+  ro.on_done = [&out, &sc](ControllerRun& r) { add_controller_outputs(sc, r, out); };
   const ScenarioRun run = run_with_progress(sc, ro);
   out.write_file("metrics.json", scenario_json(run).dump(2) + "\n");
   out.commit();
@@ -87,7 +80,8 @@ static Command add_run_command(CLI::App& root) {
   add_set_option(*app, o->sets);
   add_jobs_option(*app, o->jobs);
   app->footer(
-      "CSV columns: t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma (one row per log period).\n"
+      "CSV columns: " + std::string(kTraceCsvHeader) +
+      " (one row per log period), after '#' provenance lines (pandas: comment='#').\n"
       "Example:\n"
       "  eostab run scenarios/step.toml --out results/step --set plant.inertia_kg_m2=0.7\n"
       "Exit status: 0 ok, 2 bad input, output or limit (nothing written), 3 a controller diverged (its trace is\n"

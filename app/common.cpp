@@ -1,3 +1,5 @@
+#include <fmt/format.h>
+
 #include "common.hpp"
 
 #include <algorithm>
@@ -295,25 +297,19 @@ std::string status_text(const ControllerRun& r) {
 
 std::string fixed(double v, int decimals) {
   if (!std::isfinite(v)) return v != v ? "nan" : (v > 0 ? "inf" : "-inf");
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
+  return fmt::format("{:.{}f}", v, decimals);
 }
 
 std::string fixed(const std::optional<double>& v, int decimals) { return v ? fixed(*v, decimals) : std::string("-"); }
 
 std::string sci(double v, int decimals) {
   if (!std::isfinite(v)) return fixed(v, 0);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*e", decimals, v);
-  return buf;
+  return fmt::format("{:.{}e}", v, decimals);
 }
 
 std::string general(double v, int digits) {
   if (!std::isfinite(v)) return fixed(v, 0);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
+  return fmt::format("{:.{}g}", v, digits);
 }
 
 std::string scenario_summary(const Scenario& sc) {

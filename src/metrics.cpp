@@ -1,7 +1,9 @@
 #include "eostab/analysis/metrics.hpp"
 
 #include <cfloat>
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace eostab {
 
@@ -18,6 +20,94 @@ std::size_t count_non_finite(const Trace& tr) {
   }
   return bad;
 }
+/// y at the fraction-`level` crossing between samples i-1 and i of f = Δy/step, linearly.
+double crossing_time(const Trace& tr, std::size_t i, std::size_t first, const std::vector<double>& f, double level) {
+  if (i == first || f[i] == f[i - 1]) return tr.t_s[i];
+  const double w = (level - f[i - 1]) / (f[i] - f[i - 1]);
+  return tr.t_s[i - 1] + w * (tr.t_s[i] - tr.t_s[i - 1]);
+}
+
+/// The step metrics (MetricsOptions, docs/output-format.md "Step metrics").
+void step_metrics(const Trace& tr, const MetricsOptions& opt, Metrics& m) {
+  const std::size_t n = tr.size();
+  // The step instant: given, or the first change of the reference.
+  double t_step = tr.t_s.front();
+  if (opt.step_time_s) {
+    t_step = *opt.step_time_s;
+    if (!(t_step >= tr.t_s.front() && t_step <= tr.t_s.back())) return;
+  } else {
+    for (std::size_t i = 1; i < n; ++i)
+      if (tr.theta_ref_rad[i] != tr.theta_ref_rad[0]) {
+        t_step = tr.t_s[i];
+        break;
+      }
+  }
+  std::size_t k0 = 0;  // the last sample at or before t_step
+  while (k0 + 1 < n && tr.t_s[k0 + 1] <= t_step) ++k0;
+  const double y0 = opt.initial_value_rad ? *opt.initial_value_rad : tr.theta_rad[k0];
+  const double yf = tr.theta_ref_rad.back();
+  m.step_time_s = t_step;
+  m.initial_value_rad = y0;
+  m.final_value_rad = yf;
+  m.steady_state_error_rad = tr.theta_rad.back() - yf;
+  const double step = yf - y0;
+  if (step == 0.0) return;
+  const double mag = std::fabs(step);
+  std::vector<double> f(n, 0.0);  // Δy / step: 0 at y0, 1 at yf
+  for (std::size_t i = k0; i < n; ++i) f[i] = (tr.theta_rad[i] - y0) / step;
+
+  // Peak, overshoot, undershoot: extremes of dir Δy = |step| f.
+  std::size_t ipk = k0;
+  double lowest = 0.0;
+  for (std::size_t i = k0; i < n; ++i) {
+    if (f[i] > f[ipk]) ipk = i;
+    lowest = std::min(lowest, f[i]);
+  }
+  m.peak_rad = std::max(0.0, f[ipk] * mag);
+  m.peak_time_s = tr.t_s[ipk] - t_step;
+  m.overshoot_pct = std::max(0.0, (f[ipk] - 1.0) * 100.0);
+  m.undershoot_pct = -lowest * 100.0;
+
+  // Rise: first reaching of rise_low and of rise_high, interpolated.
+  std::optional<double> t_lo;
+  std::size_t i_hi = n;
+  for (std::size_t i = k0; i < n; ++i) {
+    if (!t_lo && f[i] >= opt.rise_low) t_lo = crossing_time(tr, i, k0, f, opt.rise_low);
+    if (f[i] >= opt.rise_high) {
+      i_hi = i;
+      break;
+    }
+  }
+  if (t_lo && i_hi < n) {
+    m.rise_time_s = crossing_time(tr, i_hi, k0, f, opt.rise_high) - *t_lo;
+    double lo = tr.theta_rad[i_hi], hi = tr.theta_rad[i_hi];
+    for (std::size_t i = i_hi; i < n; ++i) {
+      lo = std::min(lo, tr.theta_rad[i]);
+      hi = std::max(hi, tr.theta_rad[i]);
+    }
+    m.settling_min_rad = lo;
+    m.settling_max_rad = hi;
+  }
+
+  // Settling: the band |f - 1| < band, entered for good; the instant the last
+  // excursion crosses back into it, interpolated.
+  std::size_t last_out = n;
+  for (std::size_t i = n; i-- > k0;) {
+    if (std::fabs(f[i] - 1.0) >= opt.settling_band) {
+      last_out = i;
+      break;
+    }
+  }
+  if (last_out == n) {
+    m.settling_time_s = 0.0;
+  } else if (last_out + 1 < n) {
+    const std::size_t j = last_out;
+    const double edge = f[j] > 1.0 ? 1.0 + opt.settling_band : 1.0 - opt.settling_band;
+    const double w = f[j + 1] == f[j] ? 1.0 : (edge - f[j]) / (f[j + 1] - f[j]);
+    m.settling_time_s = tr.t_s[j] + std::clamp(w, 0.0, 1.0) * (tr.t_s[j + 1] - tr.t_s[j]) - t_step;
+  }
+}
+
 }  // namespace
 
 Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
@@ -70,7 +160,7 @@ Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
   m.control_rms_V = std::sqrt(u_sq / static_cast<double>(n));
   m.chattering_V_per_s = duration > 0.0 ? tv / duration : 0.0;
 
-  // Convergence time: |e| below the threshold from then on
+  // Convergence time: |e| below the threshold from then on (from the first sample)
   {
     std::size_t last_out = n;  // index of the last sample outside
     for (std::size_t i = n; i-- > 0;) {
@@ -83,45 +173,9 @@ Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
     else if (last_out + 1 < n) m.convergence_time_s = tr.t_s[last_out + 1] - t0;
   }
 
-  if (!opt.step_response) return m;
-
-  // Step response, final value = final reference (python-control step_info style)
-  const double y0 = tr.theta_rad.front();
-  const double yf = tr.theta_ref_rad.back();
-  const double step = yf - y0;
-  if (step == 0.0) return m;
-  const double dir = step > 0.0 ? 1.0 : -1.0;
-  // Peak: largest excursion in the step's direction
-  std::size_t ipk = 0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (dir * tr.theta_rad[i] > dir * tr.theta_rad[ipk]) ipk = i;
-  m.peak_rad = tr.theta_rad[ipk];
-  m.peak_time_s = tr.t_s[ipk] - t0;
-  const double over = dir * (tr.theta_rad[ipk] - yf) / std::fabs(step) * 100.0;
-  m.overshoot_pct = over > 0.0 ? over : 0.0;
-  // Rise time: first crossing of 10 % to first crossing of 90 %
-  std::optional<double> t10;
-  std::optional<double> t90;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double frac = (tr.theta_rad[i] - y0) / step;
-    if (!t10 && frac >= 0.1) t10 = tr.t_s[i];
-    if (!t90 && frac >= 0.9) {
-      t90 = tr.t_s[i];
-      break;
-    }
-  }
-  if (t10 && t90) m.rise_time_s = *t90 - *t10;
-  // Settling: first time after which |y - yf| < band |step| for good
-  const double band = opt.settling_band * std::fabs(step);
-  std::size_t last_out = n;
-  for (std::size_t i = n; i-- > 0;) {
-    if (std::fabs(tr.theta_rad[i] - yf) >= band) {
-      last_out = i;
-      break;
-    }
-  }
-  if (last_out == n) m.settling_time_s = 0.0;
-  else if (last_out + 1 < n) m.settling_time_s = tr.t_s[last_out + 1] - t0;
+  if (!opt.have_command) m.chattering_V_per_s = m.control_rms_V = m.max_abs_u_V = std::nan("");
+  if (!opt.have_observer) m.max_observer_error = std::nan("");
+  if (opt.step_response) step_metrics(tr, opt, m);
   return m;
 }
 

@@ -14,6 +14,7 @@
 
 #include "eostab/io/input.hpp"
 #include "eostab/io/limits.hpp"
+#include "eostab/io/provenance.hpp"
 #include "eostab/io/parse.hpp"
 #include "eostab/io/schema.hpp"
 #include "eostab/sim/replay.hpp"
@@ -1100,7 +1101,12 @@ Scenario load_scenario_string(std::string_view text, const std::string& source,
                               const std::vector<std::string>& overrides) {
   const ClearSideTables clear;
   const toml::table root = prepared_root(text, source, overrides);
-  return build(root, source);
+  Scenario sc = build(root, source);
+  std::ostringstream os;  // the canonical text scenario_toml() writes, for the provenance hash
+  os << toml::toml_formatter(root);
+  sc.hash = scenario_hash(os.str() + "\n");
+  sc.overrides = overrides;
+  return sc;
 }
 
 std::string scenario_toml(std::string_view text, const std::string& source,

@@ -1,4 +1,5 @@
 #include "eostab/io/schema.hpp"
+#include "eostab/io/text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -475,14 +476,12 @@ std::string markdown() {
 std::string text_table(const Section& s) {
   std::size_t wk = 3, wu = 4, wd = 7, wr = 5;
   for (const Param& p : s.params) {
-    wk = std::max(wk, p.key.size());
-    wu = std::max(wu, p.unit.size());
-    wd = std::max(wd, p.default_text.size());
-    wr = std::max(wr, range_text(p).size());
+    wk = std::max(wk, io::display_width(p.key));
+    wu = std::max(wu, io::display_width(p.unit));
+    wd = std::max(wd, io::display_width(p.default_text));
+    wr = std::max(wr, io::display_width(range_text(p)));
   }
-  const auto pad = [](const std::string& v, std::size_t w) {
-    return v + std::string(w > v.size() ? w - v.size() : 0, ' ');
-  };
+  const auto pad = [](const std::string& v, std::size_t w) { return io::pad_right(v, w); };
   std::string out = (s.path.empty() ? std::string("top level") : s.title) + ": " + s.description + "\n";
   out += "  " + pad("key", wk) + "  " + pad("unit", wu) + "  " + pad("default", wd) + "  " + pad("valid", wr) +
          "  description\n";

@@ -3,10 +3,8 @@
 #include <array>
 #include <charconv>
 #include <cstdio>
-#include <sstream>
-#include <stdexcept>
 
-#include "eostab/sim/scenario.hpp"
+#include "eostab/io/trace_log.hpp"
 
 namespace eostab {
 
@@ -31,9 +29,10 @@ void append_trace_csv_rows(const Trace& tr, std::size_t begin, std::size_t end, 
   }
 }
 
-std::string trace_to_csv(const Trace& tr) {
+std::string trace_to_csv(const Trace& tr, const std::string& comments) {
   std::string out;
-  out.reserve(tr.size() * 160 + 80);
+  out.reserve(tr.size() * 160 + 80 + comments.size());
+  out += comments;
   out += kTraceCsvHeader;
   out += '\n';
   append_trace_csv_rows(tr, 0, tr.size(), out);
@@ -64,54 +63,7 @@ Trace decimate(const Trace& tr, std::size_t max_points) {
 }
 
 Trace trace_from_csv(const std::string& text, const std::string& source) {
-  std::istringstream in(text);
-  std::string line;
-  Trace tr;
-  int lineno = 0;
-  if (!std::getline(in, line))
-    throw ScenarioError(source, 1, 1, "", std::string("empty file, expected the header ") + kTraceCsvHeader);
-  ++lineno;
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line != kTraceCsvHeader)
-    throw ScenarioError(source, 1, 1, "", "the header must be " + std::string(kTraceCsvHeader));
-  std::array<std::vector<double>*, 10> cols{
-      &tr.t_s, &tr.theta_rad, &tr.theta_ref_rad, &tr.error_rad, &tr.omega_rad_s, &tr.u_V,
-      &tr.s,   &tr.d,         &tr.d_hat,         &tr.gamma};
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    const char* p = line.data();
-    const char* end = line.data() + line.size();
-    for (std::size_t c = 0; c < cols.size(); ++c) {
-      double v = 0;
-      const auto res = std::from_chars(p, end, v);
-      if (res.ec != std::errc{})
-        throw ScenarioError(source, lineno, static_cast<int>(p - line.data()) + 1, "",
-                            "column " + std::to_string(c + 1) + " is not a number");
-      cols[c]->push_back(v);
-      p = res.ptr;
-      if (c + 1 < cols.size()) {
-        if (p == end || *p != ',')
-          throw ScenarioError(source, lineno, static_cast<int>(p - line.data()) + 1, "",
-                              "expected 10 comma-separated columns");
-        ++p;
-      }
-    }
-    if (p != end)
-      throw ScenarioError(source, lineno, static_cast<int>(p - line.data()) + 1, "",
-                          "trailing characters after the 10th column");
-    const std::size_t n = tr.t_s.size();
-    for (std::size_t c = 0; c < cols.size(); ++c) {
-      const double v = (*cols[c])[n - 1];
-      if (!(v == v) || v - v != 0.0)
-        throw ScenarioError(source, lineno, 1, "", "column " + std::to_string(c + 1) + " is not finite");
-    }
-    if (n > 1 && !(tr.t_s[n - 1] > tr.t_s[n - 2]))
-      throw ScenarioError(source, lineno, 1, "", "t_s must increase from row to row");
-  }
-  if (tr.size() < 2) throw ScenarioError(source, lineno, 1, "", "expected at least two samples");
-  return tr;
+  return read_trace_log(text, source, LogTraceSpec{}).trace;  // the eostab trace, every column
 }
 
 }  // namespace eostab

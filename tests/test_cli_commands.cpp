@@ -258,8 +258,8 @@ TEST(CliCompare, TablePrintsOneAlignedRowPerControllerWithUnits) {
   const auto lines = lines_of(r.out);
   ASSERT_EQ(lines.size(), 8u) << r.out;  // 2 notes, blank, header, rule, 3 rows
   const std::string& header = lines[3];
-  for (const char* col : {"controller", "rise [s]", "settling [s]", "overshoot [%]", "convergence [s]", "IAE [rad*s]",
-                          "RMS e [rad]", "max |e| [rad]", "max |D-D^| [rad/s^2]", "chattering [V/s]", "u RMS [V]"})
+  for (const char* col : {"controller", "rise [s]", "settling [s]", "overshoot [%]", "convergence [s]", "IAE [rad·s]",
+                          "RMS e [rad]", "max |e| [rad]", "max |D-D̂| [rad/s²]", "chattering [V/s]", "u RMS [V]"})
     EXPECT_NE(header.find(col), std::string::npos) << col;
   // Aligned: every row is as long as the header's columns (status last).
   EXPECT_EQ(lines[4], std::string(lines[4].size(), '-'));

@@ -25,6 +25,7 @@
 #include "eostab/io/limits.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/parse.hpp"
+#include "eostab/io/provenance.hpp"
 #include "eostab/sim/random.hpp"
 #include "eostab/sim/scenario.hpp"
 #include "sweep_internal.hpp"
@@ -182,6 +183,9 @@ std::pair<std::uint64_t, std::uint64_t> shard_range(std::uint64_t runs, Shard s)
 json manifest(const SweepSpec& spec, Shard shard) {
   json m;
   m["format"] = "eostab-sweep-1";
+  // The base scenario with the sweep's `set`: what every run starts from.
+  const Scenario base = load_scenario_string(spec.scenario_text, spec.scenario_path, spec.fixed);
+  m["provenance"] = provenance("eostab.sweep-manifest", 1, &base);
   m["name"] = spec.name;
   m["hash"] = spec.hash;
   m["scenario"] = spec.scenario_path;

@@ -15,6 +15,7 @@
 #include "eostab/io/limits.hpp"
 #include "eostab/io/parse.hpp"
 #include "eostab/io/plot.hpp"
+#include "eostab/io/provenance.hpp"
 #include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
 #include "sweep_internal.hpp"
@@ -129,6 +130,9 @@ json summarize(const json& man_json, const std::string& results, io::OutputTrans
   const std::vector<std::string> ctrl_names = man["controllers"].get<std::vector<std::string>>();
   const std::vector<std::string> vary_keys = man["vary"].get<std::vector<std::string>>();
   const std::size_t env_points = man["envelope_points"].get<std::size_t>();
+  // summary.json, summary.md and results.csv: the manifest's input, this build.
+  const json prov = provenance("eostab.sweep-summary", 1,
+                               provenance_input(man_json.contains("provenance") ? man_json["provenance"] : json()));
   constexpr std::uint64_t kEnvelopeRunCap = 20000;  // envelope percentiles use the first 20,000 runs
 
   std::vector<std::string> metric_names;  // in record order
@@ -169,7 +173,7 @@ json summarize(const json& man_json, const std::string& results, io::OutputTrans
               metric_names.push_back(it.key());
         }
         if (!header) {
-          row = "run,seed,controller";
+          row = provenance_csv_comments(prov) + "run,seed,controller";
           for (const std::string& k : vary_keys) row += "," + k;
           row += ",diverged";
           for (const std::string& m : metric_names) row += "," + m;
@@ -217,6 +221,7 @@ json summarize(const json& man_json, const std::string& results, io::OutputTrans
     csv.close();
   }
   json summary;
+  summary["provenance"] = prov;
   summary["sweep"] = man["name"];
   summary["hash"] = man["hash"];
   summary["runs"] = count;
@@ -274,6 +279,7 @@ json summarize(const json& man_json, const std::string& results, io::OutputTrans
   // summary.md
   std::ostringstream md;
   md << "# Sweep `" << man["name"].get<std::string>() << "`\n\n"
+     << provenance_markdown(summary["provenance"]) << "\n"
      << count << " runs (" << man["mode"].get<std::string>() << ", seed " << man["seed"].get<std::uint64_t>()
      << ") of `" << man["scenario"].get<std::string>() << "`";
   if (!vary_keys.empty()) {

@@ -9,6 +9,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include "eostab/io/provenance.hpp"
+
 namespace eostab {
 
 namespace fs = std::filesystem;
@@ -55,11 +57,18 @@ nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlo
 nlohmann::json metrics_json(const ControllerRun& run) {
   const Metrics& m = run.metrics;
   nlohmann::json j;
+  j["step_time_s"] = opt(m.step_time_s);
+  j["initial_value_rad"] = opt(m.initial_value_rad);
+  j["final_value_rad"] = opt(m.final_value_rad);
   j["rise_time_s"] = opt(m.rise_time_s);
   j["settling_time_s"] = opt(m.settling_time_s);
+  j["settling_min_rad"] = opt(m.settling_min_rad);
+  j["settling_max_rad"] = opt(m.settling_max_rad);
   j["overshoot_pct"] = opt(m.overshoot_pct);
+  j["undershoot_pct"] = opt(m.undershoot_pct);
   j["peak_rad"] = opt(m.peak_rad);
   j["peak_time_s"] = opt(m.peak_time_s);
+  j["steady_state_error_rad"] = opt(m.steady_state_error_rad);
   j["convergence_time_s"] = opt(m.convergence_time_s);
   j["iae_rad_s"] = num(m.iae);
   j["ise_rad2_s"] = num(m.ise);
@@ -81,6 +90,7 @@ nlohmann::json metrics_json(const ControllerRun& run) {
 
 nlohmann::json scenario_json(const ScenarioRun& run) {
   nlohmann::json j;
+  j["provenance"] = provenance(kMetricsFormat, kMetricsFormatVersion, &run.scenario);
   j["scenario"] = run.scenario.name;
   j["source"] = run.scenario.source;
   j["duration_s"] = run.scenario.duration_s;
@@ -90,8 +100,13 @@ nlohmann::json scenario_json(const ScenarioRun& run) {
   return j;
 }
 
-void write_trace_csv(const Trace& trace, io::OutputFile& file) {
-  std::string chunk = kTraceCsvHeader;
+std::string trace_csv_comments(const Scenario* sc) {
+  return provenance_csv_comments(provenance(kTraceFormat, kTraceFormatVersion, sc));
+}
+
+void write_trace_csv(const Trace& trace, io::OutputFile& file, const Scenario* sc) {
+  std::string chunk = trace_csv_comments(sc);
+  chunk += kTraceCsvHeader;
   chunk += '\n';
   constexpr std::size_t kRows = 4096;
   for (std::size_t i = 0; i < trace.size(); i += kRows) {
@@ -104,15 +119,18 @@ void write_trace_csv(const Trace& trace, io::OutputFile& file) {
 
 std::string trace_file_name(const ControllerRun& run) { return run.result.controller + ".csv"; }
 
+void add_controller_outputs(const Scenario& sc, const ControllerRun& r, io::OutputTransaction& out) {
+  io::OutputFile& f = out.open_file(trace_file_name(r));
+  write_trace_csv(r.result.trace, f, &sc);
+  f.close();
+  // [simulation] measured_log: NAME.measured.csv (a name cannot hold a dot, so it never meets another's NAME.csv)
+  if (sc.simulation.measured_log)
+    out.write_file(r.result.controller + ".measured.csv",
+                   provenance_csv_comments(provenance(kMeasuredFormat, 1, &sc)) + measured_log_to_csv(r.result.measured));
+}
+
 void add_run_outputs(const ScenarioRun& run, io::OutputTransaction& out) {
-  for (const ControllerRun& r : run.runs) {
-    io::OutputFile& f = out.open_file(trace_file_name(r));
-    write_trace_csv(r.result.trace, f);
-    f.close();
-    // [simulation] measured_log: NAME.measured.csv (a name cannot hold a dot, so it never meets another's NAME.csv)
-    if (run.scenario.simulation.measured_log)
-      out.write_file(r.result.controller + ".measured.csv", measured_log_to_csv(r.result.measured));
-  }
+  for (const ControllerRun& r : run.runs) add_controller_outputs(run.scenario, r, out);
   out.write_file("metrics.json", scenario_json(run).dump(2) + "\n");
 }
 

@@ -10,6 +10,7 @@
 #include <filesystem>
 
 #include "eostab/io/output.hpp"
+#include "eostab/io/provenance.hpp"
 #include "eostab/io/transaction.hpp"
 
 namespace eostab::tune {
@@ -138,6 +139,7 @@ json tune_json(const TuneProblem& pb, const TuneOptions& opt, const TuneResult& 
   const std::vector<Constraint> cons = constraints_of(pb);
   json j;
   j["format"] = "eostab-tune-1";
+  j["provenance"] = provenance("eostab.tune", 1, &r.comparison.scenario);
   j["scenario"] = {{"name", r.scenario}, {"source", pb.scenario_source}, {"set", pb.overrides}};
   j["controller"] = {{"name", r.controller}, {"type", r.controller_type}};
   json params = json::array();
@@ -437,8 +439,8 @@ void write_tune_outputs(const TuneProblem& pb, const TuneOptions& opt, const Tun
   for (std::size_t i = 0; i < tuned.controllers.size(); ++i)
     if (tuned.controllers[i].name == r.controller) index = i;
   tx.write_file("tuned_params.h", tuned_params_header(tuned, index, comment));
-  tx.write_file("original.csv", trace_to_csv(r.comparison.runs[0].result.trace));
-  tx.write_file("tuned.csv", trace_to_csv(r.comparison.runs[1].result.trace));
+  tx.write_file("original.csv", trace_to_csv(r.comparison.runs[0].result.trace, trace_csv_comments(&r.comparison.scenario)));
+  tx.write_file("tuned.csv", trace_to_csv(r.comparison.runs[1].result.trace, trace_csv_comments(&r.comparison.scenario)));
   if (figures) {
     // gnuplot writes the files itself: into the staging folder, each one
     // registered with the transaction once it exists.

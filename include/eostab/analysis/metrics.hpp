@@ -8,20 +8,42 @@
 
 namespace eostab {
 
+/// Step metrics follow MATLAB `stepinfo` and python-control `step_info`,
+/// measured on the part of the trace from the step instant t_step on:
+///   y0 = the initial value (the output at the last sample at or before
+///        t_step, or initial_value_rad), yf = the final reference,
+///   step = yf - y0, Δy(t) = y(t) - y0, times counted from t_step.
+/// docs/output-format.md gives each metric's definition.
 struct MetricsOptions {
-  bool step_response{true};                ///< compute rise/settling/overshoot/peak
-  double settling_band{0.02};              ///< band as a fraction of |r_final - y0|
+  bool step_response{true};                ///< compute the step metrics
+  double settling_band{0.02};              ///< band as a fraction of |step|
   double convergence_threshold_rad{1e-3};  ///< absolute |e| threshold [rad]
   double transient_s{5.0};                 ///< steady-state window starts here [s]
+  double rise_low{0.1};                    ///< rise from rise_low |step| ...
+  double rise_high{0.9};                   ///< ... to rise_high |step| (0 <= low < high <= 1)
+  /// The step instant [s, trace time]; unset: the first sample whose
+  /// reference differs from the first sample's (the first sample when the
+  /// reference is constant).
+  std::optional<double> step_time_s;
+  std::optional<double> initial_value_rad;  ///< y0; unset: the output at the step instant
+  bool have_command{true};                  ///< false: the u metrics are undefined (NaN)
+  bool have_observer{true};                 ///< false: max |D - D̂| is undefined (NaN)
 };
 
 struct Metrics {
-  // Step response (python-control step_info conventions, final value = final reference)
-  std::optional<double> rise_time_s;      ///< 10 % -> 90 % of the step
-  std::optional<double> settling_time_s;  ///< stays within the band afterwards
-  std::optional<double> overshoot_pct;
-  std::optional<double> peak_rad;  ///< max |θ|
-  std::optional<double> peak_time_s;
+  // Step response (stepinfo / step_info conventions, see MetricsOptions)
+  std::optional<double> step_time_s;        ///< t_step [s, trace time]
+  std::optional<double> initial_value_rad;  ///< y0
+  std::optional<double> final_value_rad;    ///< yf = final reference
+  std::optional<double> rise_time_s;        ///< rise_low -> rise_high of the step, interpolated
+  std::optional<double> settling_time_s;    ///< from t_step until |y - yf| stays < band |step|, interpolated
+  std::optional<double> settling_min_rad;   ///< min y from the rise (rise_high reached) on
+  std::optional<double> settling_max_rad;   ///< max y from the rise on
+  std::optional<double> overshoot_pct;      ///< 100 (max dir Δy - |step|) / |step|, >= 0
+  std::optional<double> undershoot_pct;     ///< 100 max(-dir Δy) / |step|, >= 0
+  std::optional<double> peak_rad;           ///< max dir Δy, unsigned (>= 0)
+  std::optional<double> peak_time_s;        ///< from t_step
+  std::optional<double> steady_state_error_rad;  ///< y - yf at the last sample
   std::optional<double> convergence_time_s;  ///< |e| stays below the threshold afterwards
   // Integrals over the whole trace (trapezoid)
   double iae{0};   ///< ∫|e| dt [rad s]

@@ -19,18 +19,31 @@ void check_output_dir(const std::string& dir);
 /// into place (for a file that is not part of a set, like a sweep's manifest).
 void write_file_atomic(const std::string& path, const std::string& content);
 
-/// JSON of one controller's metrics (null for undefined step metrics and for
+/// Format names and versions of the files below (docs/output-format.md).
+inline constexpr const char* kMetricsFormat = "eostab.metrics";  ///< metrics.json, compare --format json
+inline constexpr int kMetricsFormatVersion = 2;
+inline constexpr const char* kLogMetricsFormat = "eostab.log-metrics";  ///< eostab metrics --format json
+inline constexpr int kLogMetricsFormatVersion = 1;
+inline constexpr const char* kMeasuredFormat = "eostab.measured";  ///< NAME.measured.csv
+
+/// The one JSON shape of a controller's (or a log's) metrics, whatever
+/// computed them (run, compare, paper, metrics): (null for undefined step metrics and for
 /// NaN), plus "diverged", "diverged_time_s", "message", "status" ("ok",
 /// "diverged", "non-finite"), "signal" (null when ok) and "samples".
 [[nodiscard]] nlohmann::json metrics_json(const ControllerRun& run);
-/// {"scenario": name, "source": file, "duration_s", "controllers": {name: metrics_json}}
+/// {"provenance", "scenario": name, "source": file, "duration_s", "controllers": {name: metrics_json}}
 [[nodiscard]] nlohmann::json scenario_json(const ScenarioRun& run);
 
-/// A trace as CSV (header and rows) into a checked stream, in pieces.
-void write_trace_csv(const Trace& trace, io::OutputFile& file);
+/// The provenance comment lines of a trace CSV made from `sc` (null: none).
+[[nodiscard]] std::string trace_csv_comments(const Scenario* sc);
+/// A trace as CSV (provenance comments, header and rows) into a checked stream, in pieces.
+void write_trace_csv(const Trace& trace, io::OutputFile& file, const Scenario* sc);
 /// The file name of a controller's trace: "<controller>.csv".
 [[nodiscard]] std::string trace_file_name(const ControllerRun& run);
 
+/// One controller's files: <controller>.csv, and <controller>.measured.csv
+/// when the scenario asks for measured_log (both with provenance comments).
+void add_controller_outputs(const Scenario& sc, const ControllerRun& run, io::OutputTransaction& out);
 /// `eostab run` outputs into a transaction: metrics.json and <controller>.csv
 /// (the traces must be kept), and <controller>.measured.csv when the scenario
 /// asks for measured_log.

@@ -68,6 +68,11 @@ struct Scenario {
   /// Every other file the load read (a base-rate profile CSV), as opened:
   /// what a sweep hashes so that --resume and merge notice a change.
   std::vector<std::string> input_files;
+  /// "fnv1a64:<16 hex>" of the canonical TOML after the overrides (what
+  /// scenario_toml() writes): the scenario_hash of every output's provenance.
+  std::string hash;
+  /// The overrides (--set KEY=VALUE) applied by the load, in order.
+  std::vector<std::string> overrides;
 };
 
 /// A configuration error with its location. what() is the one-line message

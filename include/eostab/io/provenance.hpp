@@ -1,0 +1,54 @@
+// eostab: what made an output. Every file eostab writes (metrics.json,
+// summary.json, the sweep manifest, report.md, the CSV traces) carries the
+// same provenance block, built by provenance() alone:
+//   format, format_version   the file's format (docs/output-format.md)
+//   eostab_version, git_commit, git_dirty   the build (eostab/version.hpp)
+//   scenario, scenario_source, scenario_hash, set   the input (null/[] when none)
+// scenario_hash is "fnv1a64:" + 16 hex digits: FNV-1a 64 of the scenario's
+// canonical TOML after every --set (what scenario_toml() writes), so the same
+// scenario reached by different files or --set orders hashes the same.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace eostab {
+
+struct Scenario;
+
+/// FNV-1a 64 of `bytes`, continuing from `h` (the offset basis by default).
+[[nodiscard]] std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t h = 0xcbf29ce484222325ULL) noexcept;
+/// "fnv1a64:" followed by the 16 lower-case hex digits of fnv1a64(text).
+[[nodiscard]] std::string scenario_hash(std::string_view canonical_text);
+
+/// The input side of a provenance block (empty fields become null).
+struct ProvenanceInput {
+  std::string scenario;         ///< its name
+  std::string scenario_source;  ///< the file (or folder) it came from
+  std::string scenario_hash;    ///< scenario_hash() of its canonical text
+  std::vector<std::string> set; ///< every --set applied, in order
+};
+/// The input fields of a scenario (Scenario::hash and Scenario::overrides).
+[[nodiscard]] ProvenanceInput provenance_input(const Scenario& sc);
+/// The input fields back from a block (for a file made from another's: a sweep
+/// summary from its manifest); missing or null keys stay empty.
+[[nodiscard]] ProvenanceInput provenance_input(const nlohmann::json& block);
+
+/// The provenance block (a flat JSON object, keys as above).
+[[nodiscard]] nlohmann::json provenance(std::string_view format, int format_version, const ProvenanceInput& in);
+/// The same for a scenario; `sc` may be null for outputs that come from no
+/// scenario (metrics of a recorded log).
+[[nodiscard]] nlohmann::json provenance(std::string_view format, int format_version, const Scenario* sc);
+
+/// The block as CSV comment lines, one "# key: value" per key (one "# set:"
+/// line per override), each ending in '\n': what goes before a CSV header
+/// (pandas reads past it with comment='#').
+[[nodiscard]] std::string provenance_csv_comments(const nlohmann::json& block);
+/// The block as a Markdown bullet list (for report.md and summary.md).
+[[nodiscard]] std::string provenance_markdown(const nlohmann::json& block);
+
+}  // namespace eostab

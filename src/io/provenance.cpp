@@ -1,0 +1,95 @@
+#include "eostab/io/provenance.hpp"
+
+#include <cstdio>
+
+#include "eostab/sim/scenario.hpp"
+#include "eostab/version.hpp"
+
+namespace eostab {
+
+std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t h) noexcept {
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;  // the 64-bit FNV prime
+  }
+  return h;
+}
+
+std::string scenario_hash(std::string_view canonical_text) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(fnv1a64(canonical_text)));
+  return buf;
+}
+
+ProvenanceInput provenance_input(const Scenario& sc) { return {sc.name, sc.source, sc.hash, sc.overrides}; }
+
+ProvenanceInput provenance_input(const nlohmann::json& block) {
+  ProvenanceInput in;
+  if (!block.is_object()) return in;
+  const auto str = [&](const char* k) {
+    return block.contains(k) && block[k].is_string() ? block[k].get<std::string>() : std::string();
+  };
+  in.scenario = str("scenario");
+  in.scenario_source = str("scenario_source");
+  in.scenario_hash = str("scenario_hash");
+  if (block.contains("set") && block["set"].is_array())
+    for (const auto& v : block["set"])
+      if (v.is_string()) in.set.push_back(v.get<std::string>());
+  return in;
+}
+
+nlohmann::json provenance(std::string_view format, int format_version, const ProvenanceInput& in) {
+  const auto or_null = [](const std::string& v) { return v.empty() ? nlohmann::json(nullptr) : nlohmann::json(v); };
+  nlohmann::json j;
+  j["format"] = std::string(format);
+  j["format_version"] = format_version;
+  j["eostab_version"] = version();
+  j["git_commit"] = git_commit();
+  j["git_dirty"] = git_dirty();
+  j["scenario"] = or_null(in.scenario);
+  j["scenario_source"] = or_null(in.scenario_source);
+  j["scenario_hash"] = or_null(in.scenario_hash);
+  j["set"] = in.set;
+  return j;
+}
+
+nlohmann::json provenance(std::string_view format, int format_version, const Scenario* sc) {
+  return provenance(format, format_version, sc != nullptr ? provenance_input(*sc) : ProvenanceInput{});
+}
+
+namespace {
+/// A value on one line: strings as they are (newlines folded), others as JSON.
+std::string one_line(const nlohmann::json& v) {
+  std::string s = v.is_string() ? v.get<std::string>() : v.dump();
+  for (char& c : s)
+    if (c == '\n' || c == '\r') c = ' ';
+  return s;
+}
+}  // namespace
+
+std::string provenance_csv_comments(const nlohmann::json& block) {
+  std::string out;
+  for (const auto& [key, value] : block.items()) {
+    if (value.is_array()) {
+      for (const auto& v : value) out += "# " + key + ": " + one_line(v) + "\n";
+    } else {
+      out += "# " + key + ": " + one_line(value) + "\n";
+    }
+  }
+  return out;
+}
+
+std::string provenance_markdown(const nlohmann::json& block) {
+  std::string out;
+  for (const auto& [key, value] : block.items()) {
+    if (value.is_array()) {
+      if (value.empty()) out += "- " + key + ": (none)\n";
+      for (const auto& v : value) out += "- " + key + ": `" + one_line(v) + "`\n";
+    } else {
+      out += "- " + key + ": `" + one_line(value) + "`\n";
+    }
+  }
+  return out;
+}
+
+}  // namespace eostab
