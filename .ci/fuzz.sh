@@ -60,7 +60,7 @@ dict="$build/scenario.dict"
 } > "$dict"
 csv_dict="$build/csv.dict"
 {
-  for tok in 't_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma' ',' '-' '.' 'e' 'E' \
+  for tok in 't_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s_rad,d_rad_s2,d_hat_rad_s2,gamma_rad_s2' ',' '-' '.' 'e' 'E' \
              'e-308' 'e308' 'inf' 'nan' '0x1p' '1e-4'; do
     printf '"%s"\n' "$tok"
   done

@@ -66,7 +66,7 @@ void step_metrics(const Trace& tr, const MetricsOptions& opt, Metrics& m) {
   m.peak_rad = std::max(0.0, f[ipk] * mag);
   m.peak_time_s = tr.t_s[ipk] - t_step;
   m.overshoot_pct = std::max(0.0, (f[ipk] - 1.0) * 100.0);
-  m.undershoot_pct = -lowest * 100.0;
+  m.undershoot_pct = lowest < 0.0 ? -lowest * 100.0 : 0.0;
 
   // Rise: first reaching of rise_low and of rise_high, interpolated.
   std::optional<double> t_lo;

@@ -94,9 +94,18 @@ struct Workspace {
   }
 };
 
+/// Without the scenario path (the CLI got it relative, the library absolute).
 nlohmann::json without_source(nlohmann::json j) {
   j.erase("source");
+  if (j.contains("provenance")) j["provenance"].erase("scenario_source");
   return j;
+}
+
+/// A trace CSV without its leading '#' provenance lines.
+std::string without_comments(const std::string& csv) {
+  std::size_t pos = 0;
+  while (pos < csv.size() && csv[pos] == '#') pos = csv.find('\n', pos) + 1;
+  return csv.substr(pos);
 }
 
 TEST(CliVersion, PrintsTheProjectVersion) {
@@ -158,9 +167,13 @@ TEST(CliRun, WritesMetricsAndTracesThatMatchTheLibrary) {
   // Bit-identical traces: the CLI and the library run the same simulation.
   for (const eostab::ControllerRun& c : lib.runs) {
     const std::string csv = read_text(ws.dir / ("out/step/" + c.result.controller + ".csv"));
-    EXPECT_EQ(csv, eostab::trace_to_csv(c.result.trace)) << c.result.controller;
-    EXPECT_EQ(lines_of(csv).front(), eostab::kTraceCsvHeader);
-    EXPECT_EQ(lines_of(csv).size(), 502u);  // header + 501 samples
+    EXPECT_EQ(without_comments(csv), eostab::trace_to_csv(c.result.trace)) << c.result.controller;
+    // The provenance comes first: format, build, the scenario's hash (the library's own load).
+    EXPECT_EQ(lines_of(csv).front(), "# eostab_version: " + std::string(eostab::version()));
+    EXPECT_NE(csv.find("\n# format: eostab.trace\n# format_version: 2\n"), std::string::npos);
+    EXPECT_NE(csv.find("\n# scenario_hash: " + lib.scenario.hash + "\n"), std::string::npos);
+    EXPECT_EQ(lines_of(without_comments(csv)).front(), eostab::kTraceCsvHeader);
+    EXPECT_EQ(lines_of(without_comments(csv)).size(), 502u);  // header + 501 samples
   }
   // Atomic writes leave no temporary files behind.
   std::set<std::string> names;
@@ -212,7 +225,7 @@ TEST(CliRun, DivergenceExitsThreeNamesControllerAndTimeAndKeepsTheOthers) {
   EXPECT_EQ(j["controllers"]["weak"]["diverged"], false);
   EXPECT_EQ(j["controllers"]["weak"]["samples"], 501);  // ran to the end
   // The diverged trace is kept up to the divergence.
-  const auto fast = lines_of(read_text(ws.dir / "d/fast.csv"));
+  const auto fast = lines_of(without_comments(read_text(ws.dir / "d/fast.csv")));
   EXPECT_EQ(fast.size(), lib.runs[0].result.trace.size() + 1);
   EXPECT_LT(lib.runs[0].result.trace.t_s.back(), t_div + 1e-12);
   const CliResult cmp = run_cli(ws.dir.path(), {"compare", "diverge.toml"});

@@ -318,7 +318,7 @@ TEST(Hardening4Limits, ASweepOfABillionRunsIsRefused) {
   const CliResult r2 = run_cli(d.path(), {"sweep", "sweep2.toml", "--out", "o", "--jobs", "2"});
   EXPECT_EQ(r2.status, 2);
   EXPECT_EQ(r2.err,
-            "eostab: needs 44.76 GiB of memory: 2 traces of 502 samples (--jobs 2), and the summary's values of "
+            "eostab: needs 65.62 GiB of memory: 2 traces of 502 samples (--jobs 2), and the summary's values of "
             "50,000,000 runs (limit 4 GiB); lower --jobs, raise simulation.log_period_s, lower envelope_points or "
             "split the sweep with --shard\n");
   // Within memory, not within the disk limit: 3,000,000 lines of up to 8.6 KiB.

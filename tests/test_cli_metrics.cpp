@@ -27,7 +27,7 @@ TEST(CliMetrics, FirstOrderStepFromARecordedCsv) {
   write_text(dir / "rec.csv", csv);
   const auto r = run_cli(dir.path(), {"metrics", "rec.csv", "--format", "json"});
   ASSERT_EQ(r.status, 0) << r.err;
-  const nlohmann::json j = nlohmann::json::parse(r.out)["rec.csv"];
+  const nlohmann::json j = nlohmann::json::parse(r.out)["logs"]["rec.csv"];
   EXPECT_NEAR(j["rise_time_s"].get<double>(), 0.5 * std::log(9.0), 2e-3);
   EXPECT_NEAR(j["settling_time_s"].get<double>(), 0.5 * std::log(50.0), 2e-3);
   EXPECT_EQ(j["overshoot_pct"].get<double>(), 0.0);
@@ -41,7 +41,7 @@ TEST(CliMetrics, RecordedTraceGivesTheSimulationsOwnMetrics) {
   const nlohmann::json sim = nlohmann::json::parse(read_text(dir / "o/metrics.json"))["controllers"]["i-nftsmc"];
   const auto r = run_cli(dir.path(), {"metrics", "o/i-nftsmc.csv", "--format", "json"});
   ASSERT_EQ(r.status, 0) << r.err;
-  const nlohmann::json rec = nlohmann::json::parse(r.out)["o/i-nftsmc.csv"];
+  const nlohmann::json rec = nlohmann::json::parse(r.out)["logs"]["o/i-nftsmc.csv"];
   for (const char* k : {"rise_time_s", "settling_time_s", "overshoot_pct", "iae_rad_s", "rms_error_rad",
                         "max_observer_error_rad_s2", "chattering_V_per_s"})
     EXPECT_EQ(rec[k].get<double>(), sim[k].get<double>()) << k;  // bit-exact CSV round trip
@@ -54,12 +54,12 @@ TEST(CliMetrics, BadCsvIsALocatedOneLineError) {
              "0.1,x,1,-1,0,0,0,0,0,0\n");
   const auto r = run_cli(dir.path(), {"metrics", "bad.csv"});
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.err, "eostab: bad.csv:3:5: column 2 is not a number\n");
+  EXPECT_EQ(r.err, "eostab: bad.csv:3:5: theta_rad: expected a number (got \"x\")\n");
   EXPECT_TRUE(r.out.empty());
   write_text(dir / "back.csv",
              "t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma\n0.2,0,1,-1,0,0,0,0,0,0\n"
              "0.1,0,1,-1,0,0,0,0,0,0\n");
   const auto b = run_cli(dir.path(), {"metrics", "back.csv"});
   EXPECT_EQ(b.status, 2);
-  EXPECT_NE(b.err.find("back.csv:3:1: t_s must increase"), std::string::npos) << b.err;
+  EXPECT_EQ(b.err, "eostab: back.csv:3:1: t_s: time must increase from row to row (got 0.1 after 0.2 on line 2)\n");
 }

@@ -260,7 +260,7 @@ TEST(Trace, CsvRoundTripIsBitExact) {
   const Scenario sc = scenario("[[controller]]\ntype = \"i-nftsmc\"\n");
   const SimResult r = simulate(sc, sc.controllers[0]);
   const std::string csv = trace_to_csv(r.trace);
-  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s,d,d_hat,gamma");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s_rad,d_rad_s2,d_hat_rad_s2,gamma_rad_s2");
   const Trace back = trace_from_csv(csv, "<csv>");
   EXPECT_EQ(back.theta_rad, r.trace.theta_rad);
   EXPECT_EQ(back.u_V, r.trace.u_V);
