@@ -8,6 +8,7 @@
 #include "common.hpp"
 #include "eostab/ident/excite.hpp"
 #include "eostab/io/output.hpp"
+#include "eostab/io/provenance.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::cli {
@@ -46,7 +47,8 @@ int excite_command(ExciteCmdOptions& o) {
   const fs::path parent = fs::absolute(o.out, ec).parent_path();
   if (!fs::is_directory(parent, ec))
     throw OutputError(o.out + ": the folder " + parent.string() + " does not exist; nothing was written");
-  write_file_atomic(o.out, ident::excitation_csv(x));
+  write_file_atomic(o.out, provenance_csv_comments(provenance("eostab.excitation", 1, ProvenanceInput{})) +
+                               ident::excitation_csv(x));
   if (x.prbs_order > 0) {
     std::printf("PRBS of order %d (period 2^%d - 1 = %llu chips), clock %s Hz (hold %d samples), band %s .. %s Hz "
                 "(-3 dB)\n",

@@ -4,7 +4,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
       libgtest-dev libgmock-dev libbenchmark-dev libeigen3-dev gnuplot-nox ccache libceres-dev libnlopt-cxx-dev
-      libfmt-dev "$@")
+      libfmt-dev python3-numpy python3-jsonschema python3-pandas "$@")
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

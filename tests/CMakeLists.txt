@@ -18,6 +18,19 @@ add_test(NAME build_info_script
          COMMAND ${CMAKE_COMMAND} "-DSCRIPT=${PROJECT_SOURCE_DIR}/cmake/eostab-build-info.cmake"
                  "-DGIT=${GIT_EXECUTABLE}" "-DWORK=${CMAKE_CURRENT_BINARY_DIR}/build-info-check"
                  -P "${CMAKE_CURRENT_SOURCE_DIR}/check_build_info.cmake")
+# Outputs against docs/schema/ (python3-jsonschema, pandas) and `eostab metrics`
+# against an independent numpy implementation of python-control's step_info
+# definitions: Debian's /usr/bin/python3 (scripts/deps.sh installs its packages).
+if(EXISTS /usr/bin/python3)
+  add_test(NAME output_schemas
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/validate_outputs.py $<TARGET_FILE:eostab_cli>
+                   ${PROJECT_SOURCE_DIR}/scenarios ${PROJECT_SOURCE_DIR}/docs/schema
+                   ${CMAKE_CURRENT_BINARY_DIR}/output-schemas)
+  add_test(NAME step_info_reference
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/step_info_reference.py $<TARGET_FILE:eostab_cli>
+                   ${CMAKE_CURRENT_BINARY_DIR}/step-info)
+  set_tests_properties(output_schemas step_info_reference PROPERTIES TIMEOUT 300)
+endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/firmware.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)
 # GCC 12 reports a false -Wmaybe-uninitialized inside <regex>'s std::function

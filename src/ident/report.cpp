@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "eostab/io/plot.hpp"
+#include "eostab/io/provenance.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab::ident {
@@ -65,6 +66,8 @@ double corr_of(const IdentResult& r, const std::string& k1, const std::string& k
 
 json identification_json(const IdentResult& r, const json& extra_options) {
   json j;
+  // From logs, not a scenario: the logs are listed under "logs".
+  j["provenance"] = provenance("eostab.identification", 1, ProvenanceInput{});
   j["model"] =
       "omega' = a omega + b u(t - delay) - f(omega) + offset; f = coulomb tanh(omega/phi) or (coulomb + (static - "
       "coulomb) exp(-(omega/stribeck_velocity)^2)) tanh(omega/phi); u held between samples";
