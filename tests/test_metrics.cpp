@@ -103,3 +103,100 @@ TEST(Metrics, ObserverErrorAndRmsAfterTransientOnly) {
   EXPECT_LE(m.max_abs_error_rad, 0.01);
   EXPECT_FALSE(m.settling_time_s.has_value());
 }
+
+namespace {
+// y(t) = y0 + (yf - y0)(1 - e^(-(t - t_step)/τ)) after t_step, y0 before; reference y0 -> yf at t_step.
+Trace delayed_first_order(double y0, double yf, double t_step, double tau, double duration, double dt) {
+  Trace t;
+  const int n = static_cast<int>(std::lround(duration / dt));
+  for (int i = 0; i <= n; ++i) {
+    const double ti = i * dt;
+    const double y = ti < t_step ? y0 : y0 + (yf - y0) * (1.0 - std::exp(-(ti - t_step) / tau));
+    const double r = ti < t_step ? y0 : yf;
+    t.t_s.push_back(ti);
+    t.theta_rad.push_back(y);
+    t.theta_ref_rad.push_back(r);
+    t.error_rad.push_back(y - r);
+    for (auto* v : {&t.omega_rad_s, &t.u_V, &t.s, &t.d, &t.d_hat, &t.gamma}) v->push_back(0.0);
+  }
+  return t;
+}
+}  // namespace
+
+TEST(StepMetrics, TimesAreFromTheStepInstantAndInterpolated) {
+  // A step at t = 1 s found in the reference: rise τ ln 9 and settling τ ln 50 counted
+  // from t = 1 s (not from the first sample), and interpolated between samples of 10 ms:
+  // the crossing of 1 - e^(-x/τ) lies within the chord's error h²/(8τ²)·(value) of the
+  // true instant, far below one sample.
+  const double tau = 0.5, h = 0.01;
+  const Trace t = delayed_first_order(0.0, 1.0, 1.0, tau, 8.0, h);
+  const Metrics m = compute_metrics(t, MetricsOptions{});
+  ASSERT_TRUE(m.step_time_s && m.rise_time_s && m.settling_time_s && m.peak_rad && m.undershoot_pct);
+  EXPECT_DOUBLE_EQ(*m.step_time_s, 1.0);
+  EXPECT_NEAR(*m.rise_time_s, tau * std::log(9.0), 1e-4);
+  EXPECT_NEAR(*m.settling_time_s, tau * std::log(50.0), 1e-4);
+  EXPECT_EQ(*m.overshoot_pct, 0.0);
+  EXPECT_EQ(*m.undershoot_pct, 0.0);
+  EXPECT_DOUBLE_EQ(*m.peak_rad, 1.0 - std::exp(-7.0 / tau));  // max Δy, at the last sample
+  EXPECT_DOUBLE_EQ(*m.peak_time_s, 7.0);
+  EXPECT_NEAR(*m.steady_state_error_rad, -std::exp(-7.0 / tau), 1e-15);  // y - yf at the last sample
+  // Without interpolation the settling time would be a multiple of h; with it, it is not.
+  EXPECT_GT(std::fabs(*m.settling_time_s / h - std::round(*m.settling_time_s / h)), 1e-3);
+}
+
+TEST(StepMetrics, NegativeStepFromANonZeroStartIsUnsignedAndRelative) {
+  // 0.4 -> -0.2 rad (step -0.6): the same first-order shape mirrored.
+  const double tau = 0.25;
+  const Trace t = delayed_first_order(0.4, -0.2, 0.5, tau, 5.0, 1e-3);
+  const Metrics m = compute_metrics(t, MetricsOptions{});
+  ASSERT_TRUE(m.rise_time_s && m.settling_min_rad && m.settling_max_rad);
+  EXPECT_DOUBLE_EQ(*m.initial_value_rad, 0.4);
+  EXPECT_DOUBLE_EQ(*m.final_value_rad, -0.2);
+  EXPECT_NEAR(*m.rise_time_s, tau * std::log(9.0), 1e-6);
+  EXPECT_NEAR(*m.settling_time_s, tau * std::log(50.0), 1e-6);
+  EXPECT_GT(*m.peak_rad, 0.0);  // unsigned: |Δy| in the step's direction
+  EXPECT_NEAR(*m.peak_rad, 0.6 * (1.0 - std::exp(-4.5 / tau)), 1e-12);
+  // Settling min/max: from the first sample at 90 % on: min is the last sample, max the first past 90 %.
+  EXPECT_LE(*m.settling_max_rad, 0.4 - 0.9 * 0.6);
+  EXPECT_DOUBLE_EQ(*m.settling_min_rad, t.theta_rad.back());
+}
+
+TEST(StepMetrics, RiseLimitsStepTimeAndInitialValueAreHonoured) {
+  const double tau = 0.5;
+  const Trace t = delayed_first_order(0.0, 1.0, 1.0, tau, 8.0, 1e-3);
+  MetricsOptions o;
+  o.rise_low = 0.05;
+  o.rise_high = 0.95;
+  const Metrics a = compute_metrics(t, o);
+  EXPECT_NEAR(*a.rise_time_s, tau * std::log(0.95 / 0.05), 1e-5);  // ln((1-0.05)/(1-0.95))
+  // An initial value of 0.2: the step is 0.8, the 10 % level 0.28 and 90 % 0.92 of y.
+  MetricsOptions b;
+  b.initial_value_rad = 0.2;
+  const Metrics mb = compute_metrics(t, b);
+  EXPECT_DOUBLE_EQ(*mb.initial_value_rad, 0.2);
+  EXPECT_NEAR(*mb.rise_time_s, tau * (std::log(1.0 / 0.08) - std::log(1.0 / 0.72)), 1e-5);
+  // The undershoot: y starts 0.2 below y0, i.e. 25 % of the step against its direction.
+  EXPECT_NEAR(*mb.undershoot_pct, 25.0, 1e-9);
+  // A step time given: 2 s. y0 is y(2 s), times count from 2 s.
+  MetricsOptions c;
+  c.step_time_s = 2.0;
+  const Metrics mc = compute_metrics(t, c);
+  const double y2 = 1.0 - std::exp(-1.0 / tau);
+  EXPECT_DOUBLE_EQ(*mc.initial_value_rad, t.theta_rad[2000]);
+  EXPECT_NEAR(*mc.initial_value_rad, y2, 1e-12);
+  // From y0 = y(2 s) the rest of a first-order response is again one: |y - 1| = e^(-(t-1)/τ)
+  // falls below 0.02 (1 - y0) = 0.02 e^(-1/τ) at t - 2 = τ ln 50, and the 10-90 % rise is τ ln 9.
+  EXPECT_NEAR(*mc.settling_time_s, tau * std::log(50.0), 1e-5);
+  EXPECT_NEAR(*mc.rise_time_s, tau * std::log(9.0), 1e-5);
+}
+
+TEST(StepMetrics, CommandAndObserverMetricsAreUndefinedWithoutTheirColumns) {
+  const Trace t = delayed_first_order(0.0, 1.0, 0.0, 0.5, 3.0, 1e-3);
+  MetricsOptions o;
+  o.have_command = false;
+  o.have_observer = false;
+  const Metrics m = compute_metrics(t, o);
+  EXPECT_TRUE(std::isnan(m.chattering_V_per_s) && std::isnan(m.control_rms_V) && std::isnan(m.max_abs_u_V));
+  EXPECT_TRUE(std::isnan(m.max_observer_error));
+  EXPECT_TRUE(std::isfinite(m.iae));
+}
