@@ -426,7 +426,10 @@ void write_tune_outputs(const TuneProblem& pb, const TuneOptions& opt, const Tun
     throw OutputError(dir + ": the tuning has no result to write (status " + status_name(r.status) + ")");
   // Everything is staged and published together (eostab/io/transaction.hpp).
   io::OutputTransaction tx(dir);
-  tx.write_file("tuned.toml", r.tuned_toml);
+  // TOML comments are '#' lines too: the tuned scenario (every --set and tuned value written in) says what made it.
+  const Scenario tuned_sc = load_scenario_string(r.tuned_toml, pb.scenario_source);
+  tx.write_file("tuned.toml",
+                provenance_csv_comments(provenance("eostab.tuned-scenario", 1, &tuned_sc)) + r.tuned_toml);
   tx.write_file("tune.json", tune_json(pb, opt, r).dump(2) + "\n");
   std::string comment = "eostab tune: controller " + r.controller + " (" + r.controller_type + ") of scenario " +
                         r.scenario + " (" + pb.scenario_source + ")\n";
@@ -434,7 +437,7 @@ void write_tune_outputs(const TuneProblem& pb, const TuneOptions& opt, const Tun
   comment += "objective " + pb.objective + " = " + g6(r.best.objective) + " (original " +
              (r.original.valid ? g6(r.original.objective) : std::string("-")) + ")\n";
   for (const std::string& c : pb.constraints) comment += "constraint " + c + "\n";
-  const Scenario tuned = load_scenario_string(r.tuned_toml, pb.scenario_source);
+  const Scenario& tuned = tuned_sc;
   std::size_t index = 0;
   for (std::size_t i = 0; i < tuned.controllers.size(); ++i)
     if (tuned.controllers[i].name == r.controller) index = i;
