@@ -21,6 +21,7 @@ option(EOSTAB_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(EOSTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EOSTAB_WERROR "Treat compiler warnings as errors" ${PROJECT_IS_TOP_LEVEL})
 option(EOSTAB_INSTALL "Generate the install rules (cmake --install)" ${PROJECT_IS_TOP_LEVEL})
+option(EOSTAB_PYTHON "Build the Python module eostab (pybind11, docs/python.md)" OFF)
 set(EOSTAB_GIT_COMMIT "" CACHE STRING
     "commit reported by --version when building without git metadata (a source tarball); empty: ask git")
 
@@ -92,6 +93,7 @@ find_package(Threads REQUIRED)
 find_package(Ceres 2.1 REQUIRED)  # identification (src/ident): libceres-dev
 find_package(NLopt REQUIRED)  # eostab tune: derivative-free optimisation (libnlopt-cxx-dev)
 find_package(fmt REQUIRED)  # text tables (src/io/text.cpp): libfmt-dev; private
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # header-only: the linear theory of src/freq/linear.cpp
 
 # The version and the git commit: a generated source that changes only when
 # the commit (or the dirty state) does; see cmake/eostab-build-info.cmake.
@@ -154,6 +156,9 @@ if(EOSTAB_BUILD_BENCH)
 endif()
 if(EOSTAB_FUZZ)
   add_subdirectory(fuzz)
+endif()
+if(EOSTAB_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(EOSTAB_INSTALL)

@@ -32,6 +32,10 @@ std::string metrics_table(const ScenarioRun& run) {
   const std::vector<std::string> header{"controller",           "rise [s]",         "settling [s]", "overshoot [%]",
                                         "convergence [s]",      "IAE [rad·s]",      "RMS e [rad]",  "max |e| [rad]",
                                         "max |D-D̂| [rad/s²]", "chattering [V/s]", "u RMS [V]",    "status"};
+  std::vector<std::string> head = header;
+  // LOS jitter columns when the scenario asks for them ([metrics] los_window_s).
+  const bool los = sc.metrics.los_window_s > 0.0;
+  if (los) head.insert(head.end() - 1, {"LOS RMS [urad]", "LOS peak [urad]"});
   std::vector<std::vector<std::string>> rows;
   for (const ControllerRun& r : run.runs) {
     const Metrics& m = r.metrics;
@@ -39,6 +43,9 @@ std::string metrics_table(const ScenarioRun& run) {
                     fixed(m.overshoot_pct, 2), fixed(m.convergence_time_s, 3), general(m.iae, 4),
                     sci(m.rms_error_rad, 2), sci(m.max_abs_error_rad, 2), sci(m.max_observer_error, 2),
                     general(m.chattering_V_per_s, 4), general(m.control_rms_V, 4), status_text(r)});
+    const auto g3 = [](const std::optional<double>& v) { return v ? general(*v, 3) : std::string("-"); };
+    if (los) rows.back().insert(rows.back().end() - 1, {g3(m.los_rms_urad), g3(m.los_peak_urad)});
+
   }
   std::string out = "scenario " + scenario_summary(sc) + "\n";
   out += "rise 10-90 %, settling band " + general(sc.metrics.settling_band * 100.0, 4) +
@@ -49,8 +56,11 @@ std::string metrics_table(const ScenarioRun& run) {
     out += "note: transient_s = " + general(sc.metrics.transient_s, 4) +
            " s >= duration_s = " + general(sc.duration_s, 4) +
            " s, so RMS e, max |e| and max |D-D̂| have no samples (shown as 0)\n";
+  if (los)
+    out += "LOS RMS and peak: the LOS error e - mean(e) over the last " + general(sc.metrics.los_window_s, 4) +
+           " s (docs/freq.md)\n";
   out += "\n";
-  return out + io::render_table(header, rows);
+  return out + io::render_table(head, rows);
 }
 
 /// Points kept per trace for the overlay figures (what write_figure draws).

@@ -41,19 +41,6 @@ struct MetricsCmdOptions {
   std::string rise_limits{"0.1,0.9"};
 };
 
-/// "auto": a step when the reference is constant after its first change.
-bool looks_like_step(const Trace& t) {
-  const double last = t.theta_ref_rad.back();
-  bool changed = false;
-  for (std::size_t i = 1; i < t.size(); ++i) {
-    if (t.theta_ref_rad[i] != t.theta_ref_rad[i - 1]) {
-      if (changed || t.theta_ref_rad[i] != last) return false;
-      changed = true;
-    }
-  }
-  return true;
-}
-
 [[noreturn]] void bad_flag(const std::string& flag, const std::string& what) {
   throw ScenarioError(flag, 0, 0, "", what);
 }
@@ -127,7 +114,7 @@ int metrics_command(const MetricsCmdOptions& o) {
   for (std::size_t i = 0; i < logs.size(); ++i) {
     const LogTrace& lt = logs[i];
     MetricsOptions mo;
-    mo.step_response = o.step == "on" || (o.step == "auto" && (o.step_time || looks_like_step(lt.trace)));
+    mo.step_response = o.step == "on" || (o.step == "auto" && (o.step_time || is_single_step(lt.trace)));
     mo.settling_band = o.settling_band;
     mo.convergence_threshold_rad = o.threshold_rad;
     mo.transient_s = o.transient_s;
@@ -141,7 +128,7 @@ int metrics_command(const MetricsCmdOptions& o) {
     run.result.controller = o.traces[i];
     run.result.trace = lt.trace;
     run.metrics = compute_metrics(lt.trace, mo);
-    all["logs"][o.traces[i]] = metrics_json(run);  // the one shape of metrics.json's controllers
+    all["logs"][o.traces[i]] = trace_metrics_json(lt.trace, run.metrics);  // the one shape of metrics.json's controllers
     const Metrics& m = run.metrics;
     const auto opt = [](const std::optional<double>& v, const char* f) {
       return v && std::isfinite(*v) ? fmt::format(fmt::runtime(f), *v) : std::string("-");

@@ -31,6 +31,9 @@ int main(int argc, char** argv) {
       "  eostab metrics recorded.csv  # metrics of a recorded (or simulated) trace\n"
       "  eostab tune scenarios/step-disturbed.toml --out results/tune --controller i-nftsmc \\\n"
       "      --param F=0:10 --objective settling_time_s --constraint \"max_abs_u_V<=0.4\"\n"
+      "  eostab freq scenarios/freq-paper.toml --out results/bode   # Bode (stepped sine)\n"
+      "  eostab margins scenarios/freq-paper.toml   # gain, delay and phase margins\n"
+      "  eostab jitter scenarios/jitter.toml        # line-of-sight jitter under base vibration\n"
       "\n"
       "Exit status: 0 ok, 2 bad input (nothing is written), 3 a simulation diverged.\n"
       "Run `eostab COMMAND --help` for a command's options.");

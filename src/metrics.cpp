@@ -1,5 +1,6 @@
 #include "eostab/analysis/metrics.hpp"
 
+#include <algorithm>
 #include <cfloat>
 #include <algorithm>
 #include <cmath>
@@ -173,10 +174,45 @@ Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
     else if (last_out + 1 < n) m.convergence_time_s = tr.t_s[last_out + 1] - t0;
   }
 
+  // LOS jitter over the last los_window_s (the samples with t >= t_end - window).
+  if (opt.los_window_s > 0.0) {
+    const double t_from = tr.t_s.back() - opt.los_window_s;
+    std::size_t first = n;
+    while (first > 0 && tr.t_s[first - 1] >= t_from) --first;
+    const std::size_t count = n - first;
+    if (count > 0) {
+      double mean = 0.0;
+      for (std::size_t i = first; i < n; ++i) mean += tr.error_rad[i];
+      mean /= static_cast<double>(count);
+      double sq = 0.0, peak = 0.0;
+      for (std::size_t i = first; i < n; ++i) {
+        const double d = tr.error_rad[i] - mean;
+        sq += d * d;
+        peak = std::max(peak, std::fabs(d));
+      }
+      m.los_rms_urad = 1e6 * std::sqrt(sq / static_cast<double>(count));
+      m.los_peak_urad = 1e6 * peak;
+      m.los_mean_urad = 1e6 * mean;
+    }
+  }
+
   if (!opt.have_command) m.chattering_V_per_s = m.control_rms_V = m.max_abs_u_V = std::nan("");
   if (!opt.have_observer) m.max_observer_error = std::nan("");
   if (opt.step_response) step_metrics(tr, opt, m);
   return m;
+}
+
+bool is_single_step(const Trace& t) noexcept {
+  if (t.empty()) return false;
+  const double last = t.theta_ref_rad.back();
+  bool changed = false;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    if (t.theta_ref_rad[i] != t.theta_ref_rad[i - 1]) {
+      if (changed || t.theta_ref_rad[i] != last) return false;
+      changed = true;
+    }
+  }
+  return true;
 }
 
 }  // namespace eostab

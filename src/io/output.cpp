@@ -52,10 +52,9 @@ nlohmann::json opt(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-}  // namespace
 
-nlohmann::json metrics_json(const ControllerRun& run) {
-  const Metrics& m = run.metrics;
+/// The metric keys, then "samples" (the keys of every metrics JSON object).
+nlohmann::json metric_fields(const Metrics& m, std::size_t samples) {
   nlohmann::json j;
   j["step_time_s"] = opt(m.step_time_s);
   j["initial_value_rad"] = opt(m.initial_value_rad);
@@ -79,13 +78,36 @@ nlohmann::json metrics_json(const ControllerRun& run) {
   j["chattering_V_per_s"] = num(m.chattering_V_per_s);
   j["control_rms_V"] = num(m.control_rms_V);
   j["max_abs_u_V"] = num(m.max_abs_u_V);
-  j["diverged"] = run.result.diverged;
-  j["diverged_time_s"] = run.result.diverged ? nlohmann::json(run.result.diverged_time_s) : nlohmann::json(nullptr);
-  j["message"] = run.result.message;
-  j["status"] = run_status_name(run.result.status);
-  j["signal"] = run.result.signal.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.result.signal);
-  j["samples"] = run.result.trace.empty() ? run.samples : run.result.trace.size();
+  if (m.los_rms_urad) {  // only when the scenario asks ([metrics] los_window_s)
+    j["los_rms_urad"] = num(*m.los_rms_urad);
+    j["los_peak_urad"] = num(*m.los_peak_urad);
+    j["los_mean_urad"] = num(*m.los_mean_urad);
+  }
+  j["samples"] = samples;
   return j;
+}
+
+/// The one metrics shape: the metric keys, "samples", and the run's status
+/// (a recorded trace, `result` null, reads as a run that ended normally).
+nlohmann::json metrics_shape(const Metrics& m, std::size_t samples, const SimResult* result) {
+  nlohmann::json j = metric_fields(m, samples);
+  const bool diverged = result != nullptr && result->diverged;
+  j["diverged"] = diverged;
+  j["diverged_time_s"] = diverged ? nlohmann::json(result->diverged_time_s) : nlohmann::json(nullptr);
+  j["message"] = result != nullptr ? result->message : std::string();
+  j["status"] = run_status_name(result != nullptr ? result->status : RunStatus::kOk);
+  j["signal"] =
+      result == nullptr || result->signal.empty() ? nlohmann::json(nullptr) : nlohmann::json(result->signal);
+  return j;
+}
+}  // namespace
+
+nlohmann::json metrics_json(const ControllerRun& run) {
+  return metrics_shape(run.metrics, run.result.trace.empty() ? run.samples : run.result.trace.size(), &run.result);
+}
+
+nlohmann::json trace_metrics_json(const Trace& trace, const Metrics& metrics) {
+  return metrics_shape(metrics, trace.size(), nullptr);
 }
 
 nlohmann::json scenario_json(const ScenarioRun& run) {

@@ -226,9 +226,26 @@ void run_gnuplot(const std::string& script, const std::string& cwd, const std::s
   throw OutputError(what + ": gnuplot was killed by signal " + std::to_string(WTERMSIG(wstatus)) + said);
 }
 
-void data_block(std::ostringstream& os, const Series& s, std::size_t k, std::size_t max_points) {
+// A point gnuplot can draw on the figure's axes (log axes need positive values).
+bool drawable(const Figure& f, double x, double y) {
+  if (!std::isfinite(x) || !std::isfinite(y)) return false;
+  if (f.logscale_x && !(x > 0.0)) return false;
+  if (f.logscale_y && !(y > 0.0)) return false;
+  return true;
+}
+
+// Series s of figure f as datablock $dK, decimated to at most max_points (the
+// last point always kept). On linear axes a non-finite sample is written as
+// NaN (a gap in the line); on a log axis a point it cannot show is left out.
+void data_block(std::ostringstream& os, const Figure& f, const Series& s, std::size_t k, std::size_t max_points) {
   os << "$d" << k << " << EOD\n";
-  const std::size_t n = std::min(s.x.size(), s.y.size());
+  const bool log_axes = f.logscale_x || f.logscale_y;
+  std::vector<std::size_t> keep;
+  const std::size_t all = std::min(s.x.size(), s.y.size());
+  keep.reserve(all);
+  for (std::size_t i = 0; i < all; ++i)
+    if (!log_axes || drawable(f, s.x[i], s.y[i])) keep.push_back(i);
+  const std::size_t n = keep.size();
   const std::size_t stride = max_points > 0 && n > max_points ? (n + max_points - 1) / max_points : 1;
   char line[96];
   const auto put = [&](std::size_t i) {
@@ -236,39 +253,69 @@ void data_block(std::ostringstream& os, const Series& s, std::size_t k, std::siz
     else std::snprintf(line, sizeof line, "NaN NaN\n");
     os << line;
   };
-  for (std::size_t i = 0; i < n; i += stride) put(i);
-  if (n > 0 && (n - 1) % stride != 0) put(n - 1);
+  for (std::size_t i = 0; i < n; i += stride) put(keep[i]);
+  if (n > 0 && (n - 1) % stride != 0) put(keep[n - 1]);
+  if (n == 0) os << "NaN NaN\n";  // an empty block would make gnuplot stop
   os << "EOD\n";
+}
+
+// The settings and plot command of one panel whose first series is datablock `first`.
+std::string panel_script(const Figure& fig, std::size_t first) {
+  std::string c = "set title " + quote(fig.title) + "\nset xlabel " + quote(fig.xlabel) + "\nset ylabel " +
+                  quote(fig.ylabel) + "\n" + (fig.logscale_y ? "set logscale y\n" : "unset logscale y\n") +
+                  (fig.logscale_x ? "set logscale x\n" : "unset logscale x\n") + "plot ";
+  for (std::size_t k = 0; k < fig.series.size(); ++k) {
+    if (k) c += ", ";
+    c += "$d" + std::to_string(first + k) + " using 1:2 with " +
+         (fig.series[k].style.empty() ? std::string("lines lw 2") : fig.series[k].style) + " title " +
+         quote(fig.series[k].title);
+  }
+  return c + "\n";
 }
 
 }  // namespace
 
-std::string figure_script(const Figure& fig, const std::string& stem_name, std::size_t max_points) {
+std::string figure_stack_script(const std::vector<Figure>& panels, const std::string& title,
+                                const std::string& stem_name, std::size_t max_points) {
   std::ostringstream gp;
   gp << "set encoding utf8\n";
-  for (std::size_t k = 0; k < fig.series.size(); ++k) data_block(gp, fig.series[k], k, max_points);
-  const auto plot_cmd = [&] {
-    std::string c = "plot ";
-    for (std::size_t k = 0; k < fig.series.size(); ++k) {
-      if (k) c += ", ";
-      c += "$d" + std::to_string(k) + " using 1:2 with " +
-           (fig.series[k].style.empty() ? std::string("lines lw 2") : fig.series[k].style) + " title " +
-           quote(fig.series[k].title);
+  std::size_t k = 0;
+  for (const Figure& f : panels)
+    for (const Series& s : f.series) data_block(gp, f, s, k++, max_points);
+  const bool stacked = panels.size() > 1;
+  const auto plots = [&] {
+    std::string c;
+    if (stacked) c += "set multiplot layout " + std::to_string(panels.size()) + ",1 title " + quote(title) + "\n";
+    std::size_t first = 0;
+    for (const Figure& f : panels) {
+      c += panel_script(f, first);
+      first += f.series.size();
     }
-    return c + "\n";
+    if (stacked) c += "unset multiplot\n";
+    return c;
   };
-  gp << "set title " << quote(fig.title) << "\n"
-     << "set xlabel " << quote(fig.xlabel) << "\n"
-     << "set ylabel " << quote(fig.ylabel) << "\n"
-     << "set grid\nset key outside right top box\nset format y '%g'\n";
-  if (fig.logscale_y) gp << "set logscale y\n";
-  gp << "set terminal pngcairo size 1100,620 enhanced font 'DejaVu Sans,11' noenhanced\n"
+  const int height = stacked ? 420 * static_cast<int>(panels.size()) : 620;
+  gp << "set grid\nset key outside right top box\nset format y '%g'\n"
+     << "set terminal pngcairo size 1100," << height << " enhanced font 'DejaVu Sans,11' noenhanced\n"
      << "set output " << quote(stem_name + ".png") << "\n"
-     << plot_cmd() << "unset output\n"
-     << "set terminal svg size 1100,620 dynamic font 'DejaVu Sans,11' noenhanced\n"
+     << plots() << "unset output\n"
+     << "set terminal svg size 1100," << height << " dynamic font 'DejaVu Sans,11' noenhanced\n"
      << "set output " << quote(stem_name + ".svg") << "\n"
-     << plot_cmd() << "unset output\n";
+     << plots() << "unset output\n";
   return gp.str();
+}
+
+std::string figure_script(const Figure& fig, const std::string& stem_name, std::size_t max_points) {
+  return figure_stack_script({fig}, fig.title, stem_name, max_points);
+}
+
+void add_figure_stack(const std::vector<Figure>& panels, const std::string& title, io::OutputTransaction& out,
+                      const std::string& rel_stem, std::size_t max_points) {
+  const std::string png = out.staging_path(rel_stem + ".png");
+  (void)out.staging_path(rel_stem + ".svg");
+  const fs::path staged(png);
+  run_gnuplot(figure_stack_script(panels, title, staged.stem().string(), max_points), staged.parent_path().string(),
+              out.shown(rel_stem + ".png"));
 }
 
 void add_figure(const Figure& fig, io::OutputTransaction& out, const std::string& rel_stem, std::size_t max_points) {

@@ -28,6 +28,7 @@ struct MetricsOptions {
   std::optional<double> initial_value_rad;  ///< y0; unset: the output at the step instant
   bool have_command{true};                  ///< false: the u metrics are undefined (NaN)
   bool have_observer{true};                 ///< false: max |D - D̂| is undefined (NaN)
+  double los_window_s{0.0};                ///< LOS jitter over the trace's last los_window_s, 0 = off [s]
 };
 
 struct Metrics {
@@ -61,11 +62,22 @@ struct Metrics {
   /// θ_ref, e, u, D, D̂). When > 0 every metric is NaN (undefined: written as
   /// null in JSON, "nan" in tables), never a 0 computed around the bad samples.
   std::size_t non_finite_samples{0};
+  // Line-of-sight jitter (docs/freq.md), when MetricsOptions::los_window_s > 0:
+  // the LOS error e = θ - θ_d over the trace's last los_window_s, its mean
+  // removed (the mean is the pointing bias), in µrad.
+  std::optional<double> los_rms_urad;   ///< RMS of e - ē
+  std::optional<double> los_peak_urad;  ///< max |e - ē|
+  std::optional<double> los_mean_urad;  ///< ē
 };
 
 /// The metrics of a trace. A trace with non-finite samples, or none (a run
 /// that failed before its first sample), has NaN metrics (see
 /// Metrics::non_finite_samples): undefined, never 0.
 [[nodiscard]] Metrics compute_metrics(const Trace& trace, const MetricsOptions& options);
+
+/// Whether the reference is a single step: constant after its first change
+/// (or constant throughout). What `eostab metrics --step auto` and
+/// eostab.metrics(step_response="auto") use to decide on step metrics.
+[[nodiscard]] bool is_single_step(const Trace& trace) noexcept;
 
 }  // namespace eostab

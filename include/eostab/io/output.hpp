@@ -31,6 +31,10 @@ inline constexpr const char* kMeasuredFormat = "eostab.measured";  ///< NAME.mea
 /// NaN), plus "diverged", "diverged_time_s", "message", "status" ("ok",
 /// "diverged", "non-finite"), "signal" (null when ok) and "samples".
 [[nodiscard]] nlohmann::json metrics_json(const ControllerRun& run);
+/// The same shape for a recorded trace (`eostab metrics --format json`, the
+/// Python module's eostab.metrics): metrics_json of a run that ended normally
+/// ("diverged" false, "status" "ok", "message" "", "signal" null).
+[[nodiscard]] nlohmann::json trace_metrics_json(const Trace& trace, const Metrics& metrics);
 /// {"provenance", "scenario": name, "source": file, "duration_s", "controllers": {name: metrics_json}}
 [[nodiscard]] nlohmann::json scenario_json(const ScenarioRun& run);
 
