@@ -21,7 +21,8 @@ std::vector<std::string> data_lines(const std::string& text) {
   std::vector<std::string> all = lines_of(text);
   std::size_t k = 0;
   bool format = false;
-  while (k < all.size() && !all[k].empty() && all[k][0] == '#') format = format || all[k++].rfind("# format: eostab.", 0) == 0;
+  for (; k < all.size() && !all[k].empty() && all[k][0] == '#'; ++k)
+    if (all[k].rfind("# format: eostab.", 0) == 0) format = true;
   EXPECT_TRUE(format) << "no provenance lines";
   return {all.begin() + static_cast<std::ptrdiff_t>(k), all.end()};
 }
