@@ -165,7 +165,7 @@ for name, m in ours.items():
     for key in ("settling_time_s", "rise_time_s", "overshoot_pct", "iae_rad_s"):
         if m[key] != ref[name][key]:
             fails.append(f"{name} {key}: library {m[key]!r}, eostab compare {ref[name][key]!r}")
-for name, want in (("i-nftsmc", 2.098), ("smc", 3.723)):
+for name, want in (("i-nftsmc", 2.097), ("smc", 3.723)):
     if abs(ours[name]["settling_time_s"] - want) > 5e-4:
         fails.append(f"{name} settling {ours[name]['settling_time_s']} s, docs/reproduction.md says {want} s")
 

@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
   eostab_ctrl_error err;
   double x1 = 0.0, x2 = 0.0; /* theta [rad], omega [rad/s]: at rest */
   long k, last_out = -1;
+  double y_out = 0.0, y_in = 0.0, edge = 0.0, settling_s = 0.0; /* around the last exit from the band */
 
   if (argc > 2 || (argc == 2 && (ticks = strtol(argv[1], NULL, 10)) <= 0)) {
     fprintf(stderr, "usage: %s [TICKS > 0]\n", argv[0]);
@@ -80,11 +81,18 @@ int main(int argc, char** argv) {
     if (k < PRINTED_TICKS)
       printf("tick %ld t_s=%.3f theta_rad=%.9g omega_rad_s=%.9g u_V=%.9g\n", k, (double)k * PERIOD_S, x1, x2,
              (double)u_V);
-    if (fabs(x1 - reference_rad) >= SETTLING_BAND * reference_rad) last_out = k;
+    if (fabs(x1 - reference_rad) >= SETTLING_BAND * reference_rad) {
+      last_out = k;
+      y_out = x1;
+    } else if (k == last_out + 1) {
+      y_in = x1; /* the first sample back inside the band */
+    }
     plant_step(a, b, (double)u_V, &x1, &x2);
   }
-  /* Settling: the sample after the last one outside the band (eostab's rule). */
-  printf("ticks=%ld settling_time_s=%.3f final_error_rad=%.3g\n", ticks, (double)(last_out + 1) * PERIOD_S,
-         x1 - reference_rad);
+  /* Settling (eostab's rule, docs/output-format.md): the band's edge crossed on the
+   * line between the last sample outside it and the next one. */
+  edge = reference_rad * (y_out > reference_rad ? 1.0 + SETTLING_BAND : 1.0 - SETTLING_BAND);
+  settling_s = ((double)last_out + (edge - y_out) / (y_in - y_out)) * PERIOD_S;
+  printf("ticks=%ld settling_time_s=%.3f final_error_rad=%.3g\n", ticks, settling_s, x1 - reference_rad);
   return 0;
 }
