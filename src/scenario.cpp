@@ -15,6 +15,7 @@
 
 #include "eostab/io/input.hpp"
 #include "eostab/io/limits.hpp"
+#include "eostab/io/provenance.hpp"
 #include "eostab/io/parse.hpp"
 #include "eostab/io/schema.hpp"
 #include "eostab/sim/replay.hpp"
@@ -1198,7 +1199,12 @@ Scenario load_scenario_string(std::string_view text, const std::string& source,
                               const std::vector<std::string>& overrides, FileAccess files) {
   const ClearSideTables clear;
   const toml::table root = prepared_root(text, source, overrides, files);
-  return build(root, source, files);
+  Scenario sc = build(root, source, files);
+  std::ostringstream os;  // the canonical text scenario_toml() writes, for the provenance hash
+  os << toml::toml_formatter(root);
+  sc.hash = scenario_hash(os.str() + "\n");
+  sc.overrides = overrides;
+  return sc;
 }
 
 std::string scenario_toml(std::string_view text, const std::string& source,

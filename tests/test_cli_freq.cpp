@@ -16,6 +16,16 @@ using eostab::testing::TempDir;
 using eostab::testing::write_text;
 
 namespace {
+/// A CSV's lines after its leading '#' provenance lines (which must name a format).
+std::vector<std::string> data_lines(const std::string& text) {
+  std::vector<std::string> all = lines_of(text);
+  std::size_t k = 0;
+  bool format = false;
+  for (; k < all.size() && !all[k].empty() && all[k][0] == '#'; ++k)
+    if (all[k].rfind("# format: eostab.", 0) == 0) format = true;
+  EXPECT_TRUE(format) << "no provenance lines";
+  return {all.begin() + static_cast<std::ptrdiff_t>(k), all.end()};
+}
 const char* kPid = R"(name = "pid"
 duration_s = 1.0
 [simulation]
@@ -42,7 +52,7 @@ TEST(CliFreq, WritesCsvJsonAndBode) {
   const auto r = run_cli(dir.path(), {"freq", "pid.toml", "--out", "o", "--from-hz", "0.5", "--to-hz", "40", "--points",
                                       "5", "--settle-min-s", "1", "--jobs", "2"});
   ASSERT_EQ(r.status, 0) << r.err;
-  const std::vector<std::string> csv = lines_of(read_text(dir / "o/pid.frf.csv"));
+  const std::vector<std::string> csv = data_lines(read_text(dir / "o/pid.frf.csv"));
   ASSERT_EQ(csv.size(), 6u);
   EXPECT_EQ(csv[0], "frequency_hz,gain_db,phase_deg,coherence,thd");
   EXPECT_EQ(csv[1].rfind("0.5,", 0), 0u) << csv[1];
@@ -84,7 +94,7 @@ TEST(CliFreq, DivergedPointsAreNanRowsAndExitThree) {
                                       "0.48", "--controller", "pid", "--set", "simulation.divergence_bound_rad=0.5",
                                       "--settle-min-s", "1", "--no-figures"});
   EXPECT_EQ(r.status, 3) << r.err;
-  const std::vector<std::string> csv = lines_of(read_text(dir / "o/pid.frf.csv"));
+  const std::vector<std::string> csv = data_lines(read_text(dir / "o/pid.frf.csv"));
   ASSERT_EQ(csv.size(), 4u);
   EXPECT_EQ(csv[2], "5,nan,nan,nan,nan");
   EXPECT_EQ(csv[3].find("nan"), std::string::npos);  // the sweep went on
@@ -159,8 +169,8 @@ TEST(CliJitter, TableJsonAndFiguresAndCompareColumns) {
   const nlohmann::json j = nlohmann::json::parse(read_text(dir / "j/jitter.json"));
   EXPECT_GT(j["controllers"]["pid"]["los_rms_urad"].get<double>(), 0.0);
   EXPECT_TRUE(j["base_motion"]["octave_bands"].is_array());
-  EXPECT_EQ(lines_of(read_text(dir / "j/pid.los_psd.csv"))[0], "frequency_hz,psd_urad2_per_hz,cumulative_rms_urad");
-  EXPECT_EQ(lines_of(read_text(dir / "j/base_psd.csv"))[0],
+  EXPECT_EQ(data_lines(read_text(dir / "j/pid.los_psd.csv"))[0], "frequency_hz,psd_urad2_per_hz,cumulative_rms_urad");
+  EXPECT_EQ(data_lines(read_text(dir / "j/base_psd.csv"))[0],
             "frequency_hz,profile_psd_rad2_s2_per_hz,synthesized_psd_rad2_s2_per_hz");
   for (const char* f : {"los_psd.png", "los_cumulative_rms.svg", "base_psd.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / "j" / f)) << f;

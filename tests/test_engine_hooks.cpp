@@ -179,15 +179,14 @@ TEST(Metrics, IsSingleStep) {
   EXPECT_FALSE(is_single_step(Trace{}));
 }
 
-TEST(Metrics, TraceMetricsJsonIsMetricsJsonWithoutTheRunStatus) {
+TEST(Metrics, TraceMetricsJsonIsTheOneMetricsShape) {
+  // One JSON shape for metrics (docs/output-format.md): a recorded trace's
+  // metrics read like those of a run that ended normally.
   const ScenarioRun run = run_scenario(load_scenario_file(kDir + "/step.toml", {"duration_s=1.0"}), 1);
-  nlohmann::json full = metrics_json(run.runs[0]);
+  const nlohmann::json full = metrics_json(run.runs[0]);
   const nlohmann::json trace_only = trace_metrics_json(run.runs[0].result.trace, run.runs[0].metrics);
-  for (const char* k : {"diverged", "diverged_time_s", "message", "status", "signal"}) {
-    EXPECT_TRUE(full.contains(k));
-    EXPECT_FALSE(trace_only.contains(k));
-    full.erase(k);
-  }
   EXPECT_EQ(full, trace_only);
+  EXPECT_EQ(trace_only["status"], "ok");
+  EXPECT_EQ(trace_only["diverged"], false);
   EXPECT_EQ(trace_only["samples"], 1001);
 }

@@ -117,16 +117,16 @@ class Result:
     def u_V(self) -> _FloatArray:
         """applied command U [V] (view)"""
     @property
-    def s(self) -> _FloatArray:
-        """sliding variable s (PID: angle error) (view)"""
+    def s_rad(self) -> _FloatArray:
+        """sliding variable s [rad] (eq. 7; PID: the angle error; smc: c e + ė [rad/s]) (view)"""
     @property
-    def d(self) -> _FloatArray:
+    def d_rad_s2(self) -> _FloatArray:
         """true lumped disturbance D of eq. (2) [rad/s^2] (view)"""
     @property
-    def d_hat(self) -> _FloatArray:
+    def d_hat_rad_s2(self) -> _FloatArray:
         """observer estimate D̂ [rad/s^2] (view)"""
     @property
-    def gamma(self) -> _FloatArray:
+    def gamma_rad_s2(self) -> _FloatArray:
         """time-varying switching gain γ [rad/s^2] (view)"""
     @property
     def columns(self) -> Tuple[str, ...]:
@@ -219,7 +219,8 @@ def metrics(
     """The metrics of any recorded response with the conventions of ``eostab metrics``.
 
     t [s] strictly increasing, y the angle [rad], reference a number or an array [rad];
-    u [V], omega [rad/s], d and d_hat [rad/s^2] are zeros when not given. step_response:
+    u [V], omega [rad/s], d and d_hat [rad/s^2] are optional (the metrics that need them are then
+    None). step_response:
     "auto" (step metrics when the reference is a single step), True or False. Arrays of
     different lengths, non-finite values or t not increasing raise ValueError naming the
     argument and the sample. Returns the dict of ``eostab metrics --format json``.

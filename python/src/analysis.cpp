@@ -75,6 +75,9 @@ py::dict metrics_of(py::handle t, py::handle y, py::handle reference, py::handle
   mo.settling_band = settling_band;
   mo.convergence_threshold_rad = threshold;
   mo.transient_s = transient_s;
+  // As `eostab metrics` on a log without these columns: undefined (None), not 0.
+  mo.have_command = !u.is_none();
+  mo.have_observer = !d.is_none() && !d_hat.is_none();
   return to_python(trace_metrics_json(tr, compute_metrics(tr, mo)));
 }
 
@@ -197,7 +200,8 @@ void bind_analysis(py::module_& m) {
       py::arg("transient_s") = defaults.transient_s,
       "The metrics of any recorded response, with the conventions of `eostab metrics`: t [s] increasing,\n"
       "y the angle [rad], reference a number or an array [rad], optional u [V], omega [rad/s], d and d_hat\n"
-      "[rad/s^2] (zeros when not given). Returns the dict of `eostab metrics --format json`.");
+      "[rad/s^2] (the metrics that need them are None when not given). Returns the metrics dict of\n"
+      "`eostab metrics --format json`.");
 
   py::class_<PySweep>(m, "Sweep", "A validated sweep file (docs/sweeps.md): what eostab.sweep and eostab.dask run.")
       .def(py::init([](py::handle path) { return sweep_arg(path); }), py::arg("path"))

@@ -314,8 +314,12 @@ void bind_sim(py::module_& m) {
           "With simulate(..., ticks=True): what the controller saw and did at each control tick, as a dict of\n"
           "float64 arrays (copies); otherwise None.")
       .def(
-          "to_csv", [](const PyResult& r) { return trace_to_csv(r.run().result.trace); },
-          "The trace as the CSV text `eostab run` writes (<controller>.csv).")
+          "to_csv",
+          [](const PyResult& r) {
+            return trace_to_csv(r.run().result.trace, trace_csv_comments(&r.data->run.scenario));
+          },
+          "The trace as the CSV text `eostab run` writes (<controller>.csv): the '#' provenance lines, the header\n"
+          "and the rows.")
       .def(
           "to_pandas",
           [](const PyResult& r) {

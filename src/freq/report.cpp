@@ -7,6 +7,7 @@
 
 #include "eostab/io/output.hpp"
 #include "eostab/io/plot.hpp"
+#include "eostab/io/provenance.hpp"
 
 namespace eostab::freq {
 
@@ -86,6 +87,7 @@ std::string frf_file_name(const std::string& controller, double amplitude, bool 
 
 json frf_json(const Scenario& sc, const SteppedSineRequest& rq, const std::vector<FrequencyResponse>& rs) {
   json j;
+  j["provenance"] = provenance("eostab.frf", 1, &sc);
   j["scenario"] = sc.name;
   j["source"] = sc.source;
   j["input"] = {{"kind", name(rq.input)}, {"unit", unit(rq.input)}};
@@ -152,7 +154,9 @@ json frf_json(const Scenario& sc, const SteppedSineRequest& rq, const std::vecto
 void write_frf_outputs(io::OutputTransaction& tx, const Scenario& sc, const SteppedSineRequest& rq,
                        const std::vector<FrequencyResponse>& rs, bool figures) {
   const bool several = rq.amplitudes.size() > 1;
-  for (const FrequencyResponse& r : rs) tx.write_file(frf_file_name(r.controller, r.amplitude, several), frf_csv(r.points));
+  const std::string comments = provenance_csv_comments(provenance("eostab.frf-points", 1, &sc));
+  for (const FrequencyResponse& r : rs)
+    tx.write_file(frf_file_name(r.controller, r.amplitude, several), comments + frf_csv(r.points));
   tx.write_file("frf.json", frf_json(sc, rq, rs).dump(2) + "\n");
   if (!figures) return;
   Figure mag, ph;
@@ -186,6 +190,7 @@ void write_frf_outputs(io::OutputTransaction& tx, const Scenario& sc, const Step
 
 json margins_json(const Scenario& sc, const MarginsRequest& rq, const std::vector<ControllerMargins>& rs) {
   json j;
+  j["provenance"] = provenance("eostab.margins", 1, &sc);
   j["scenario"] = sc.name;
   j["source"] = sc.source;
   j["probe"] = {{"step_rad", rq.probe.step_rad},
@@ -312,7 +317,9 @@ std::string margins_table(const Scenario& sc, const MarginsRequest& rq, const st
 void write_margins_outputs(io::OutputTransaction& tx, const Scenario& sc, const MarginsRequest& rq,
                            const std::vector<ControllerMargins>& rs, bool figures) {
   for (const ControllerMargins& m : rs)
-    if (m.loop_measured) tx.write_file(m.controller + ".loop.csv", frf_csv(m.classical.loop));
+    if (m.loop_measured)
+      tx.write_file(m.controller + ".loop.csv",
+                    provenance_csv_comments(provenance("eostab.frf-points", 1, &sc)) + frf_csv(m.classical.loop));
   tx.write_file("margins.json", margins_json(sc, rq, rs).dump(2) + "\n");
   if (!figures || !rq.loop_sweep) return;
   Figure mag, ph;
@@ -343,6 +350,7 @@ void write_margins_outputs(io::OutputTransaction& tx, const Scenario& sc, const 
 
 json jitter_json(const Scenario& sc, const JitterReport& r) {
   json j;
+  j["provenance"] = provenance("eostab.jitter", 1, &sc);
   j["scenario"] = sc.name;
   j["source"] = sc.source;
   j["window_s"] = r.window_s;
@@ -409,14 +417,16 @@ std::string jitter_table(const Scenario& sc, const JitterReport& r) {
 void write_jitter_outputs(io::OutputTransaction& tx, const Scenario& sc, const JitterReport& r, bool figures) {
   for (const ControllerJitter& x : r.controllers) {
     if (x.diverged) continue;
-    std::string csv = "frequency_hz,psd_urad2_per_hz,cumulative_rms_urad\n";
+    std::string csv = provenance_csv_comments(provenance("eostab.los-psd", 1, &sc)) +
+                      "frequency_hz,psd_urad2_per_hz,cumulative_rms_urad\n";
     for (std::size_t k = 0; k < x.psd.frequency_hz.size(); ++k)
       csv +=
           g(x.psd.frequency_hz[k], 10) + "," + g(x.psd.density[k], 10) + "," + g(x.cumulative_rms_urad[k], 10) + "\n";
     tx.write_file(x.controller + ".los_psd.csv", csv);
   }
   if (r.base.available) {
-    std::string csv = "frequency_hz,profile_psd_rad2_s2_per_hz,synthesized_psd_rad2_s2_per_hz\n";
+    std::string csv = provenance_csv_comments(provenance("eostab.base-psd", 1, &sc)) +
+                      "frequency_hz,profile_psd_rad2_s2_per_hz,synthesized_psd_rad2_s2_per_hz\n";
     for (std::size_t k = 0; k < r.base.synthesized.frequency_hz.size(); ++k)
       csv += g(r.base.synthesized.frequency_hz[k], 10) + "," + g(r.base.profile_psd[k], 10) + "," +
              g(r.base.synthesized.density[k], 10) + "\n";

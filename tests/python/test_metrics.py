@@ -13,13 +13,13 @@ from conftest import run_cli
 @pytest.mark.parametrize("name, controller", [("step", "smc"), ("sine-disturbed", "i-nftsmc")])
 def test_equals_eostab_metrics_on_a_trace_csv(name, controller, cli_runs):
     csv = cli_runs[name] / f"{controller}.csv"
-    cli = json.loads(run_cli("metrics", csv, "--format", "json").stdout)[str(csv)]
-    t = np.loadtxt(csv, delimiter=",", skiprows=1)
+    cli = json.loads(run_cli("metrics", csv, "--format", "json").stdout)["logs"][str(csv)]
+    t = np.loadtxt(csv, delimiter=",", comments="#", skiprows=csv.read_text().count("\n#") + 2)
     got = eostab.metrics(t[:, 0], t[:, 1], t[:, 2], omega=t[:, 4], u=t[:, 5], d=t[:, 7], d_hat=t[:, 8])
     assert got == cli
     # the CLI's options, by their Python names
     cli = json.loads(run_cli("metrics", csv, "--format", "json", "--step", "on", "--settling-band", "0.05",
-                             "--threshold", "1e-4", "--transient", "2").stdout)[str(csv)]
+                             "--threshold", "1e-4", "--transient", "2").stdout)["logs"][str(csv)]
     got = eostab.metrics(t[:, 0], t[:, 1], t[:, 2], omega=t[:, 4], u=t[:, 5], d=t[:, 7], d_hat=t[:, 8],
                          step_response=True, settling_band=0.05, convergence_threshold_rad=1e-4, transient_s=2.0)
     assert got == cli

@@ -1,6 +1,7 @@
 """Simulating from Python: bit for bit the CLI's outputs, arrays that view the C++ trace, threads."""
 
 import gc
+import io
 import json
 import threading
 import time
@@ -11,7 +12,8 @@ import pytest
 import eostab
 from conftest import PAPER_SCENARIOS, SCENARIOS, run_cli
 
-COLUMNS = ("t_s", "theta_rad", "theta_ref_rad", "error_rad", "omega_rad_s", "u_V", "s", "d", "d_hat", "gamma")
+COLUMNS = ("t_s", "theta_rad", "theta_ref_rad", "error_rad", "omega_rad_s", "u_V", "s_rad", "d_rad_s2", "d_hat_rad_s2",
+           "gamma_rad_s2")
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +39,8 @@ def test_traces_equal_the_clis_csv_bit_for_bit(name, runs, cli_runs):
     for r in runs[name]:
         csv = (cli_runs[name] / f"{r.controller}.csv").read_text()
         assert r.to_csv() == csv
-        table = np.loadtxt(cli_runs[name] / f"{r.controller}.csv", delimiter=",", skiprows=1)
+        assert csv.startswith("# ") and "\n# format: eostab.trace\n" in csv  # the provenance lines first
+        table = np.loadtxt(io.StringIO(csv[csv.index("t_s,"):]), delimiter=",", skiprows=1)
         assert table.shape == (r.samples, len(COLUMNS))
         for j, c in enumerate(COLUMNS):
             assert np.array_equal(getattr(r, c), table[:, j]), c  # shortest round-trip text: exact
