@@ -106,13 +106,13 @@ def sweep(
         raise eostab.OutputError(f"{out_dir}: output path exists and is not a directory")
     root = out_dir / "shards"
     folders: List[Path] = [root / str(i) for i in range(shards)]
-    todo = [i for i in range(shards) if not (resume and _complete(folders[i], spec.manifest((i, shards))))]
+    to_run = [i for i in range(shards) if not (resume and _complete(folders[i], spec.manifest((i, shards))))]
 
     from dask.distributed import as_completed  # imported here: `import eostab` needs no Dask
 
     futures = [
         client.submit(run_shard, path, i, shards, jobs, key=f"eostab-shard-{spec.hash}-{i}-of-{shards}", pure=False)
-        for i in todo
+        for i in to_run
     ]
     done = 0
     try:
@@ -129,4 +129,4 @@ def sweep(
             f.cancel()
         raise
     summary = eostab.merge([str(f) for f in folders], str(out_dir), figures=figures)
-    return {"out_dir": str(out_dir), "shards": shards, "runs": spec.runs, "submitted": len(todo), "summary": summary}
+    return {"out_dir": str(out_dir), "shards": shards, "runs": spec.runs, "submitted": len(to_run), "summary": summary}
