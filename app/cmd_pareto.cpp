@@ -1,0 +1,133 @@
+// eostab pareto SCENARIO --out DIR [--peak LIST] [--rms LIST] [--chattering LIST]:
+// equal-effort fronts of the scenario's controllers (docs/pareto.md). A shell
+// over eostab::pareto::pareto() and write_pareto_outputs().
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "eostab/io/input.hpp"
+#include "eostab/io/number_list.hpp"
+#include "eostab/io/plot.hpp"
+#include "eostab/pareto/report.hpp"
+#include "eostab/sim/scenario.hpp"
+
+namespace eostab::cli {
+
+namespace {
+
+struct ParetoCliOptions {
+  std::string scenario;
+  std::string out;
+  std::string objective;
+  std::string peak, rms, chattering;
+  std::vector<std::string> controllers;
+  std::vector<std::string> params;
+  std::uint64_t seed{1};
+  std::size_t evaluations{40};
+  unsigned starts{2};
+  unsigned jobs{0};
+  std::vector<std::string> sets;
+  bool no_figures{false};
+};
+
+int pareto_command(const ParetoCliOptions& o) {
+  try {
+    pareto::ParetoProblem pb;
+    pb.scenario_text = io::read_input(o.scenario, io::kScenarioFile);  // the one door in
+    (void)load_scenario_string(pb.scenario_text, o.scenario, o.sets);  // located errors first
+    pb.scenario_source = o.scenario;
+    pb.overrides = o.sets;
+    pb.objective = o.objective;
+    pb.controllers = o.controllers;
+    const std::string lists[] = {o.peak, o.rms, o.chattering};
+    const bool any = !o.peak.empty() || !o.rms.empty() || !o.chattering.empty();
+    for (pareto::EffortKind k : pareto::kEffortKinds) {
+      const std::string& text = lists[static_cast<int>(k)];
+      if (any && text.empty()) continue;
+      pb.bounds[k] = text.empty() ? pareto::default_bounds(k)
+                                  : io::parse_number_list(pareto::effort_flag(k), text, 1e-12, 1e12, 32);
+    }
+    for (const std::string& p : o.params) {
+      const std::size_t eq = p.find('=');
+      const std::size_t dot = p.find('.');
+      if (dot == std::string::npos || eq == std::string::npos || dot > eq || dot == 0)
+        throw pareto::ParetoError("--param " + p + ": expected CONTROLLER.KEY=LOW:HIGH[:log], e.g. smc.c=0.5:20:log");
+      pb.parameters[p.substr(0, dot)].push_back(tune::parse_parameter(p.substr(dot + 1)));
+    }
+    pareto::ParetoOptions opt;
+    opt.seed = o.seed;
+    opt.evaluations = o.evaluations;
+    opt.starts = o.starts;
+    opt.jobs = o.jobs;
+    pareto::validate(pb, opt);
+    preflight_output(o.out);
+    if (!o.no_figures && !have_gnuplot())
+      throw OutputError("gnuplot not found (apt-get install gnuplot-nox); pass --no-figures to run without figures");
+    std::fprintf(stderr, "eostab: pareto %s: up to %zu candidates (%zu per front point, limit %zu), seed %llu\n",
+                 o.scenario.c_str(), pareto::plan_evaluations(pb, opt), opt.evaluations, pareto::kMaxPlanEvaluations,
+                 static_cast<unsigned long long>(opt.seed));
+    const pareto::ParetoResult r = pareto::pareto(pb, opt);
+    pareto::write_pareto_outputs(pb, opt, r, o.out, !o.no_figures);
+    io::write_stdout(pareto::pareto_markdown(r));
+    std::fprintf(stderr, "eostab: wrote %s/pareto.json, pareto.csv, pareto.md%s\n", o.out.c_str(),
+                 o.no_figures ? "" : ", figures/");
+  } catch (const pareto::ParetoError& e) {
+    print_error(e.what());
+    return kExitBadInput;
+  } catch (const tune::TuneError& e) {
+    print_error(e.what());
+    return kExitBadInput;
+  } catch (const io::NumberListError& e) {
+    print_error(e.what());
+    return kExitBadInput;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+static Command add_pareto_command(CLI::App& root) {
+  auto o = std::make_shared<ParetoCliOptions>();
+  CLI::App* app = root.add_subcommand(
+      "pareto", "equal-effort comparison: tune each controller for a time metric under a series of effort bounds "
+                "(peak |u|, RMS u, chattering) and draw the fronts");
+  app->add_option("SCENARIO", o->scenario, "scenario file (TOML)")->required()->type_name("FILE");
+  app->add_option("-o,--out", o->out, "output directory: pareto.json, pareto.csv, pareto.md, figures/")
+      ->required()
+      ->type_name("DIR");
+  app->add_option("--objective", o->objective,
+                  "time metric to minimise (default settling_time_s for a step reference, else convergence_time_s)")
+      ->type_name("EXPR");
+  app->add_option("--peak", o->peak, "bounds on max_abs_u_V [V], e.g. 0.15,0.2,0.3,0.4,0.6")->type_name("LIST");
+  app->add_option("--rms", o->rms, "bounds on control_rms_V [V], e.g. 0.06,0.08,0.1,0.15")->type_name("LIST");
+  app->add_option("--chattering", o->chattering, "bounds on the chattering metric of docs/pareto.md [V/s]")
+      ->type_name("LIST");
+  app->add_option("--controller", o->controllers, "only this controller (repeatable; default every tunable one)")
+      ->type_name("NAME")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app->add_option("--param", o->params, "a controller's tuned key and range, replacing its defaults (repeatable)")
+      ->type_name("NAME.KEY=LOW:HIGH[:log]")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app->add_option("--evaluations", o->evaluations, "candidates per front point (default 40)")->type_name("N");
+  app->add_option("--starts", o->starts, "tune starts per front point (default 2)")->type_name("N");
+  app->add_option("--seed", o->seed, "seed (default 1); same seed, same fronts")->type_name("N");
+  add_jobs_option(*app, o->jobs);
+  add_set_option(*app, o->sets);
+  app->add_flag("--no-figures", o->no_figures, "skip the figures (no gnuplot needed)");
+  app->footer(
+      "With none of --peak/--rms/--chattering, all three series run with their defaults; with some, only those.\n"
+      "The plan (controllers x bounds x evaluations) is refused above 50000 candidates before any work.\n"
+      "Examples:\n"
+      "  eostab pareto scenarios/step-disturbed.toml --out results/pareto\n"
+      "  eostab pareto scenarios/sine-disturbed.toml --out /tmp/p --peak 0.2,0.3 --evaluations 20\n"
+      "Exit status: 0 ok, 2 bad input (nothing written).");
+  return {app, [o] { return pareto_command(*o); }};
+}
+
+const CommandRegistration kRegistration{67, add_pareto_command};
+
+}  // namespace eostab::cli
