@@ -40,6 +40,8 @@ struct PaperCliOptions {
   std::string out{"paper-results"};
   std::vector<std::string> sets;
   unsigned jobs{0};
+  bool pareto{false};
+  std::size_t pareto_evaluations{40};
 };
 
 /// The scenario folder must exist before anything is created; run_paper
@@ -66,6 +68,11 @@ int paper_command(const PaperCliOptions& o) {
   po.out_dir = o.out;
   po.overrides = o.sets;
   po.jobs = o.jobs;
+  po.pareto = o.pareto;
+  po.pareto_evaluations = o.pareto_evaluations;
+  if (o.pareto_evaluations < 4 || o.pareto_evaluations > 5000)
+    throw ScenarioError("--pareto-evaluations", 0, 0, "",
+                        "expected 4 to 5000 candidates per front point (got " + std::to_string(o.pareto_evaluations) + ")");
   // The paper runs several seconds: a bar when stderr is a terminal.
   auto bar = std::make_shared<ProgressBar>("eostab: paper", 2.0);
   po.progress = [bar](double fraction) { bar->update(fraction); };
@@ -101,6 +108,10 @@ static Command add_paper_command(CLI::App& root) {
       ->capture_default_str();
   add_set_option(*app, o->sets);
   add_jobs_option(*app, o->jobs);
+  app->add_flag("--pareto", o->pareto,
+                "add the equal-effort fronts (eostab pareto on each scenario) to report.md; takes minutes");
+  app->add_option("--pareto-evaluations", o->pareto_evaluations, "candidates per front point with --pareto (40)")
+      ->type_name("N");
   app->footer(
       "--set applies to every scenario of the paper.\n"
       "Examples:\n"

@@ -14,6 +14,7 @@
 #include "eostab/io/output.hpp"
 #include "eostab/io/parse.hpp"
 #include "eostab/io/plot.hpp"
+#include "sections.hpp"
 
 namespace eostab {
 
@@ -381,6 +382,14 @@ PaperSummary run_paper(const PaperOptions& opt) {
     for (const FigureSpec& f : cf.figures)
       md += "- " + f.title + " (`" + f.scenario + "`): ![" + f.id + "](figures/" + f.id + ".svg)\n";
     md += "\n";
+  }
+  // Sections from other engines (sections.cpp): the theory check, and the
+  // equal-effort fronts with --pareto.
+  {
+    std::vector<std::string> paths;
+    for (const std::string& f : cf.scenario_files) paths.push_back((fs::path(opt.scenario_dir) / f).string());
+    md += detail::theory_section(paths, opt, tx);
+    if (opt.pareto) md += detail::pareto_section(paths, opt, tx);
   }
   sum.report_markdown = md;
 

@@ -144,7 +144,7 @@ Case run_case(const std::string& text, const std::string& source, const std::vec
   const double pq = static_cast<double>(np.p) / np.q;
 
   double duration = std::max(sc.duration_s, 10.0);
-  for (int attempt = 0; attempt < 4; ++attempt) {
+  for (int attempt = 0; attempt < 8; ++attempt) {
     sc.duration_s = std::min(duration, opt.max_duration_s);
     o = observe(sc, c, thr);
     ReachingInput in = input_for(c, k.e0_rad, k.e_dot0_rad_s);
@@ -153,7 +153,6 @@ Case run_case(const std::string& text, const std::string& source, const std::vec
     in.dtilde0_rad_s2 = o.dtilde0;
     in.ddot_max_rad_s3 = o.ddot_max;
     in.horizon_s = std::max(opt.max_duration_s, 10.0);
-    in.step_s = std::min(5e-5, sc.simulation.control_period_s / 2);
     k.bound = reaching_bound(in);
     k.sigma_on = o.sigma_on;
     k.sigma_from_s = o.sigma_from_s;
@@ -162,7 +161,7 @@ Case run_case(const std::string& text, const std::string& source, const std::vec
                             : opt.max_duration_s;
     if ((o.reached && o.converged_s) || o.diverged || sc.duration_s >= opt.max_duration_s || want <= sc.duration_s)
       break;
-    duration = std::max(want, 2.0 * sc.duration_s);
+    duration = std::min(want, 2.0 * sc.duration_s);  // longer runs only as far as needed
   }
   k.s0 = k.bound.s0;
   k.paper_implied_s = paper_reaching_time(k.s0, np.epsilon);

@@ -100,12 +100,18 @@ ReachingBound reaching_bound(const ReachingInput& in) {
     const double yp = std::max(x.y, 0.0);
     return X{yd, x.y, rho_coef * std::pow(yp, pq - 1.0) * M};
   };
-  const double h = in.step_s;
+  // RK4 at step_s, with steps ten times finer over the first 100 steps (where
+  // y leaves 0 and y^r is steepest). Time is a step count (DESIGN 12).
+  const double hc = in.step_s;
+  const double hf = hc / 10.0;
+  constexpr long long kFine = 1000;  // fine steps = 100 coarse ones
   X x{w0, 0.0, 0.0};
   B.min_margin_rad_s2 = margin(0.0);
-  const auto steps = static_cast<long long>(std::ceil(in.horizon_s / h));
+  const auto steps = kFine + static_cast<long long>(std::ceil(std::max(0.0, in.horizon_s - kFine * hf) / hc));
   for (long long i = 0; i < steps; ++i) {
-    const double t = static_cast<double>(i) * h;  // time as an integer step count (DESIGN 12)
+    const bool fine = i < kFine;
+    const double h = fine ? hf : hc;
+    const double t = fine ? static_cast<double>(i) * hf : kFine * hf + static_cast<double>(i - kFine) * hc;
     const X k1 = f(t, x);
     const X k2 = f(t + h / 2, {x.y + h / 2 * k1.y, x.Y + h / 2 * k1.Y, x.I + h / 2 * k1.I});
     const X k3 = f(t + h / 2, {x.y + h / 2 * k2.y, x.Y + h / 2 * k2.Y, x.I + h / 2 * k2.I});
@@ -113,7 +119,7 @@ ReachingBound reaching_bound(const ReachingInput& in) {
     x.y += h / 6 * (k1.y + 2 * k2.y + 2 * k3.y + k4.y);
     x.Y += h / 6 * (k1.Y + 2 * k2.Y + 2 * k3.Y + k4.Y);
     x.I += h / 6 * (k1.I + 2 * k2.I + 2 * k3.I + k4.I);
-    const double t1 = static_cast<double>(i + 1) * h;
+    const double t1 = fine ? static_cast<double>(i + 1) * hf : kFine * hf + static_cast<double>(i + 1 - kFine) * hc;
     B.min_margin_rad_s2 = std::min(B.min_margin_rad_s2, margin(t1));
     if (!(B.min_margin_rad_s2 > 0)) {
       B.why = "the gain condition K(t) > D̄(t) fails at t = " + std::to_string(t1) + " s";

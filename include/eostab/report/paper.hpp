@@ -4,6 +4,7 @@
 // and DIR/report.md. Everything is validated before anything is written.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -19,6 +20,14 @@ struct PaperOptions {
   unsigned jobs{0};                    ///< 0 = all hardware threads
   bool figures{true};
   std::function<void(double)> progress;  ///< fraction done, may be empty
+  /// Theory section (eostab theory): the grid of initial errors [rad], run on
+  /// the scenarios named in theory_grid_scenarios (the others: their own initial state only).
+  std::vector<double> theory_grid_rad{-2.0, -0.5, 0.5, 2.0};
+  std::vector<std::string> theory_grid_scenarios{"step"};
+  /// Equal-effort section (eostab pareto): off by default (it takes minutes).
+  bool pareto{false};
+  std::size_t pareto_evaluations{40};  ///< candidates per front point
+  std::uint64_t pareto_seed{1};
 };
 
 struct ClaimRow {

@@ -55,7 +55,7 @@ struct ReachingInput {
   double dtilde0_rad_s2{0};
   double ddot_max_rad_s3{0};
   double observer_gain_per_s{100};  ///< l, 0 = no observer
-  double step_s{1e-5};              ///< RK4 step of the comparison ODE
+  double step_s{1e-4};              ///< RK4 step of the comparison ODE (ten times finer over its first 100 steps)
   double horizon_s{1000};           ///< give up (no bound) after this time
 };
 
