@@ -107,6 +107,7 @@ ReachingBound reaching_bound(const ReachingInput& in) {
   constexpr long long kFine = 1000;  // fine steps = 100 coarse ones
   X x{w0, 0.0, 0.0};
   B.min_margin_rad_s2 = margin(0.0);
+  double e_max = e_bound(0.0);  // the bound on |e| over the whole reaching phase
   const auto steps = kFine + static_cast<long long>(std::ceil(std::max(0.0, in.horizon_s - kFine * hf) / hc));
   for (long long i = 0; i < steps; ++i) {
     const bool fine = i < kFine;
@@ -121,6 +122,7 @@ ReachingBound reaching_bound(const ReachingInput& in) {
     x.I += h / 6 * (k1.I + 2 * k2.I + 2 * k3.I + k4.I);
     const double t1 = fine ? static_cast<double>(i + 1) * hf : kFine * hf + static_cast<double>(i + 1 - kFine) * hc;
     B.min_margin_rad_s2 = std::min(B.min_margin_rad_s2, margin(t1));
+    e_max = std::max(e_max, e_bound(x.Y));
     if (!(B.min_margin_rad_s2 > 0)) {
       B.why = "the gain condition K(t) > D̄(t) fails at t = " + std::to_string(t1) + " s";
       return B;
@@ -128,7 +130,7 @@ ReachingBound reaching_bound(const ReachingInput& in) {
     if (x.I >= target) {
       B.available = true;
       B.time_s = t1;  // the end of the step: an upper bound on the crossing
-      B.e_bound_rad = e_bound(x.Y);
+      B.e_bound_rad = e_max;
       return B;
     }
   }

@@ -64,7 +64,7 @@ struct ReachingBound {
   std::string why;     ///< when not available: the gain condition K > D̄ fails, or the horizon
   double s0{0};        ///< s(0)
   double time_s{0};    ///< guaranteed upper bound on the first time s = 0
-  double e_bound_rad{0};  ///< bound on |e| up to that time (so on |e_r|)
+  double e_bound_rad{0};  ///< bound on |e| over [0, time_s] (so on |e_r|)
   double min_margin_rad_s2{0};  ///< min over [0, T] of K(t) − D̄(t)
 };
 

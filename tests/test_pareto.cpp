@@ -1,0 +1,186 @@
+// eostab pareto on a small budget: the front is monotone (a looser bound never
+// gives a worse optimum), every point satisfies its bound, the shipped point
+// and each front point are reproduced by a plain run, the same seed gives the
+// same fronts, and bad input is located, exits 2 and writes nothing.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "cli_harness.hpp"
+#include "eostab/analysis/run.hpp"
+#include "eostab/io/input.hpp"
+#include "eostab/io/output.hpp"
+#include "eostab/pareto/report.hpp"
+#include "eostab/sim/scenario.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace eostab;
+using eostab::testing::run_cli;
+using eostab::testing::TempDir;
+
+std::string scenario_path(const std::string& name) { return std::string(EOSTAB_SCENARIO_DIR) + "/" + name; }
+
+pareto::ParetoProblem small_problem() {
+  pareto::ParetoProblem pb;
+  pb.scenario_source = scenario_path("step-disturbed.toml");
+  pb.scenario_text = io::read_input(pb.scenario_source, io::kScenarioFile);
+  pb.controllers = {"smc", "nftsmc-fixed"};
+  pb.bounds[pareto::EffortKind::kPeak] = {0.3, 0.15, 0.2};  // sorted by the engine
+  pb.bounds[pareto::EffortKind::kRms] = {0.07, 0.1};
+  return pb;
+}
+
+pareto::ParetoOptions small_options() {
+  pareto::ParetoOptions o;
+  o.evaluations = 8;
+  o.starts = 1;
+  o.jobs = 1;
+  return o;
+}
+
+const pareto::ParetoResult& small_result() {
+  static const pareto::ParetoResult r = pareto::pareto(small_problem(), small_options());
+  return r;
+}
+
+TEST(Pareto, FrontIsMonotoneAndEveryPointMeetsItsBound) {
+  const pareto::ParetoResult& r = small_result();
+  ASSERT_EQ(r.fronts.size(), 4u);  // 2 controllers x 2 effort kinds
+  EXPECT_EQ(r.objective, "settling_time_s");
+  for (const pareto::Front& f : r.fronts) {
+    SCOPED_TRACE(f.controller + " " + pareto::effort_name(f.kind));
+    for (std::size_t i = 1; i < f.points.size(); ++i) EXPECT_LT(f.points[i - 1].bound, f.points[i].bound);
+    std::optional<double> prev;
+    for (const pareto::Point& p : f.points) {
+      EXPECT_LE(p.evaluations, 8u);
+      if (!p.feasible) continue;
+      const char* metric = pareto::effort_metric(f.kind);
+      EXPECT_LE(p.effort, p.bound);
+      EXPECT_EQ(p.metrics[metric].get<double>(), p.effort);
+      EXPECT_EQ(p.metrics["settling_time_s"].get<double>(), p.objective);
+      if (prev) {
+        EXPECT_LE(p.objective, *prev) << "looser bound " << p.bound << " gave a worse optimum";
+      }
+      prev = p.objective;
+    }
+    EXPECT_TRUE(prev.has_value()) << "no feasible point at all";
+  }
+}
+
+TEST(Pareto, ShippedAndFrontPointsAreReproducedByAPlainRun) {
+  const pareto::ParetoResult& r = small_result();
+  const pareto::ParetoProblem pb = small_problem();
+  const Scenario sc = load_scenario_string(pb.scenario_text, pb.scenario_source);
+  const ScenarioRun run = run_scenario(sc, 1);
+  for (const pareto::Shipped& s : r.shipped) {
+    bool found = false;
+    for (const ControllerRun& c : run.runs)
+      if (c.result.controller == s.controller) {
+        found = true;
+        EXPECT_EQ(s.metrics, metrics_json(c)) << s.controller;
+        EXPECT_EQ(*s.objective, *c.metrics.settling_time_s);
+      }
+    EXPECT_TRUE(found) << s.controller;
+  }
+  // SMC's shipped values c = 4.5, switching_gain = 1.3 (scenarios/step-disturbed.toml)
+  ASSERT_EQ(r.shipped.size(), 2u);  // in the scenario's order: nftsmc-fixed, smc
+  EXPECT_EQ(r.shipped[0].controller, "nftsmc-fixed");
+  EXPECT_EQ(r.shipped[0].values, (std::vector<double>{5.0, 1.5}));  // beta, epsilon
+  EXPECT_EQ(r.shipped[1].controller, "smc");
+  EXPECT_EQ(r.shipped[1].values, (std::vector<double>{4.5, 1.3}));  // c, switching_gain
+  // a front point, run as a scenario with its overrides, gives its metrics
+  for (const pareto::Front& f : r.fronts)
+    for (const pareto::Point& p : f.points) {
+      if (!p.feasible) continue;
+      const Scenario tuned = load_scenario_string(pb.scenario_text, pb.scenario_source, p.overrides);
+      for (const ControllerSpec& c : tuned.controllers)
+        if (c.name == f.controller) {
+          ControllerRun cr;
+          cr.result = simulate(tuned, c);
+          cr.metrics = compute_metrics(cr.result.trace, metrics_options(tuned));
+          cr.result.controller = c.name;
+          cr.samples = cr.result.trace.size();
+          EXPECT_EQ(metrics_json(cr), p.metrics) << f.controller << " at " << p.bound;
+        }
+    }
+}
+
+TEST(Pareto, SameSeedSameFrontsAtAnyJobs) {
+  pareto::ParetoProblem pb = small_problem();
+  pb.bounds.erase(pareto::EffortKind::kRms);
+  pareto::ParetoOptions o = small_options();
+  o.starts = 2;
+  o.jobs = 1;
+  const pareto::ParetoResult a = pareto::pareto(pb, o);
+  o.jobs = 2;
+  const pareto::ParetoResult b = pareto::pareto(pb, o);
+  nlohmann::json ja = pareto::pareto_json(pb, o, a), jb = pareto::pareto_json(pb, o, b);
+  ja.erase("seconds");
+  jb.erase("seconds");
+  EXPECT_EQ(ja, jb);
+  EXPECT_EQ(pareto::pareto_csv(a), pareto::pareto_csv(b));
+}
+
+TEST(Pareto, PlanBeyondTheLimitIsRefusedBeforeWork) {
+  pareto::ParetoProblem pb = small_problem();
+  pareto::ParetoOptions o = small_options();
+  o.evaluations = 5000;
+  // 2 controllers x 5 bounds x 5000 = 50000: at the limit, accepted
+  EXPECT_EQ(pareto::plan_evaluations(pb, o), 50000u);
+  EXPECT_NO_THROW(pareto::validate(pb, o));
+  pb.bounds[pareto::EffortKind::kChattering] = {50};
+  EXPECT_EQ(pareto::plan_evaluations(pb, o), 60000u);
+  try {
+    pareto::validate(pb, o);
+    FAIL() << "a plan of 60000 candidates was accepted";
+  } catch (const pareto::ParetoError& e) {
+    EXPECT_NE(std::string(e.what()).find("up to 60000 candidates"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ParetoCli, BadInputIsLocatedExitsTwoAndWritesNothing) {
+  const TempDir ws;
+  const std::string sc = scenario_path("step-disturbed.toml");
+  struct Case {
+    std::vector<std::string> args;
+    std::string message;
+  };
+  const Case cases[] = {
+      {{"--peak", "0.2,abc"}, "--peak \"0.2,abc\": item 2 is not a finite number (got \"abc\")"},
+      {{"--rms", "0.1,,0.2"}, "--rms \"0.1,,0.2\": item 2 is empty"},
+      {{"--peak", "-0.1"}, "--peak \"-0.1\": item 1 must lie in"},
+      {{"--controller", "lqr"}, "--controller lqr: the scenario has no such controller (it has i-nftsmc, nftsmc-fixed, smc)"},
+      {{"--param", "smc.c=1:0"}, "--param"},
+      {{"--param", "smc.zeta=1:2"}, "zeta"},
+      {{"--evaluations", "5000"}, "above the limit of 50000"},
+      {{"--objective", "setling_time_s"}, "did you mean \"settling_time_s\""},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args{"pareto", sc, "--out", "o", "--no-figures"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const auto r = run_cli(ws.path(), args);
+    EXPECT_EQ(r.status, 2) << c.args.front() << ": " << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(ws / "o")) << c.args.front();
+  }
+}
+
+TEST(ParetoCli, WritesTheFrontsThroughTheTransaction) {
+  const TempDir ws;
+  const auto r = run_cli(ws.path(), {"pareto", scenario_path("step-disturbed.toml"), "--out", "o", "--controller", "smc",
+                                     "--peak", "0.2,0.3", "--evaluations", "6", "--starts", "1", "--jobs", "1"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* f : {"pareto.json", "pareto.csv", "pareto.md", "figures/pareto-peak.png", "figures/pareto-peak.svg"})
+    EXPECT_TRUE(fs::exists(ws / "o" / f)) << f;
+  const auto j = nlohmann::json::parse(eostab::testing::read_text(ws / "o" / "pareto.json"));
+  ASSERT_EQ(j["fronts"].size(), 1u);
+  EXPECT_EQ(j["fronts"][0]["points"].size(), 2u);
+  EXPECT_EQ(j["options"]["evaluations_per_point"], 6);
+  // the CSV has a header and one row per point
+  EXPECT_EQ(eostab::testing::lines_of(eostab::testing::read_text(ws / "o" / "pareto.csv")).size(), 3u);
+}
+
+}  // namespace
