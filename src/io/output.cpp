@@ -50,10 +50,9 @@ nlohmann::json opt(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-}  // namespace
 
-nlohmann::json metrics_json(const ControllerRun& run) {
-  const Metrics& m = run.metrics;
+/// The metric keys, then "samples" (the keys of every metrics JSON object).
+nlohmann::json metric_fields(const Metrics& m, std::size_t samples) {
   nlohmann::json j;
   j["rise_time_s"] = opt(m.rise_time_s);
   j["settling_time_s"] = opt(m.settling_time_s);
@@ -75,13 +74,23 @@ nlohmann::json metrics_json(const ControllerRun& run) {
     j["los_peak_urad"] = num(*m.los_peak_urad);
     j["los_mean_urad"] = num(*m.los_mean_urad);
   }
+  j["samples"] = samples;
+  return j;
+}
+}  // namespace
+
+nlohmann::json metrics_json(const ControllerRun& run) {
+  nlohmann::json j = metric_fields(run.metrics, run.result.trace.empty() ? run.samples : run.result.trace.size());
   j["diverged"] = run.result.diverged;
   j["diverged_time_s"] = run.result.diverged ? nlohmann::json(run.result.diverged_time_s) : nlohmann::json(nullptr);
   j["message"] = run.result.message;
   j["status"] = run_status_name(run.result.status);
   j["signal"] = run.result.signal.empty() ? nlohmann::json(nullptr) : nlohmann::json(run.result.signal);
-  j["samples"] = run.result.trace.empty() ? run.samples : run.result.trace.size();
   return j;
+}
+
+nlohmann::json trace_metrics_json(const Trace& trace, const Metrics& metrics) {
+  return metric_fields(metrics, trace.size());
 }
 
 nlohmann::json scenario_json(const ScenarioRun& run) {
