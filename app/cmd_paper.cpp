@@ -41,7 +41,7 @@ struct PaperCliOptions {
   std::vector<std::string> sets;
   unsigned jobs{0};
   bool pareto{false};
-  std::size_t pareto_evaluations{40};
+  std::size_t pareto_evaluations{30};
 };
 
 /// The scenario folder must exist before anything is created; run_paper
@@ -110,7 +110,7 @@ static Command add_paper_command(CLI::App& root) {
   add_jobs_option(*app, o->jobs);
   app->add_flag("--pareto", o->pareto,
                 "add the equal-effort fronts (eostab pareto on each scenario) to report.md; takes minutes");
-  app->add_option("--pareto-evaluations", o->pareto_evaluations, "candidates per front point with --pareto (40)")
+  app->add_option("--pareto-evaluations", o->pareto_evaluations, "candidates per front point with --pareto (30)")
       ->type_name("N");
   app->footer(
       "--set applies to every scenario of the paper.\n"

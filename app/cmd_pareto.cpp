@@ -100,8 +100,8 @@ static Command add_pareto_command(CLI::App& root) {
   app->add_option("--objective", o->objective,
                   "time metric to minimise (default settling_time_s for a step reference, else convergence_time_s)")
       ->type_name("EXPR");
-  app->add_option("--peak", o->peak, "bounds on max_abs_u_V [V], e.g. 0.15,0.2,0.3,0.4,0.6")->type_name("LIST");
-  app->add_option("--rms", o->rms, "bounds on control_rms_V [V], e.g. 0.06,0.08,0.1,0.15")->type_name("LIST");
+  app->add_option("--peak", o->peak, "bounds on max_abs_u_V [V], default 0.2,0.3,0.4,0.6")->type_name("LIST");
+  app->add_option("--rms", o->rms, "bounds on control_rms_V [V], default 0.06,0.08,0.12")->type_name("LIST");
   app->add_option("--chattering", o->chattering, "bounds on the chattering metric of docs/pareto.md [V/s]")
       ->type_name("LIST");
   app->add_option("--controller", o->controllers, "only this controller (repeatable; default every tunable one)")

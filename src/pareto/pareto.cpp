@@ -61,13 +61,13 @@ const char* effort_label(EffortKind k) noexcept {
 
 std::vector<double> default_bounds(EffortKind k) {
   switch (k) {
-    case EffortKind::kPeak: return {0.15, 0.2, 0.3, 0.4, 0.6};
-    case EffortKind::kRms: return {0.06, 0.08, 0.1, 0.15};
+    case EffortKind::kPeak: return {0.2, 0.3, 0.4, 0.6};
+    case EffortKind::kRms: return {0.06, 0.08, 0.12};
     case EffortKind::kChattering:
       // total variation of u per second: the logged-rate metric reads tens of
       // V/s, the control-rate one about a thousand (docs/pareto.md)
-      return std::string(effort_metric(k)) == "chattering_V_per_s" ? std::vector<double>{5, 20, 50, 100}
-                                                                   : std::vector<double>{500, 1000, 1500, 3000};
+      return std::string(effort_metric(k)) == "chattering_V_per_s" ? std::vector<double>{10, 50, 100}
+                                                                   : std::vector<double>{500, 1500, 3000};
   }
   return {};
 }

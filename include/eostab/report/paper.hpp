@@ -26,7 +26,7 @@ struct PaperOptions {
   std::vector<std::string> theory_grid_scenarios{"step"};
   /// Equal-effort section (eostab pareto): off by default (it takes minutes).
   bool pareto{false};
-  std::size_t pareto_evaluations{40};  ///< candidates per front point
+  std::size_t pareto_evaluations{30};  ///< candidates per front point
   std::uint64_t pareto_seed{1};
 };
 
