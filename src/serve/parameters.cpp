@@ -7,6 +7,7 @@
 
 #include <toml++/toml.h>
 
+#include "eostab/version.hpp"
 #include "eostab/io/schema.hpp"
 #include "eostab/serve/api.hpp"
 
@@ -159,7 +160,7 @@ nlohmann::json schema_json(const Limits& limits) {
                 {"max_overrides", limits.max_overrides},
                 {"min_points", limits.min_points},
                 {"max_points", limits.max_points}}},
-              {"version", EOSTAB_VERSION}};
+              {"version", eostab::version()}};
 }
 
 nlohmann::json parameters_json(const ScenarioInput& in, const Limits& limits) {

@@ -2,6 +2,7 @@
 // the bytes; every request goes through dispatch(): the Host and Origin
 // checks, the route table (404, 405), the Content-Type check (415), then the
 // handler, whose exceptions become JSON errors with their status.
+#include "eostab/version.hpp"
 #include "eostab/serve/server.hpp"
 
 #include <netinet/in.h>
@@ -120,7 +121,7 @@ void Server::Impl::add_routes() {
                     }});
   routes.push_back({"GET", "/api/status", false, [this](const httplib::Request&, httplib::Response& res) {
                       send_json(res, 200,
-                                json{{"version", EOSTAB_VERSION},
+                                json{{"version", eostab::version()},
                                      {"running", gate.running()},
                                      {"waiting", gate.waiting()},
                                      {"max_simulations", gate.max_running()},
