@@ -1,6 +1,7 @@
 // eostab compare SCENARIO [--out DIR] [--format table|json]: run every
 // controller and print their metrics side by side; with --out, also write the
 // run outputs and overlay figures (PNG + SVG) into DIR.
+#include <cmath>
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -54,7 +55,8 @@ std::string metrics_table(const ScenarioRun& run) {
   const Scenario& sc = run.scenario;
   const std::vector<std::string> header{"controller",           "rise [s]",         "settling [s]", "overshoot [%]",
                                         "convergence [s]",      "IAE [rad*s]",      "RMS e [rad]",  "max |e| [rad]",
-                                        "max |D-D^| [rad/s^2]", "chattering [V/s]", "u RMS [V]",    "status"};
+                                        "max |D-D^| [rad/s^2]", "u TV [V/s]",       "u sign changes [1/s]",
+                                        "u HF RMS [V]",         "u RMS [V]",        "status"};
   std::vector<std::string> head = header;
   // LOS jitter columns when the scenario asks for them ([metrics] los_window_s).
   const bool los = sc.metrics.los_window_s > 0.0;
@@ -65,7 +67,9 @@ std::string metrics_table(const ScenarioRun& run) {
     rows.push_back({r.result.controller, fixed(m.rise_time_s, 3), fixed(m.settling_time_s, 3),
                     fixed(m.overshoot_pct, 2), fixed(m.convergence_time_s, 3), general(m.iae, 4),
                     sci(m.rms_error_rad, 2), sci(m.max_abs_error_rad, 2), sci(m.max_observer_error, 2),
-                    general(m.chattering_V_per_s, 4), general(m.control_rms_V, 4), status_text(r)});
+                    general(m.u_tv_V_per_s.value_or(std::nan("")), 4),
+                    general(m.u_sign_changes_per_s.value_or(std::nan("")), 4),
+                    general(m.u_hf_rms_V.value_or(std::nan("")), 4), general(m.control_rms_V, 4), status_text(r)});
     const auto g3 = [](const std::optional<double>& v) { return v ? general(*v, 3) : std::string("-"); };
     if (los) rows.back().insert(rows.back().end() - 1, {g3(m.los_rms_urad), g3(m.los_peak_urad)});
 

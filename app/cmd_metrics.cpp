@@ -63,7 +63,7 @@ int metrics_command(const MetricsCmdOptions& o) {
   nlohmann::json all = nlohmann::json::object();
   std::string table =
       "trace                          rise [s]  settling [s]  overshoot [%]  convergence [s]  IAE [rad*s]  RMS e [rad] "
-      " max |e| [rad]  max |D-D^|  chattering [V/s]\n";
+      " max |e| [rad]  max |D-D^|  logged u TV [V/s]\n";
   for (std::size_t i = 0; i < traces.size(); ++i) {
     MetricsOptions mo;
     mo.step_response = o.step == "on" || (o.step == "auto" && looks_like_step(traces[i]));
@@ -80,15 +80,20 @@ int metrics_command(const MetricsCmdOptions& o) {
     j.erase("message");
     j.erase("status");  // a recorded trace has no run status
     j.erase("signal");
+    // A recorded trace holds u at its log rate only: the control-rate command
+    // metrics are the simulator's (logged_u_tv_V_per_s is the trace's).
+    j.erase("u_tv_V_per_s");
+    j.erase("u_sign_changes_per_s");
+    j.erase("u_hf_rms_V");
     all[o.traces[i]] = j;
     const Metrics& m = run.metrics;
     char line[400];
     std::snprintf(
-        line, sizeof line, "%-30s %8s  %12s  %13s  %15s  %11.4g  %11.3e  %13.3e  %10.3e  %16.4g\n",
+        line, sizeof line, "%-30s %8s  %12s  %13s  %15s  %11.4g  %11.3e  %13.3e  %10.3e  %17.4g\n",
         o.traces[i].size() > 30 ? ("..." + o.traces[i].substr(o.traces[i].size() - 27)).c_str() : o.traces[i].c_str(),
         opt_text(m.rise_time_s).c_str(), opt_text(m.settling_time_s).c_str(), opt_text(m.overshoot_pct).c_str(),
         opt_text(m.convergence_time_s).c_str(), m.iae, m.rms_error_rad, m.max_abs_error_rad, m.max_observer_error,
-        m.chattering_V_per_s);
+        m.logged_u_tv_V_per_s);
     table += line;
   }
   // Checked: `eostab metrics ... --format json > full-disk/m.json` fails.

@@ -93,7 +93,7 @@ void BM_SimulateOnly(benchmark::State& state, const std::string& controller) {
   eostab::ControllerRun run;
   for (auto _ : state) {
     eostab::simulate_into(sc, sc.controllers[index], run.result);
-    run.metrics = eostab::compute_metrics(run.result.trace, eostab::metrics_options(sc));
+    run.metrics = eostab::compute_metrics(run.result, eostab::metrics_options(sc));
     benchmark::DoNotOptimize(run.metrics.iae);
   }
   state.SetItemsProcessed(state.iterations());

@@ -66,7 +66,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                        moderate(t.error_rad) && moderate(t.u_V) && moderate(t.d) && moderate(t.d_hat);
     if (!small) continue;
     for (double v : {m.iae, m.ise, m.itae, m.rms_error_rad, m.max_abs_error_rad, m.max_observer_error,
-                     m.chattering_V_per_s, m.control_rms_V, m.max_abs_u_V})
+                     m.logged_u_tv_V_per_s, m.control_rms_V, m.max_abs_u_V})
       REQUIRE(std::isfinite(v) && v >= 0.0, "metric");
     for (const auto& o2 : {m.rise_time_s, m.settling_time_s, m.overshoot_pct, m.convergence_time_s})
       if (o2) REQUIRE(std::isfinite(*o2) && *o2 >= 0.0, "step metric");

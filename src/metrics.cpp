@@ -29,7 +29,7 @@ Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
     const double nan = std::nan("");
     m.iae = m.ise = m.itae = nan;
     m.rms_error_rad = m.max_abs_error_rad = m.max_observer_error = nan;
-    m.chattering_V_per_s = m.control_rms_V = m.max_abs_u_V = nan;
+    m.logged_u_tv_V_per_s = m.control_rms_V = m.max_abs_u_V = nan;
     m.non_finite_samples = bad;
     return m;
   }
@@ -69,7 +69,7 @@ Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
     if (i > 0) tv += std::fabs(tr.u_V[i] - tr.u_V[i - 1]);
   }
   m.control_rms_V = std::sqrt(u_sq / static_cast<double>(n));
-  m.chattering_V_per_s = duration > 0.0 ? tv / duration : 0.0;
+  m.logged_u_tv_V_per_s = duration > 0.0 ? tv / duration : 0.0;
 
   // Convergence time: |e| below the threshold from then on
   {

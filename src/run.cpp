@@ -28,6 +28,18 @@ MetricsOptions metrics_options(const Scenario& sc) noexcept {
   return o;
 }
 
+Metrics compute_metrics(const SimResult& result, const MetricsOptions& options) {
+  Metrics m = compute_metrics(result.trace, options);
+  if (result.command.ticks > 0) {
+    const bool undefined = std::isnan(m.iae);  // non-finite or no samples: every metric undefined
+    const double nan = std::nan("");
+    m.u_tv_V_per_s = undefined ? nan : result.command.u_tv_V_per_s;
+    m.u_sign_changes_per_s = undefined ? nan : result.command.u_sign_changes_per_s;
+    m.u_hf_rms_V = undefined ? nan : result.command.u_hf_rms_V;
+  }
+  return m;
+}
+
 unsigned run_threads(unsigned jobs, std::size_t controllers) noexcept {
   const unsigned n = jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : jobs;
   return static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(n, controllers)));
@@ -53,7 +65,7 @@ ScenarioRun run_scenario(const Scenario& sc, const ScenarioRunOptions& options) 
       try {
         ControllerRun& r = out.runs[i];
         r.result = simulate(sc, sc.controllers[i]);
-        r.metrics = compute_metrics(r.result.trace, mo);
+        r.metrics = compute_metrics(r.result, mo);
         r.samples = r.result.trace.size();
         const std::lock_guard<std::mutex> lk(mu);
         if (error) return;

@@ -883,6 +883,19 @@ Scenario build(const toml::table& root, const std::string& file) {
     if (sc.metrics.los_window_s > sc.duration_s)
       r.fail("los_window_s", "expected at most duration_s = " + num(sc.duration_s) + " (got " +
                                  num(sc.metrics.los_window_s) + ")");
+    if (r.has("hf_cutoff_hz")) {
+      sc.metrics.hf_cutoff_hz = r.real("hf_cutoff_hz");
+      const double nyquist = 0.5 / sc.simulation.control_period_s;
+      if (!(sc.metrics.hf_cutoff_hz < nyquist))
+        r.fail("hf_cutoff_hz", "expected below the control Nyquist rate 1/(2 control_period_s) = " + num(nyquist) +
+                                   " Hz (got " + num(sc.metrics.hf_cutoff_hz) + ")");
+    }
+  }
+  // The default cut-off, 100 Hz, or a fifth of the control rate on a loop slower than 500 Hz.
+  {
+    const toml::table* mt = root["metrics"].as_table();
+    if (mt == nullptr || !mt->contains("hf_cutoff_hz"))
+      sc.metrics.hf_cutoff_hz = std::min(100.0, 0.2 / sc.simulation.control_period_s);
   }
 
   // [[controller]]

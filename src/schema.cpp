@@ -376,7 +376,11 @@ std::vector<Section> build() {
                        "window excluded from the steady-state metrics (rms/max error, observer error)"),
                 nonneg("los_window_s", "s", 0.0,
                        "LOS jitter metrics (los_rms_urad, los_peak_urad, los_mean_urad) over the last los_window_s "
-                       "of the run; 0 = not computed")},
+                       "of the run; 0 = not computed"),
+                positive("hf_cutoff_hz", "Hz", 100.0,
+                         "cut-off f_c of the first-order high-pass (Tustin, prewarped) whose output RMS is u_hf_rms_V, "
+                         "from every control tick; below 1/(2 control_period_s); unset on a loop slower than 500 Hz: "
+                         "a fifth of the control rate")},
                {}});
   s.push_back({"controller.i-nftsmc",
                "[[controller]] type = \"i-nftsmc\"",

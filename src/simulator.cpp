@@ -230,6 +230,8 @@ void time_loop(Loop& L) {
   std::int64_t to_switch = added_delay;  // steps until the next delayed command switches in
   std::int64_t switched = 0;             // delayed commands switched in so far
   std::int64_t tick = 0;                 // control ticks so far
+  // The command metrics from every control tick (the controller's output).
+  CommandMetricsAccumulator command_stats(control_dt, sc.metrics.hf_cutoff_hz);
   for (std::int64_t i = 0;; ++i) {
     const double t = static_cast<double>(i) * dt;  // integer step count times dt
     const bool control_tick = to_control == 0;
@@ -252,6 +254,7 @@ void time_loop(Loop& L) {
         }
       }
       y_last = y;
+      command_stats.add(status.u_V);
       double cmd = status.u_V;
       if (L.comp_delay > 0) cmd = L.command_line.push(cmd);  // computed at k, applied at k + d
       if constexpr (kHooks) {
@@ -363,6 +366,7 @@ void time_loop(Loop& L) {
       break;
     }
   }
+  L.result.command = command_stats.result();
   for (std::vector<double>* c : columns) c->resize(logged);
   if (measured != nullptr)
     for (std::vector<double>* c : measured_columns) c->resize(logged);
@@ -422,6 +426,7 @@ void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& re
   result.message.clear();
   result.status = RunStatus::kOk;
   result.signal.clear();
+  result.command = CommandMetrics{};
   for (std::vector<double>* c : {&result.trace.t_s, &result.trace.theta_rad, &result.trace.theta_ref_rad,
                                  &result.trace.error_rad, &result.trace.omega_rad_s, &result.trace.u_V, &result.trace.s,
                                  &result.trace.d, &result.trace.d_hat, &result.trace.gamma})

@@ -259,7 +259,8 @@ TEST(CliCompare, TablePrintsOneAlignedRowPerControllerWithUnits) {
   ASSERT_EQ(lines.size(), 8u) << r.out;  // 2 notes, blank, header, rule, 3 rows
   const std::string& header = lines[3];
   for (const char* col : {"controller", "rise [s]", "settling [s]", "overshoot [%]", "convergence [s]", "IAE [rad*s]",
-                          "RMS e [rad]", "max |e| [rad]", "max |D-D^| [rad/s^2]", "chattering [V/s]", "u RMS [V]"})
+                          "RMS e [rad]", "max |e| [rad]", "max |D-D^| [rad/s^2]", "u TV [V/s]", "u sign changes [1/s]", "u HF RMS [V]",
+                          "u RMS [V]"})
     EXPECT_NE(header.find(col), std::string::npos) << col;
   // Aligned: every row is as long as the header's columns (status last).
   EXPECT_EQ(lines[4], std::string(lines[4].size(), '-'));
@@ -267,7 +268,7 @@ TEST(CliCompare, TablePrintsOneAlignedRowPerControllerWithUnits) {
   ASSERT_EQ(lib.runs.size(), 3u);
   for (const eostab::ControllerRun& c : lib.runs) {
     const auto cells = table_row(r.out, c.result.controller);
-    ASSERT_EQ(cells.size(), 12u) << c.result.controller;
+    ASSERT_EQ(cells.size(), 14u) << c.result.controller;
     const eostab::Metrics& m = c.metrics;
     EXPECT_EQ(cells[1], m.rise_time_s ? fmt("%.3f", *m.rise_time_s) : "-");
     EXPECT_EQ(cells[2], m.settling_time_s ? fmt("%.3f", *m.settling_time_s) : "-");
@@ -276,9 +277,12 @@ TEST(CliCompare, TablePrintsOneAlignedRowPerControllerWithUnits) {
     EXPECT_EQ(cells[6], fmt("%.2e", m.rms_error_rad));
     EXPECT_EQ(cells[7], fmt("%.2e", m.max_abs_error_rad));
     EXPECT_EQ(cells[8], fmt("%.2e", m.max_observer_error));
-    EXPECT_EQ(cells[9], fmt("%.4g", m.chattering_V_per_s));
-    EXPECT_EQ(cells[10], fmt("%.4g", m.control_rms_V));
-    EXPECT_EQ(cells[11], "ok");
+    ASSERT_TRUE(m.u_tv_V_per_s && m.u_sign_changes_per_s && m.u_hf_rms_V);
+    EXPECT_EQ(cells[9], fmt("%.4g", *m.u_tv_V_per_s));
+    EXPECT_EQ(cells[10], fmt("%.4g", *m.u_sign_changes_per_s));
+    EXPECT_EQ(cells[11], fmt("%.4g", *m.u_hf_rms_V));
+    EXPECT_EQ(cells[12], fmt("%.4g", m.control_rms_V));
+    EXPECT_EQ(cells[13], "ok");
   }
   // Right-aligned: every row's "rise [s]" cell ends where the header's does.
   const std::size_t rise_end = header.find("rise [s]") + 7;

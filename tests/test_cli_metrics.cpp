@@ -43,8 +43,13 @@ TEST(CliMetrics, RecordedTraceGivesTheSimulationsOwnMetrics) {
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json rec = nlohmann::json::parse(r.out)["o/i-nftsmc.csv"];
   for (const char* k : {"rise_time_s", "settling_time_s", "overshoot_pct", "iae_rad_s", "rms_error_rad",
-                        "max_observer_error_rad_s2", "chattering_V_per_s"})
+                        "max_observer_error_rad_s2", "logged_u_tv_V_per_s"})
     EXPECT_EQ(rec[k].get<double>(), sim[k].get<double>()) << k;  // bit-exact CSV round trip
+  // The control-rate command metrics need every control tick: only the simulation has them.
+  for (const char* k : {"u_tv_V_per_s", "u_sign_changes_per_s", "u_hf_rms_V"}) {
+    EXPECT_TRUE(sim[k].is_number()) << k;
+    EXPECT_FALSE(rec.contains(k)) << k;
+  }
 }
 
 TEST(CliMetrics, BadCsvIsALocatedOneLineError) {

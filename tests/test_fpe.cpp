@@ -177,7 +177,9 @@ void expect_finite_metrics(const eostab::ScenarioRun& run) {
     EXPECT_TRUE(std::isfinite(r.metrics.iae)) << r.result.controller;
     EXPECT_TRUE(std::isfinite(r.metrics.rms_error_rad)) << r.result.controller;
     EXPECT_TRUE(std::isfinite(r.metrics.max_observer_error)) << r.result.controller;
-    EXPECT_TRUE(std::isfinite(r.metrics.chattering_V_per_s)) << r.result.controller;
+    EXPECT_TRUE(std::isfinite(r.metrics.logged_u_tv_V_per_s)) << r.result.controller;
+    EXPECT_TRUE(std::isfinite(r.metrics.u_tv_V_per_s.value_or(std::nan("")))) << r.result.controller;
+    EXPECT_TRUE(std::isfinite(r.metrics.u_hf_rms_V.value_or(std::nan("")))) << r.result.controller;
     EXPECT_EQ(r.result.trace.size(), 301u) << r.result.controller;
   }
 }

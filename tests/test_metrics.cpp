@@ -79,12 +79,12 @@ TEST(Metrics, NeverSettlingGivesNoSettlingTime) {
   EXPECT_FALSE(m.convergence_time_s.has_value());
 }
 
-TEST(Metrics, ChatteringIsTotalVariationPerSecond) {
+TEST(Metrics, LoggedTotalVariationPerSecond) {
   Trace t = make([](double) { return 1.0; }, 1.0, 1e-3);
   for (std::size_t i = 0; i < t.size(); ++i) t.u_V[i] = (i % 2) ? 1.0 : -1.0;
   const Metrics m = compute_metrics(t, MetricsOptions{});
   // 1000 jumps of 2 V over 1 s
-  EXPECT_NEAR(m.chattering_V_per_s, 2000.0, 1e-9);
+  EXPECT_NEAR(m.logged_u_tv_V_per_s, 2000.0, 1e-9);
   EXPECT_NEAR(m.control_rms_V, 1.0, 1e-12);
   EXPECT_EQ(m.max_abs_u_V, 1.0);
 }

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
       }
       // Metrics read the trace alone, so the same call measures a recorded
       // trace (eostab::trace_from_csv) as well as this simulated one.
-      const eostab::Metrics m = eostab::compute_metrics(r.result.trace, eostab::metrics_options(scenario));
+      const eostab::Metrics m = eostab::compute_metrics(r.result, eostab::metrics_options(scenario));
       std::printf("%s settling_time_s=%s rise_time_s=%s overshoot_pct=%s iae_rad_s=%s\n", r.result.controller.c_str(),
                   number(m.settling_time_s).c_str(), number(m.rise_time_s).c_str(), number(m.overshoot_pct).c_str(),
                   number(m.iae).c_str());

@@ -124,7 +124,7 @@ json run_record(const SweepSpec& spec, std::uint64_t index) {
   thread_local ControllerRun r;
   for (const ControllerSpec& c : sc.controllers) {
     simulate_into(sc, c, r.result);
-    r.metrics = compute_metrics(r.result.trace, mo);
+    r.metrics = compute_metrics(r.result, mo);
     json m = metrics_json(r);
     m.erase("message");
     m.erase("samples");

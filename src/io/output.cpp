@@ -67,7 +67,10 @@ nlohmann::json metrics_json(const ControllerRun& run) {
   j["rms_error_rad"] = num(m.rms_error_rad);
   j["max_abs_error_rad"] = num(m.max_abs_error_rad);
   j["max_observer_error_rad_s2"] = num(m.max_observer_error);
-  j["chattering_V_per_s"] = num(m.chattering_V_per_s);
+  j["u_tv_V_per_s"] = opt(m.u_tv_V_per_s);  // from every control tick (null for a recorded trace)
+  j["u_sign_changes_per_s"] = opt(m.u_sign_changes_per_s);
+  j["u_hf_rms_V"] = opt(m.u_hf_rms_V);
+  j["logged_u_tv_V_per_s"] = num(m.logged_u_tv_V_per_s);  // on the logged samples: aliased for a fast switching law
   j["control_rms_V"] = num(m.control_rms_V);
   j["max_abs_u_V"] = num(m.max_abs_u_V);
   if (m.los_rms_urad) {  // only when the scenario asks ([metrics] los_window_s)

@@ -363,16 +363,17 @@ PaperSummary run_paper(const PaperOptions& opt) {
     md += "### `" + label + "`\n\n" + run.scenario.description + "\n\n";
     md +=
         "| controller | rise [s] | settling [s] | overshoot [%] | convergence [s] | IAE [rad s] | RMS e after "
-        "transient [rad] | max e after transient [rad] | max D-D̂ after transient [rad/s²] | chattering [V/s] | U RMS "
-        "[V] |\n";
-    md += "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "transient [rad] | max e after transient [rad] | max D-D̂ after transient [rad/s²] | u TV [V/s] | u sign changes "
+        "[1/s] | u HF RMS [V] | U RMS [V] |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const ControllerRun& r : run.runs) {
       const Metrics& m = r.metrics;
       const auto o = [](const std::optional<double>& v) { return v ? fmt(*v) : std::string("-"); };
       md += "| " + r.result.controller + (r.result.diverged ? " (diverged)" : "") + " | " + o(m.rise_time_s) + " | " +
             o(m.settling_time_s) + " | " + o(m.overshoot_pct) + " | " + o(m.convergence_time_s) + " | " + fmt(m.iae) +
             " | " + fmt(m.rms_error_rad) + " | " + fmt(m.max_abs_error_rad) + " | " + fmt(m.max_observer_error) +
-            " | " + fmt(m.chattering_V_per_s) + " | " + fmt(m.control_rms_V) + " |\n";
+            " | " + o(m.u_tv_V_per_s) + " | " + o(m.u_sign_changes_per_s) + " | " + o(m.u_hf_rms_V) + " | " +
+            fmt(m.control_rms_V) + " |\n";
     }
     md += "\n";
   }

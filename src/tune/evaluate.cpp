@@ -113,7 +113,7 @@ bool Evaluator::run_one(const std::string& text, const std::vector<std::string>&
                  : run_.result.message;
     return false;
   }
-  run_.metrics = compute_metrics(run_.result.trace, metrics_options(sc));
+  run_.metrics = compute_metrics(run_.result, metrics_options(sc));
   const json m = metrics_json(run_);
   const std::optional<double> f = P_.objective.evaluate(m);
   if (!f) {

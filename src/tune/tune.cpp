@@ -331,7 +331,7 @@ bool same_numbers(const Evaluation& a, const Evaluation& b) {
 ControllerRun simulate_controller(const Scenario& sc, std::size_t index, const std::string& name) {
   ControllerRun r;
   r.result = simulate(sc, sc.controllers.at(index));
-  r.metrics = compute_metrics(r.result.trace, metrics_options(sc));
+  r.metrics = compute_metrics(r.result, metrics_options(sc));
   r.result.controller = name;
   return r;
 }

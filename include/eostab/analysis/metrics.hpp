@@ -33,13 +33,20 @@ struct Metrics {
   double max_abs_error_rad{0};
   double max_observer_error{0};  ///< max |D - D̂| [rad/s^2]
   // Control effort
-  double chattering_V_per_s{0};  ///< Σ|Δu| / duration
+  /// Σ|Δu| / duration on the logged samples: aliased for a law switching
+  /// faster than the log rate (use u_tv_V_per_s, from every control tick).
+  double logged_u_tv_V_per_s{0};
   double control_rms_V{0};
   double max_abs_u_V{0};
   /// Samples holding a non-finite value in a column the metrics read (t, θ,
   /// θ_ref, e, u, D, D̂). When > 0 every metric is NaN (undefined: written as
   /// null in JSON, "nan" in tables), never a 0 computed around the bad samples.
   std::size_t non_finite_samples{0};
+  // The command from every control tick (CommandMetrics, computed by the
+  // simulator; absent for a recorded trace, which holds only the logged u).
+  std::optional<double> u_tv_V_per_s;          ///< total variation of u per second [V/s]
+  std::optional<double> u_sign_changes_per_s;  ///< sign changes of u per second [1/s]
+  std::optional<double> u_hf_rms_V;            ///< RMS of u above [metrics] hf_cutoff_hz [V]
   // Line-of-sight jitter (docs/freq.md), when MetricsOptions::los_window_s > 0:
   // the LOS error e = θ - θ_d over the trace's last los_window_s, its mean
   // removed (the mean is the pointing bias), in µrad.

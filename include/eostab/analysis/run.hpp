@@ -48,6 +48,10 @@ struct ScenarioRunOptions {
 [[nodiscard]] ScenarioRun run_scenario(const Scenario& sc, unsigned jobs = 0);
 [[nodiscard]] ScenarioRun run_scenario(const Scenario& sc, const ScenarioRunOptions& options);
 
+/// The metrics of a simulated run: compute_metrics(result.trace) with the
+/// control-rate command metrics of result.command (NaN when the trace's are).
+[[nodiscard]] Metrics compute_metrics(const SimResult& result, const MetricsOptions& options);
+
 /// Threads run_scenario uses for `controllers` controllers.
 [[nodiscard]] unsigned run_threads(unsigned jobs, std::size_t controllers) noexcept;
 

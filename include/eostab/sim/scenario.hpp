@@ -37,6 +37,7 @@ struct MetricsSpec {
   double convergence_threshold_rad{1e-3};  ///< |e| threshold of convergence time [rad]
   double transient_s{5.0};                 ///< window excluded from steady-state metrics [s]
   double los_window_s{0.0};                ///< LOS jitter over the run's last los_window_s, 0 = off [s]
+  double hf_cutoff_hz{100.0};              ///< cut-off of u_hf_rms_V's high-pass (CommandMetrics) [Hz]
 };
 
 struct ControllerSpec {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "eostab/analysis/command_metrics.hpp"
 #include "eostab/sim/scenario.hpp"
 #include "eostab/sim/trace.hpp"
 
@@ -101,6 +102,8 @@ struct SimResult {
   std::string message;          ///< "controller X diverged at t = ... s: ..." / "controller X failed at t = ..."
   RunStatus status{RunStatus::kOk};
   std::string signal;  ///< the signal at fault: theta, omega, z, reference, measurement, d_hat, s, gamma, u
+  /// The command metrics from every control tick up to the end (or the failure) of the run.
+  CommandMetrics command;
   MeasuredLog measured;  ///< filled when the scenario's [simulation] measured_log is true, else empty
 };
 
