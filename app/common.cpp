@@ -319,9 +319,8 @@ std::string general(double v, int digits) {
 std::string scenario_summary(const Scenario& sc) {
   std::string names;
   for (const ControllerSpec& c : sc.controllers) names += (names.empty() ? "" : ", ") + c.name;
-  const char* ref = sc.reference.kind == ReferenceKind::kStep   ? "step"
-                    : sc.reference.kind == ReferenceKind::kSine ? "sine"
-                                                                : "ramp";
+  static const char* const kRefNames[] = {"step", "sine", "ramp", "chirp", "multisine", "square"};
+  const char* ref = kRefNames[static_cast<int>(sc.reference.kind)];
   return sc.name + " (" + std::to_string(sc.controllers.size()) +
          (sc.controllers.size() == 1 ? " controller: " : " controllers: ") + names + "; " + general(sc.duration_s, 6) +
          " s = " + std::to_string(step_count(sc)) + " steps of " + general(sc.simulation.dt_s, 6) + " s; reference " +

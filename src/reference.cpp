@@ -1,6 +1,7 @@
 #include "eostab/sim/reference.hpp"
 
 #include <cmath>
+#include <cstdint>
 
 namespace eostab {
 
@@ -35,6 +36,12 @@ core::Reference<double> ReferenceSpec::at(double t) const noexcept {
         r.omega_rad_s = c.rate;
         r.alpha_rad_s2 = c.accel;
       }
+      break;
+    }
+    case ReferenceKind::kSquare: {
+      // Steps at start + j hold_s: up on even j, back to the offset on odd j.
+      const bool up = tau >= 0.0 && static_cast<std::int64_t>(std::floor(tau / hold_s)) % 2 == 0;
+      r.theta_rad = offset_rad + (up ? amplitude_rad : 0.0);
       break;
     }
     case ReferenceKind::kRamp:

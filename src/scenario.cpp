@@ -414,6 +414,9 @@ const char* key_of(core::ParamError e) {
     case E::kN: return "N";
     case E::kF: return "F";
     case E::kSigmaThreshold: return "sigma_threshold";
+    case E::kGainSchedule: return "gain_schedule";
+    case E::kRearmThreshold: return "rearm_reference_rad";
+    case E::kRateFilter: return "observer_rate_filter_hz";
     case E::kBoundaryLayer: return "boundary_layer";
     case E::kSwitching: return "switching";
     case E::kSmcC: return "c";
@@ -491,6 +494,12 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
       n.n_rad_s3 = r.real("N");
       n.f_rad_s2 = r.real("F");
       n.sigma_threshold = r.real("sigma_threshold");
+      const std::string schedule = r.choice("gain_schedule");
+      n.gain_schedule = schedule == "on-reference-change" ? core::GainSchedule::kOnReferenceChange
+                        : schedule == "on-error"          ? core::GainSchedule::kOnError
+                                                          : core::GainSchedule::kFromStart;
+      n.rearm_reference_rad = r.real("rearm_reference_rad");
+      n.rearm_surface = r.real("rearm_surface");
     } else {
       n.gain_mode = core::GainMode::kFixed;
     }
@@ -521,6 +530,7 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
     p.observer.discretization = r.choice("observer_discretization") == "euler"
                                     ? core::ObserverDiscretization::kEuler
                                     : core::ObserverDiscretization::kExactZoh;
+    p.observer.rate_filter_hz = r.real("observer_rate_filter_hz");
   }
   const core::ParamError err = core::validate(p);
   if (err != core::ParamError::kOk) {
@@ -818,6 +828,10 @@ Scenario build(const toml::table& root, const std::string& file) {
       ref.amplitude_rad = r.real("amplitude_rad");
       ref.frequency_rad_s = r.real("frequency_rad_s");
       ref.phase_rad = r.real("phase_rad");
+    } else if (type == "square") {
+      ref.kind = ReferenceKind::kSquare;
+      ref.amplitude_rad = r.real("amplitude_rad");
+      ref.hold_s = r.real("hold_s");
     } else if (type == "ramp") {
       ref.kind = ReferenceKind::kRamp;
       ref.slope_rad_s = r.real("slope_rad_s");

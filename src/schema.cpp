@@ -133,6 +133,9 @@ std::vector<Param> observer_keys() {
       positive("observer_gain", "1/s", 100.0, "NDOB gain l of eq. (3)"),
       choice("observer_discretization", {"exact-zoh", "euler"}, "exact-zoh",
              "exact-zoh: exact for eq. (2) with u held and D constant over a period; euler: forward Euler of eq. (3)"),
+      nonneg("observer_rate_filter_hz", "Hz", 0.0,
+             "beyond the paper: bandwidth f_Q of a first-order low-pass (Q-filter) on the observer's rate and command "
+             "inputs, against gyro noise (docs/reproduction.md); 0 = off"),
   };
 }
 
@@ -167,6 +170,13 @@ std::vector<Param> nftsmc_keys(bool time_varying) {
     v.push_back(nonneg("N", "rad/s³", 0.0, "input N of γ' = -kγ + N, eq. (9)"));
     v.push_back(nonneg("F", "rad/s²", 1.0, "initial gain γ(0) = F, eq. (9)"));
     v.push_back(nonneg("sigma_threshold", "rad/s²", 1e-3, "σ(D̂) of eq. (10) is 1 when |D̂| > threshold, else 0"));
+    v.push_back(choice("gain_schedule", {"from-start", "on-reference-change", "on-error"}, "from-start",
+                       "beyond the paper: from-start (the paper) runs γ' = -kγ + N from γ(0) = F; "
+                       "on-reference-change sets γ = F again where θ_d jumps by more than rearm_reference_rad "
+                       "between ticks; on-error where |s| rises above rearm_surface"));
+    v.push_back(positive("rearm_reference_rad", "rad", 1e-3,
+                         "gain_schedule = on-reference-change: the jump of θ_d between ticks that re-arms γ"));
+    v.push_back(positive("rearm_surface", "rad", 0.1, "gain_schedule = on-error: |s| above this re-arms γ"));
   }
   return v;
 }
@@ -241,6 +251,13 @@ std::vector<Section> build() {
                cat(ref_common("sine"), std::vector<Param>{real("amplitude_rad", "rad", 1.0, "amplitude"),
                                                           required(positive("frequency_rad_s", "rad/s", 0.5, "ω")),
                                                           real("phase_rad", "rad", 0.0, "phase")}),
+               {}});
+  s.push_back({"reference.square",
+               "[reference] type = \"square\"",
+               "steps of amplitude at start + j hold_s: x_d = offset + amplitude for even j, offset for odd j (and "
+               "before start); a step response repeated, e.g. for gain_schedule",
+               cat(ref_common("square"), std::vector<Param>{real("amplitude_rad", "rad", 1.0, "step height"),
+                                                            positive("hold_s", "s", 1.0, "time between steps")}),
                {}});
   s.push_back({"reference.ramp",
                "[reference] type = \"ramp\"",

@@ -1,5 +1,7 @@
 #include "eostab/report/paper.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -34,13 +36,35 @@ struct Claim {
   double tolerance_pct{5.0};
   double tolerance_abs{0.0};
   std::string reason_all;
-  std::map<std::string, std::string> reason_by_scenario;
+  std::map<std::string, std::string> reason_by_scenario;  ///< key "SCENARIO" or "SCENARIO@VARIANT"
+  std::vector<std::string> variants;  ///< ids of [[variant]]s evaluated beside each row
+  std::string section;                ///< id of a [[section]]: reported apart, not in the paper's tally
+};
+
+/// Another reading of an open choice, run beside the shipped one.
+struct Variant {
+  std::string id, title, controller, note;
+  std::vector<std::string> overrides;
+};
+
+/// A table of rows beyond the paper's own comparison.
+struct Section {
+  std::string id, title, note;
+};
+
+/// A value the paper does not give, disclosed on the report's face.
+struct Chosen {
+  std::string what, scenario, key, value, unit, how;
+  const toml::node* at{nullptr};
 };
 
 struct ClaimsFile {
   std::vector<std::string> scenario_files;
   std::vector<FigureSpec> figures;
   std::vector<Claim> claims;
+  std::vector<Variant> variants;
+  std::vector<Section> sections;
+  std::vector<Chosen> chosen;
 };
 
 [[noreturn]] void fail(const toml::node& n, const std::string& file, const std::string& key, const std::string& msg) {
@@ -98,7 +122,7 @@ bool get_num(const toml::table& t, const std::string& file, const std::string& w
 ClaimsFile load_claims(const std::string& path) {
   const toml::table root = io::parse_toml(io::read_input(path, io::kClaimsFile), path);
   ClaimsFile cf;
-  check_keys(root, path, "paper", {"scenarios", "figure", "claim"});
+  check_keys(root, path, "paper", {"scenarios", "figure", "claim", "variant", "section", "chosen"});
   cf.scenario_files = get_str_list(root, path, "paper", "scenarios", true);
   if (const toml::array* figs = root.get_as<toml::array>("figure")) {
     for (const toml::node& fn : *figs) {
@@ -119,6 +143,45 @@ ClaimsFile load_claims(const std::string& path) {
       cf.figures.push_back(f);
     }
   }
+  if (const toml::array* vs = root.get_as<toml::array>("variant")) {
+    for (const toml::node& vn : *vs) {
+      const toml::table* t = vn.as_table();
+      if (t == nullptr) fail(vn, path, "variant", "expected [[variant]] tables");
+      check_keys(*t, path, "variant", {"id", "title", "controller", "overrides", "note"});
+      Variant v{get_str(*t, path, "variant", "id", true), get_str(*t, path, "variant", "title", true),
+                get_str(*t, path, "variant", "controller", true), get_str(*t, path, "variant", "note", true),
+                get_str_list(*t, path, "variant", "overrides", true)};
+      for (const Variant& other : cf.variants)
+        if (other.id == v.id) fail(*t->get("id"), path, "variant.id", "duplicate variant id " + quoted_text(v.id));
+      if (v.overrides.empty()) fail(*t->get("overrides"), path, "variant.overrides", "expected at least one override");
+      cf.variants.push_back(std::move(v));
+    }
+  }
+  if (const toml::array* ss = root.get_as<toml::array>("section")) {
+    for (const toml::node& sn : *ss) {
+      const toml::table* t = sn.as_table();
+      if (t == nullptr) fail(sn, path, "section", "expected [[section]] tables");
+      check_keys(*t, path, "section", {"id", "title", "note"});
+      cf.sections.push_back({get_str(*t, path, "section", "id", true), get_str(*t, path, "section", "title", true),
+                             get_str(*t, path, "section", "note", true)});
+    }
+  }
+  if (const toml::array* cs = root.get_as<toml::array>("chosen")) {
+    for (const toml::node& cn : *cs) {
+      const toml::table* t = cn.as_table();
+      if (t == nullptr) fail(cn, path, "chosen", "expected [[chosen]] tables");
+      check_keys(*t, path, "chosen", {"what", "scenario", "key", "value", "unit", "how"});
+      Chosen c{get_str(*t, path, "chosen", "what", true), get_str(*t, path, "chosen", "scenario", false),
+               get_str(*t, path, "chosen", "key", false),   get_str(*t, path, "chosen", "value", false),
+               get_str(*t, path, "chosen", "unit", false),  get_str(*t, path, "chosen", "how", true),
+               t};
+      if (c.key.empty() == c.value.empty())
+        fail(*t, path, "chosen", "expected exactly one of key (read from the scenario) or value (a description)");
+      if (!c.key.empty() && c.scenario.empty())
+        fail(*t, path, "chosen.scenario", "missing required key (the scenario whose " + c.key + " is shown)");
+      cf.chosen.push_back(std::move(c));
+    }
+  }
   const toml::array* claims = root.get_as<toml::array>("claim");
   if (claims == nullptr || claims->empty()) fail(root, path, "claim", "expected at least one [[claim]]");
   for (const toml::node& cn : *claims) {
@@ -126,7 +189,7 @@ ClaimsFile load_claims(const std::string& path) {
     if (t == nullptr) fail(cn, path, "claim", "expected [[claim]] tables");
     check_keys(*t, path, "claim",
                {"text", "source", "kind", "scenarios", "controller", "baseline", "metric", "paper", "unit",
-                "tolerance_pct", "tolerance_abs", "reason", "overrides"});
+                "tolerance_pct", "tolerance_abs", "reason", "overrides", "variants", "section"});
     Claim c;
     c.text = get_str(*t, path, "claim", "text", true);
     c.source = get_str(*t, path, "claim", "source", false);
@@ -136,6 +199,14 @@ ClaimsFile load_claims(const std::string& path) {
            "expected one of: value, reduction, at_most, less (got \"" + c.kind + "\")");
     c.scenarios = get_str_list(*t, path, "claim", "scenarios", true);
     c.overrides = get_str_list(*t, path, "claim", "overrides", false);
+    c.variants = get_str_list(*t, path, "claim", "variants", false);
+    for (const std::string& v : c.variants)
+      if (std::none_of(cf.variants.begin(), cf.variants.end(), [&](const Variant& x) { return x.id == v; }))
+        fail(*t->get("variants"), path, "claim.variants", "no [[variant]] with id " + quoted_text(v));
+    c.section = get_str(*t, path, "claim", "section", false);
+    if (!c.section.empty() &&
+        std::none_of(cf.sections.begin(), cf.sections.end(), [&](const Section& x) { return x.id == c.section; }))
+      fail(*t->get("section"), path, "claim.section", "no [[section]] with id " + quoted_text(c.section));
     c.controller = get_str(*t, path, "claim", "controller", true);
     c.metric = get_str(*t, path, "claim", "metric", true);
     c.unit = get_str(*t, path, "claim", "unit", false);
@@ -196,6 +267,52 @@ std::optional<double> metric_of(const ControllerRun& r, const std::string& metri
   return j[metric].get<double>();
 }
 
+/// The node of a dotted key in a scenario's TOML, addressed as --set does
+/// ("controller.NAME.KEY" picks the [[controller]] named NAME, or of type NAME
+/// when it has no name); nullptr when absent.
+const toml::node* scenario_node(const toml::table& root, const std::string& key) {
+  std::vector<std::string> parts;
+  for (std::size_t from = 0;;) {
+    const std::size_t dot = key.find('.', from);
+    parts.push_back(key.substr(from, dot == std::string::npos ? std::string::npos : dot - from));
+    if (dot == std::string::npos) break;
+    from = dot + 1;
+  }
+  if (parts.size() == 3 && parts[0] == "controller") {
+    const toml::array* ctrls = root.get_as<toml::array>("controller");
+    if (ctrls == nullptr) return nullptr;
+    for (const toml::node& n : *ctrls) {
+      const toml::table* t = n.as_table();
+      if (t == nullptr) continue;
+      const std::string name = t->contains("name") ? t->get("name")->value_or(std::string())
+                                                   : t->contains("type") ? t->get("type")->value_or(std::string())
+                                                                         : std::string();
+      if (name == parts[1]) return t->get(parts[2]);
+    }
+    return nullptr;
+  }
+  const toml::node* n = &root;
+  for (const std::string& p : parts) {
+    const toml::table* t = n->as_table();
+    if (t == nullptr) return nullptr;
+    n = t->get(p);
+    if (n == nullptr) return nullptr;
+  }
+  return n;
+}
+
+/// "E1" for the first row of section "equal-effort".
+std::string section_label(const std::string& section, int k) {
+  return std::string(1, static_cast<char>(std::toupper(static_cast<unsigned char>(section[0])))) + std::to_string(k);
+}
+
+std::string node_text(const toml::node& n) {
+  if (n.is_string()) return *n.value<std::string>();
+  if (n.is_boolean()) return *n.value<bool>() ? "true" : "false";
+  if (n.is_number()) return fmt(*n.value<double>());
+  return "(a table)";
+}
+
 }  // namespace
 
 PaperSummary run_paper(const PaperOptions& opt) {
@@ -214,21 +331,41 @@ PaperSummary run_paper(const PaperOptions& opt) {
   }
   std::map<std::string, std::size_t> variants;  // variant key -> index into scenarios
   for (const auto& [name, idx] : by_name) variants[name] = idx;
+  const auto variant_of = [&](const std::string& id) -> const Variant& {
+    return *std::find_if(cf.variants.begin(), cf.variants.end(), [&](const Variant& v) { return v.id == id; });
+  };
+  // The overrides of a claim's row: its own, then its variant's (if any).
+  const auto row_overrides = [&](const Claim& c, const std::string& variant) {
+    std::vector<std::string> ov = c.overrides;
+    if (!variant.empty()) {
+      const Variant& v = variant_of(variant);
+      ov.insert(ov.end(), v.overrides.begin(), v.overrides.end());
+    }
+    return ov;
+  };
   for (const Claim& c : cf.claims) {
     for (const std::string& s : c.scenarios) {
       if (!by_name.count(s))
         throw ScenarioError(claims_path, 0, 0, "claim.scenarios",
                             "no scenario named \"" + s + "\" among the listed files (claim \"" + c.text + "\")");
-      if (c.overrides.empty()) continue;
-      const std::string key = variant_key(s, c.overrides);
-      if (variants.count(key)) continue;
-      std::vector<std::string> ov = opt.overrides;
-      ov.insert(ov.end(), c.overrides.begin(), c.overrides.end());
-      Scenario sc = load_scenario_file(scenarios[by_name[s]].source, ov);
-      variants[key] = scenarios.size();
-      scenarios.push_back(std::move(sc));
+      std::vector<std::string> readings{""};
+      readings.insert(readings.end(), c.variants.begin(), c.variants.end());
+      for (const std::string& reading : readings) {
+        const std::vector<std::string> row_ov = row_overrides(c, reading);
+        if (row_ov.empty()) continue;
+        const std::string key = variant_key(s, row_ov);
+        if (variants.count(key)) continue;
+        std::vector<std::string> ov = opt.overrides;
+        ov.insert(ov.end(), row_ov.begin(), row_ov.end());
+        Scenario sc = load_scenario_file(scenarios[by_name[s]].source, ov);
+        variants[key] = scenarios.size();
+        scenarios.push_back(std::move(sc));
+      }
     }
   }
+  for (const Chosen& ch : cf.chosen)
+    if (!ch.scenario.empty() && !by_name.count(ch.scenario))
+      fail(*ch.at, claims_path, "chosen.scenario", "no scenario named " + quoted_text(ch.scenario));
   for (const FigureSpec& f : cf.figures)
     if (!by_name.count(f.scenario))
       throw ScenarioError(claims_path, 0, 0, "figure.scenario", "no scenario named \"" + f.scenario + "\"");
@@ -276,12 +413,23 @@ PaperSummary run_paper(const PaperOptions& opt) {
     sum.any_diverged = sum.any_diverged || sum.runs.back().any_diverged();
   }
 
-  // 3. Claims.
+  // 3. Claims: each row under the shipped reading, then under each of its variants.
+  std::map<std::string, std::vector<std::pair<std::string, std::string>>> variant_runs;  // id -> (shipped, variant) keys
   for (const Claim& c : cf.claims) {
-    for (const std::string& s : c.scenarios) {
-      const std::string key = c.overrides.empty() ? s : variant_key(s, c.overrides);
+    std::vector<std::string> readings{""};
+    readings.insert(readings.end(), c.variants.begin(), c.variants.end());
+    for (const std::string& s : c.scenarios) for (const std::string& reading : readings) {
+      const std::vector<std::string> row_ov = row_overrides(c, reading);
+      const std::string key = row_ov.empty() ? s : variant_key(s, row_ov);
       const ScenarioRun& run = sum.runs[variants.at(key)];
+      if (!reading.empty()) {
+        const std::pair<std::string, std::string> pair{c.overrides.empty() ? s : variant_key(s, c.overrides), key};
+        std::vector<std::pair<std::string, std::string>>& list = variant_runs[reading];
+        if (std::find(list.begin(), list.end(), pair) == list.end()) list.push_back(pair);
+      }
       ClaimRow row;
+      row.variant = reading;
+      row.section = c.section;
       row.text = c.text;
       row.source = c.source;
       row.scenario = key;
@@ -325,12 +473,20 @@ PaperSummary run_paper(const PaperOptions& opt) {
       } else {
         row.difference = "metric undefined (did not settle/converge, or diverged)";
       }
-      const auto it = c.reason_by_scenario.find(s);
-      row.reason = row.held ? "-" : (it != c.reason_by_scenario.end() ? it->second : c.reason_all);
-      if (row.held && it != c.reason_by_scenario.end() && it->second.find("chosen") != std::string::npos)
-        row.reason = it->second;
-      ++sum.claims;
-      if (row.held) ++sum.held;
+      // A row's own note (by scenario, or SCENARIO@VARIANT) is kept whether or
+      // not it holds: it says how the row's number arose. The claim's general
+      // reason explains a failure only.
+      const auto it = c.reason_by_scenario.find(reading.empty() ? s : s + "@" + reading);
+      if (it != c.reason_by_scenario.end()) row.reason = it->second;
+      else row.reason = row.held || !reading.empty() ? "-" : c.reason_all;
+      if (reading.empty() && c.section.empty()) {
+        ++sum.claims;
+        if (row.held) ++sum.held;
+      } else {
+        std::pair<int, int>& tally = sum.tally[reading.empty() ? c.section : reading];
+        ++tally.first;
+        if (row.held) ++tally.second;
+      }
       sum.rows.push_back(row);
     }
   }
@@ -345,16 +501,92 @@ PaperSummary run_paper(const PaperOptions& opt) {
     md += "\n\n";
   }
   md += "## The paper's numbers\n\n";
-  md += "| # | claim | section | scenario | paper | ours | difference | holds | reason where they differ |\n";
-  md += "|---|---|---|---|---|---|---|---|---|\n";
+  md += "Rows marked N′ are row N under another reading of an open choice (a variant, explained below); they "
+        "do not count in the tally.\n\n";
+  const std::string table_head =
+      "| # | claim | section | scenario | paper | ours | difference | holds | reason / how the number arose |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
+  const auto table_row = [&](const std::string& label, const ClaimRow& r) {
+    return "| " + label + " | " + cell(r.text) + " | " + cell(r.source) + " | `" + r.scenario + "` | " +
+           (r.has_paper ? fmt(r.paper) + " " + r.unit : std::string("-")) + " | " +
+           (r.has_ours ? fmt(r.ours) + " " + r.unit : std::string("-")) + " | " + r.difference + " | " +
+           (r.held ? "yes" : "**no**") + " | " + cell(r.reason) + " |\n";
+  };
+  md += table_head;
   int idx = 0;
   for (const ClaimRow& r : sum.rows) {
-    md += "| " + std::to_string(++idx) + " | " + cell(r.text) + " | " + cell(r.source) + " | `" + r.scenario + "` | " +
-          (r.has_paper ? fmt(r.paper) + " " + r.unit : std::string("-")) + " | " +
-          (r.has_ours ? fmt(r.ours) + " " + r.unit : std::string("-")) + " | " + r.difference + " | " +
-          (r.held ? "yes" : "**no**") + " | " + cell(r.reason) + " |\n";
+    if (!r.section.empty()) continue;
+    if (r.variant.empty()) md += table_row(std::to_string(++idx), r);
+    else md += table_row(std::to_string(idx) + "′", r);
   }
-  md += "\n" + std::to_string(sum.held) + " of " + std::to_string(sum.claims) + " rows hold.\n\n";
+  md += "\n" + std::to_string(sum.held) + " of " + std::to_string(sum.claims) + " rows hold under the shipped reading";
+  for (const Variant& v : cf.variants)
+    if (sum.tally.count(v.id))
+      md += "; " + std::to_string(sum.tally.at(v.id).second) + " of " + std::to_string(sum.tally.at(v.id).first) +
+            " of the N′ rows hold under " + v.title;
+  md += ".\n\n";
+  if (!cf.chosen.empty()) {
+    md += "## Values the paper does not give\n\n";
+    md += "Each value below is ours, not the paper's; \"calibration\" means it was chosen so that a number of the "
+          "paper comes out, which that row then cannot confirm independently.\n\n";
+    md += "| value | scenario | ours | how it was chosen |\n|---|---|---|---|\n";
+    for (const Chosen& ch : cf.chosen) {
+      std::string value = ch.value;
+      if (!ch.key.empty()) {
+        const Scenario& sc = scenarios[by_name.at(ch.scenario)];
+        const std::string text = scenario_toml(io::read_input(sc.source, io::kScenarioFile), sc.source, opt.overrides);
+        const toml::table root = io::parse_toml(text, sc.source);
+        const toml::node* n = scenario_node(root, ch.key);
+        value = n == nullptr ? "(default, not in the file)" : node_text(*n) + (ch.unit.empty() ? "" : " " + ch.unit);
+        value = "`" + ch.key + "` = " + value;
+      }
+      md += "| " + cell(ch.what) + " | " + (ch.scenario.empty() ? std::string("all") : "`" + ch.scenario + "`") +
+            " | " + cell(value) + " | " + cell(ch.how) + " |\n";
+    }
+    md += "\n";
+  }
+  for (const Variant& v : cf.variants) {
+    if (!variant_runs.count(v.id)) continue;
+    md += "## Variant: " + v.title + "\n\n" + v.note + "\n\n";
+    md += "Measured, for `" + v.controller +
+          "` (D̂ and σ on the logged samples; σ = 1 where |D̂| > sigma_threshold):\n\n";
+    md += "| scenario | sigma_threshold [rad/s²] | max abs D̂ [rad/s²] | samples with σ = 1 | settling [s] | u TV "
+          "[V/s] |\n|---|---|---|---|---|---|\n";
+    for (const auto& [shipped, variant] : variant_runs.at(v.id)) {
+      for (const std::string& key : {shipped, variant}) {
+        const ScenarioRun& run = sum.runs[variants.at(key)];
+        const ControllerRun* r = find_run(run, v.controller);
+        const auto spec = std::find_if(run.scenario.controllers.begin(), run.scenario.controllers.end(),
+                                       [&](const ControllerSpec& c) { return c.name == v.controller; });
+        if (r == nullptr || spec == run.scenario.controllers.end())
+          throw ScenarioError(claims_path, 0, 0, "variant.controller",
+                              "scenario \"" + key + "\" has no controller \"" + v.controller + "\"");
+        const double threshold = spec->params.nftsmc.sigma_threshold;
+        double peak = 0.0;
+        std::size_t on = 0;
+        const Trace& t = r->result.trace;
+        for (const double d : t.d_hat) {
+          peak = std::max(peak, std::fabs(d));
+          if (std::fabs(d) > threshold) ++on;
+        }
+        const double share = t.empty() ? 0.0 : 100.0 * static_cast<double>(on) / static_cast<double>(t.size());
+        char pct[32];
+        std::snprintf(pct, sizeof pct, "%.1f %%", share);
+        md += "| `" + key + "` | " + fmt(threshold) + " | " + fmt(peak) + " | " + pct + " | " +
+              (r->metrics.settling_time_s ? fmt(*r->metrics.settling_time_s) : std::string("-")) + " | " +
+              (r->metrics.u_tv_V_per_s ? fmt(*r->metrics.u_tv_V_per_s) : std::string("-")) + " |\n";
+      }
+    }
+    md += "\n";
+  }
+  for (const Section& sec : cf.sections) {
+    if (!sum.tally.count(sec.id)) continue;
+    md += "## " + sec.title + "\n\n" + sec.note + "\n\n" + table_head;
+    int k = 0;
+    for (const ClaimRow& r : sum.rows)
+      if (r.section == sec.id) md += table_row(section_label(sec.id, ++k), r);
+    md += "\n";
+  }
   md += "## Metrics of every run\n\n";
   for (const ScenarioRun& run : sum.runs) {
     std::string label = run.scenario.name;
@@ -409,7 +641,9 @@ PaperSummary run_paper(const PaperOptions& opt) {
                            {"ours", r.has_ours ? nlohmann::json(r.ours) : nlohmann::json(nullptr)},
                            {"unit", r.unit},
                            {"holds", r.held},
-                           {"reason", r.reason}});
+                           {"reason", r.reason},
+                           {"variant", r.variant.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.variant)},
+                           {"section", r.section.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.section)}});
   all["claims"] = claims_json;
   tx.write_file("metrics.json", all.dump(2) + "\n");
   if (opt.figures) {
@@ -455,20 +689,30 @@ PaperSummary run_paper(const PaperOptions& opt) {
 std::string claims_text_table(const PaperSummary& s) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof line, "%-3s %-62s %-16s %-14s %-14s %-5s\n", "#", "claim", "scenario", "paper", "ours",
+  std::snprintf(line, sizeof line, "%-4s %-62s %-16s %-14s %-14s %-5s\n", "#", "claim", "scenario", "paper", "ours",
                 "holds");
   out += line;
   int i = 0;
+  std::map<std::string, int> in_section;
   for (const ClaimRow& r : s.rows) {
     const std::string text = r.text.size() > 62 ? r.text.substr(0, 59) + "..." : r.text;
     const std::string sc = r.scenario.size() > 16 ? r.scenario.substr(0, 13) + "..." : r.scenario;
-    std::snprintf(line, sizeof line, "%-3d %-62s %-16s %-14s %-14s %-5s\n", ++i, text.c_str(), sc.c_str(),
+    // N: the paper's row; N': row N under a variant reading; E1: a section's row.
+    const std::string label = !r.section.empty() ? section_label(r.section, ++in_section[r.section])
+                              : r.variant.empty() ? std::to_string(++i)
+                                                  : std::to_string(i) + "'";
+    std::snprintf(line, sizeof line, "%-4s %-62s %-16s %-14s %-14s %-5s\n", label.c_str(), text.c_str(), sc.c_str(),
                   r.has_paper ? (fmt(r.paper) + " " + r.unit).c_str() : "-",
                   r.has_ours ? (fmt(r.ours) + " " + r.unit).c_str() : "-", r.held ? "yes" : "no");
     out += line;
   }
-  std::snprintf(line, sizeof line, "%d of %d rows hold\n", s.held, s.claims);
-  return out + line;
+  std::snprintf(line, sizeof line, "%d of %d rows hold", s.held, s.claims);
+  out += line;
+  for (const auto& [id, t] : s.tally) {
+    std::snprintf(line, sizeof line, "; %s: %d of %d", id.c_str(), t.second, t.first);
+    out += line;
+  }
+  return out + "\n";
 }
 
 }  // namespace eostab

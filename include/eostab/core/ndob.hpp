@@ -29,6 +29,13 @@ template <class T>
 struct NdobParams {
   T gain_per_s{100};  ///< l, observer gain [1/s]
   ObserverDiscretization discretization{ObserverDiscretization::kExactZoh};
+  /// Bandwidth f_Q of the Q-filter on the observer's inputs, 0 = off [Hz]:
+  /// the rate x2 and the command u both pass Q(s) = 1/(1 + s/(2π f_Q)),
+  /// discretised exactly for a held input, x_f,k = x_f,k-1 + c (x_k - x_f,k-1),
+  /// c = 1 - e^(-2π f_Q T) (its step response is 1 - e^(-2π f_Q k T)). The same
+  /// Q on both inputs keeps D̂ unbiased: for the linear eq. (2) the filtered
+  /// signals obey the same equation with the filtered D, so D̂ estimates Q·D.
+  T rate_filter_hz{0};
 };
 
 template <class T>
@@ -36,6 +43,7 @@ template <class T>
   if (!(p.gain_per_s > T(0)) || !is_finite(p.gain_per_s)) return ParamError::kObserverGain;
   if (p.discretization != ObserverDiscretization::kExactZoh && p.discretization != ObserverDiscretization::kEuler)
     return ParamError::kObserverKind;
+  if (!(p.rate_filter_hz >= T(0)) || !is_finite(p.rate_filter_hz)) return ParamError::kRateFilter;
   return ParamError::kOk;
 }
 
@@ -51,6 +59,9 @@ struct NdobState {
   T decay{0};      ///< e^(-lT)
   T phi{0};        ///< e^(aT)
   T inv_gamma{0};  ///< 1/Γ
+  T x2_filtered{0};  ///< Q-filtered x2 (rate_filter_hz > 0)
+  T u_filtered{0};   ///< Q-filtered command
+  T filter_c{0};     ///< c = 1 - e^(-2π f_Q T)
 };
 
 template <class T>
@@ -61,8 +72,19 @@ class Ndob {
 
   /// D̂ at this tick from the measured rate x2_k; `u_applied_prev` is the command
   /// that was held over the previous period. Returns D̂_k.
-  T update(T x2, T dt_s) noexcept {
+  T update(T x2_in, T dt_s) noexcept {
     rejected_ = false;
+    T x2 = x2_in;
+    if (params_.rate_filter_hz > T(0)) {
+      if (!state_.started) {
+        state_.x2_filtered = x2_in;  // the filter starts at rest on the first sample
+      } else if (dt_s > T(0)) {
+        if (dt_s != state_.cached_dt_s) recompute(dt_s);
+        const T next = state_.x2_filtered + state_.filter_c * (x2_in - state_.x2_filtered);  // x_f += c (x - x_f)
+        if (is_finite(next)) state_.x2_filtered = next;
+      }
+      x2 = state_.x2_filtered;
+    }
     if (!state_.started) {
       rejected_ = !is_finite(x2);
       state_.started = true;
@@ -100,7 +122,16 @@ class Ndob {
   }
 
   /// Record the command actually applied until the next tick (after limits).
-  void set_applied_command(T u_V) noexcept { state_.u_prev = u_V; }
+  void set_applied_command(T u_V) noexcept {
+    if (params_.rate_filter_hz > T(0)) {
+      // u_prev is the Q-filtered command, advanced once per tick like x2_filtered.
+      if (state_.filter_c > T(0)) state_.u_filtered += state_.filter_c * (u_V - state_.u_filtered);
+      else state_.u_filtered = u_V;  // before the first period is known: at rest on the first command
+      state_.u_prev = state_.u_filtered;
+    } else {
+      state_.u_prev = u_V;
+    }
+  }
 
   [[nodiscard]] T estimate() const noexcept { return state_.d_hat; }
   /// Whether the last update() computed a non-finite D̂ and kept the previous one.
@@ -122,6 +153,9 @@ class Ndob {
     // Γ = (e^(aT) - 1)/a = T for a -> 0; expm1 keeps the precision for small aT.
     const T gamma = (std::fabs(a * dt_s) > T(1e-12)) ? T(std::expm1(a * dt_s)) / a : dt_s;
     state_.inv_gamma = T(1) / gamma;
+    state_.filter_c = params_.rate_filter_hz > T(0)
+                          ? T(-std::expm1(-T(2) * T(3.14159265358979323846) * params_.rate_filter_hz * dt_s))
+                          : T(0);
   }
 
   NdobParams<T> params_{};

@@ -16,6 +16,13 @@ enum class GainMode : int {
   kFixed = 1,        ///< "fixed switching gain" comparison of Fig. 4-5: ε only
 };
 
+/// When γ is (re-)armed to F (beyond the paper, docs/reproduction.md "Gain schedule").
+enum class GainSchedule : int {
+  kFromStart = 0,          ///< the paper: γ(0) = F, then γ' = -kγ + N for the whole run
+  kOnReferenceChange = 1,  ///< γ = F again at a tick where |θ_d(kT) - θ_d((k-1)T)| > rearm_reference_rad
+  kOnError = 2,            ///< γ = F again at a tick where |s| rises above rearm_surface
+};
+
 template <class T>
 struct NftsmcParams {
   T alpha{3};  ///< α > 0 of eq. (7)
@@ -30,6 +37,9 @@ struct NftsmcParams {
   T n_rad_s3{0};               ///< N >= 0 of γ' = -kγ + N [rad/s^3]
   T f_rad_s2{1};               ///< F = γ(0) >= 0 [rad/s^2]
   T sigma_threshold{T(1e-3)};  ///< σ(D̂) = 1 when |D̂| > threshold (eq. 10) [rad/s^2]
+  GainSchedule gain_schedule{GainSchedule::kFromStart};
+  T rearm_reference_rad{T(1e-3)};  ///< kOnReferenceChange: a reference jump above this re-arms γ [rad]
+  T rearm_surface{T(0.1)};         ///< kOnError: |s| rising above this re-arms γ [rad]
   SwitchingFunction switching{SwitchingFunction::kSign};
   T boundary_layer{T(0.01)};  ///< φ of sat(s/φ) and tanh(s/φ)
 };
@@ -54,6 +64,16 @@ template <class T>
     if (!(c.n_rad_s3 >= T(0)) || !is_finite(c.n_rad_s3)) return ParamError::kN;
     if (!(c.f_rad_s2 >= T(0)) || !is_finite(c.f_rad_s2)) return ParamError::kF;
     if (!(c.sigma_threshold >= T(0)) || !is_finite(c.sigma_threshold)) return ParamError::kSigmaThreshold;
+    switch (c.gain_schedule) {
+      case GainSchedule::kFromStart: break;
+      case GainSchedule::kOnReferenceChange:
+        if (!(c.rearm_reference_rad > T(0)) || !is_finite(c.rearm_reference_rad)) return ParamError::kRearmThreshold;
+        break;
+      case GainSchedule::kOnError:
+        if (!(c.rearm_surface > T(0)) || !is_finite(c.rearm_surface)) return ParamError::kRearmThreshold;
+        break;
+      default: return ParamError::kGainSchedule;
+    }
   } else if (c.gain_mode != GainMode::kFixed) {
     return ParamError::kKind;
   }
@@ -127,6 +147,9 @@ struct NftsmcState {
   T gamma{0};
   T cached_dt_s{0};
   T decay{1};  ///< e^(-kT)
+  T reference_prev{0};     ///< θ_d at the previous tick (kOnReferenceChange)
+  bool have_reference{false};
+  bool surface_above{false};  ///< |s| > rearm_surface at the previous tick (kOnError)
 };
 
 /// The I-NFTSMC (or the fixed-gain law). Holds no observer: D̂ is an input, so
@@ -154,6 +177,7 @@ class Nftsmc {
     T sigma = T(0);
     T gain = params_.epsilon;
     if (params_.gain_mode == GainMode::kTimeVarying) {
+      rearm(r, s);
       sigma = sigma_of(d_hat, params_.sigma_threshold);
       gain += sigma * state_.gamma;  // ε + σ(D̂) γ
     }
@@ -172,6 +196,22 @@ class Nftsmc {
   }
 
   [[nodiscard]] const NftsmcParams<T>& params() const noexcept { return params_; }
+  /// The gain schedule: γ = F again when the reference jumps (kOnReferenceChange)
+  /// or when |s| rises above rearm_surface (kOnError); then γ' = -kγ + N from
+  /// there, so a step at t0 meets γ(t) = N/k + (F - N/k) e^(-k (t - t0)).
+  void rearm(const Reference<T>& r, T s) noexcept {
+    if (params_.gain_schedule == GainSchedule::kOnReferenceChange) {
+      const T jump = r.theta_rad - state_.reference_prev;
+      if (state_.have_reference && (jump > params_.rearm_reference_rad || jump < -params_.rearm_reference_rad))
+        state_.gamma = params_.f_rad_s2;
+      state_.reference_prev = r.theta_rad;
+      state_.have_reference = true;
+    } else if (params_.gain_schedule == GainSchedule::kOnError) {
+      const bool above = s > params_.rearm_surface || s < -params_.rearm_surface;
+      if (above && !state_.surface_above) state_.gamma = params_.f_rad_s2;  // a rising crossing
+      state_.surface_above = above;
+    }
+  }
   [[nodiscard]] const NftsmcExponents<T>& exps() const noexcept { return exps_; }
   [[nodiscard]] const NftsmcState<T>& state() const noexcept { return state_; }
 

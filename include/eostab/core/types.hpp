@@ -98,6 +98,10 @@ enum class ParamError : int {
   kKind = 30,                 ///< unknown controller kind
   kObserverKind = 31,         ///< unknown observer kind / discretisation
   kNull = 32,                 ///< null pointer (C API)
+  // 33 is the C API's EOSTAB_CTRL_ERR_CONTROL_PERIOD.
+  kGainSchedule = 34,    ///< unknown gain schedule
+  kRearmThreshold = 35,  ///< re-arm threshold <= 0 or not finite
+  kRateFilter = 36,      ///< observer rate filter bandwidth < 0 or not finite
 };
 
 /// Text of a ParamError, for messages. Static storage, never allocates.
@@ -136,6 +140,9 @@ enum class ParamError : int {
     case ParamError::kKind: return "unknown controller type";
     case ParamError::kObserverKind: return "unknown observer discretisation";
     case ParamError::kNull: return "null pointer";
+    case ParamError::kGainSchedule: return "gain_schedule must be from-start, on-reference-change or on-error";
+    case ParamError::kRearmThreshold: return "the re-arm threshold must be > 0";
+    case ParamError::kRateFilter: return "observer_rate_filter_hz must be >= 0";
   }
   return "unknown error";
 }

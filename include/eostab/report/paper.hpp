@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -33,14 +34,18 @@ struct ClaimRow {
   std::string difference;
   bool held{false};
   std::string reason;
+  std::string variant;  ///< the [[variant]] id of a row run under another reading, empty = shipped
+  std::string section;  ///< the [[section]] id of a row beyond the paper's comparison, empty = the paper's
 };
 
 struct PaperSummary {
   std::vector<ScenarioRun> runs;
   std::vector<ClaimRow> rows;
   std::string report_markdown;
-  int claims{0};
+  int claims{0};  ///< the paper's rows under the shipped reading
   int held{0};
+  /// Rows and held rows per variant id and per section id.
+  std::map<std::string, std::pair<int, int>> tally;
   bool any_diverged{false};
 };
 

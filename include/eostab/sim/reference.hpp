@@ -12,6 +12,7 @@ enum class ReferenceKind : int {
   kRamp = 2,       ///< x_d = offset + slope (t - start) for t >= start
   kChirp = 3,      ///< x_d = offset + signal::Chirp(t - start) for t >= start, offset before
   kMultisine = 4,  ///< x_d = offset + signal::Multisine(t - start) for t >= start, its t = 0 value before
+  kSquare = 5,     ///< x_d = offset + amplitude on even hold_s intervals after start, offset on odd ones and before
 };
 
 struct ReferenceSpec {
@@ -22,6 +23,7 @@ struct ReferenceSpec {
   double slope_rad_s{0.0};
   double offset_rad{0.0};
   double start_time_s{0.0};
+  double hold_s{1.0};  ///< kSquare: time between steps [s]
   signal::Chirp chirp{};          ///< kChirp (its amplitude is amplitude_rad)
   signal::Multisine multisine{};  ///< kMultisine: the tones, built at load
 
