@@ -452,7 +452,7 @@ std::vector<Section> build() {
 std::vector<std::string> types_of(std::string_view family) {
   if (family == "controller") return {"i-nftsmc", "nftsmc-fixed", "smc", "pid", "replay"};
   if (family == "disturbance") return {"sine", "constant", "torque-sine", "torque-constant"};
-  if (family == "reference") return {"step", "sine", "ramp", "chirp", "multisine"};
+  if (family == "reference") return {"step", "sine", "ramp", "chirp", "multisine", "square"};
   return {};
 }
 

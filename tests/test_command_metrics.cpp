@@ -94,7 +94,7 @@ TEST(CommandMetrics, HighPassPassesNyquistAndBlocksConstants) {
 TEST(CommandMetrics, SimulatorCountsEveryControlTickWhereTheLogAliases) {
   // A 1 kHz square wave (H = 5 ticks at 10 kHz) replayed open loop for 2 s:
   // the 1 kHz log samples every 10th tick, always in the + half, so the
-  // logged total variation is exactly 0 while the command's is 2.4 kV/s.
+  // logged total variation is exactly 0 while the command's is 1.2 kV/s.
   const eostab::Scenario sc = eostab::load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/step.toml",
                                                          {"duration_s=2", "metrics.hf_cutoff_hz=200"});
   const std::size_t n = 20001;  // ticks at 0, T, ..., 2 s
@@ -112,7 +112,7 @@ TEST(CommandMetrics, SimulatorCountsEveryControlTickWhereTheLogAliases) {
   const SquareClosedForm f = closed_form(n, 5, A, T, 200.0);
   EXPECT_EQ(r.command.ticks, static_cast<std::int64_t>(n));
   EXPECT_EQ(r.command.hf_cutoff_hz, 200.0);
-  EXPECT_NEAR(r.command.u_tv_V_per_s, 2400.0, 1e-9);  // 4000 edges of 0.6 V over 2 s
+  EXPECT_NEAR(r.command.u_tv_V_per_s, 1200.0, 1e-9);  // 4000 edges of 0.6 V = 2400 V over 2 s
   EXPECT_NEAR(r.command.u_tv_V_per_s, f.tv_per_s, 1e-9);
   EXPECT_NEAR(r.command.u_sign_changes_per_s, f.sign_changes_per_s, 1e-9);
   EXPECT_NEAR(r.command.u_hf_rms_V, f.hf_rms, 1e-12 * f.hf_rms);
