@@ -21,6 +21,7 @@ option(EOSTAB_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(EOSTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(EOSTAB_WERROR "Treat compiler warnings as errors" ${PROJECT_IS_TOP_LEVEL})
 option(EOSTAB_INSTALL "Generate the install rules (cmake --install)" ${PROJECT_IS_TOP_LEVEL})
+option(EOSTAB_PYTHON "Build the Python module eostab (pybind11, docs/python.md)" OFF)
 set(EOSTAB_GIT_COMMIT "" CACHE STRING
     "commit reported by --version when building without git metadata (a source tarball); empty: ask git")
 
@@ -106,6 +107,7 @@ add_custom_target(eostab_build_info COMMAND ${_eostab_build_info_cmd} BYPRODUCTS
 
 file(GLOB EOSTAB_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp src/*/*.cpp)
 list(FILTER EOSTAB_LIB_SOURCES EXCLUDE REGEX "/src/c_api/")  # eostab::ctrl
+list(FILTER EOSTAB_LIB_SOURCES EXCLUDE REGEX "/src/serve/")  # eostab_serve: cmake/serve.cmake
 add_library(eostab STATIC ${EOSTAB_LIB_SOURCES} "${EOSTAB_BUILD_INFO_CPP}")
 add_library(eostab::eostab ALIAS eostab)
 add_dependencies(eostab eostab_build_info)
@@ -137,6 +139,7 @@ if(EOSTAB_BUILD_CLI)
   # a locator next to it (kDataDirLocator); it is never installed.
   file(GENERATE OUTPUT "$<TARGET_FILE_DIR:eostab_cli>/eostab-data-dir.txt"
        CONTENT "${CMAKE_CURRENT_SOURCE_DIR}\n")
+  include(cmake/serve.cmake)  # eostab serve: the page server's own library (cpp-httplib)
 endif()
 
 if(EOSTAB_BUILD_TESTS)
@@ -154,6 +157,9 @@ if(EOSTAB_BUILD_BENCH)
 endif()
 if(EOSTAB_FUZZ)
   add_subdirectory(fuzz)
+endif()
+if(EOSTAB_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(EOSTAB_INSTALL)
