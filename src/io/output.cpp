@@ -66,7 +66,10 @@ nlohmann::json metric_fields(const Metrics& m, std::size_t samples) {
   j["rms_error_rad"] = num(m.rms_error_rad);
   j["max_abs_error_rad"] = num(m.max_abs_error_rad);
   j["max_observer_error_rad_s2"] = num(m.max_observer_error);
-  j["chattering_V_per_s"] = num(m.chattering_V_per_s);
+  j["u_tv_V_per_s"] = opt(m.u_tv_V_per_s);  // from every control tick (null for a recorded trace)
+  j["u_sign_changes_per_s"] = opt(m.u_sign_changes_per_s);
+  j["u_hf_rms_V"] = opt(m.u_hf_rms_V);
+  j["logged_u_tv_V_per_s"] = num(m.logged_u_tv_V_per_s);  // on the logged samples: aliased for a fast switching law
   j["control_rms_V"] = num(m.control_rms_V);
   j["max_abs_u_V"] = num(m.max_abs_u_V);
   if (m.los_rms_urad) {  // only when the scenario asks ([metrics] los_window_s)
@@ -90,7 +93,13 @@ nlohmann::json metrics_json(const ControllerRun& run) {
 }
 
 nlohmann::json trace_metrics_json(const Trace& trace, const Metrics& metrics) {
-  return metric_fields(metrics, trace.size());
+  nlohmann::json j = metric_fields(metrics, trace.size());
+  // A recorded trace holds u at its log rate only: the control-rate command
+  // metrics are the simulator's (logged_u_tv_V_per_s is the trace's own).
+  j.erase("u_tv_V_per_s");
+  j.erase("u_sign_changes_per_s");
+  j.erase("u_hf_rms_V");
+  return j;
 }
 
 nlohmann::json scenario_json(const ScenarioRun& run) {

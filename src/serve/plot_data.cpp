@@ -38,7 +38,9 @@ constexpr MetricColumn kColumns[] = {
     {"rms_error_rad", "RMS e (steady)", "rad", Better::kLower, "sci", 2},
     {"max_abs_error_rad", "max |e| (steady)", "rad", Better::kLower, "sci", 2},
     {"max_observer_error_rad_s2", "max |D − D̂| (steady)", "rad/s²", Better::kLower, "sci", 2},
-    {"chattering_V_per_s", "chattering Σ|Δu|/T", "V/s", Better::kLower, "general", 4},
+    {"u_tv_V_per_s", "u TV Σ|Δu|/T (control rate)", "V/s", Better::kLower, "general", 4},
+    {"u_sign_changes_per_s", "u sign changes", "1/s", Better::kLower, "general", 4},
+    {"u_hf_rms_V", "u HF RMS", "V", Better::kLower, "general", 4},
     {"control_rms_V", "u RMS", "V", Better::kLower, "general", 4},
     {"max_abs_u_V", "max |u|", "V", Better::kLower, "general", 4},
 };

@@ -16,6 +16,7 @@
 
 #include <httplib.h>
 
+#include "eostab/version.hpp"
 #include "eostab/serve/assets.hpp"
 #include "eostab/serve/session.hpp"
 
