@@ -27,7 +27,7 @@ const char* effort_metric(EffortKind k) noexcept {
   switch (k) {
     case EffortKind::kPeak: return "max_abs_u_V";
     case EffortKind::kRms: return "control_rms_V";
-    case EffortKind::kChattering: return "chattering_V_per_s";
+    case EffortKind::kChattering: return "u_tv_V_per_s";  // total variation of u at the control rate
   }
   return "?";
 }
@@ -64,10 +64,9 @@ std::vector<double> default_bounds(EffortKind k) {
     case EffortKind::kPeak: return {0.2, 0.3, 0.4, 0.6};
     case EffortKind::kRms: return {0.06, 0.08, 0.12};
     case EffortKind::kChattering:
-      // total variation of u per second: the logged-rate metric reads tens of
-      // V/s, the control-rate one about a thousand (docs/pareto.md)
-      return std::string(effort_metric(k)) == "chattering_V_per_s" ? std::vector<double>{10, 50, 100}
-                                                                   : std::vector<double>{500, 1500, 3000};
+      // u_tv_V_per_s, from every control tick: the shipped sliding-mode laws
+      // read about 1.2 to 1.5 kV/s on the paper's step (docs/pareto.md)
+      return {500, 1000, 1500, 3000};
   }
   return {};
 }
