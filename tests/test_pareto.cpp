@@ -100,7 +100,7 @@ TEST(Pareto, ShippedAndFrontPointsAreReproducedByAPlainRun) {
         if (c.name == f.controller) {
           ControllerRun cr;
           cr.result = simulate(tuned, c);
-          cr.metrics = compute_metrics(cr.result.trace, metrics_options(tuned));
+          cr.metrics = compute_metrics(cr.result, metrics_options(tuned));
           cr.result.controller = c.name;
           cr.samples = cr.result.trace.size();
           EXPECT_EQ(metrics_json(cr), p.metrics) << f.controller << " at " << p.bound;

@@ -211,7 +211,7 @@ ParetoResult pareto(const ParetoProblem& P, const ParetoOptions& O) {
     const ControllerSpec& spec = plan.base.controllers[plan.controllers[c]];
     ControllerRun run;
     run.result = simulate(plan.base, spec);
-    run.metrics = compute_metrics(run.result.trace, metrics_options(plan.base));
+    run.metrics = compute_metrics(run.result, metrics_options(plan.base));  // with the control-rate command metrics
     run.result.controller = spec.name;
     run.samples = run.result.trace.size();
     Shipped s;
