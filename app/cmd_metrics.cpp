@@ -109,7 +109,7 @@ int metrics_command(const MetricsCmdOptions& o) {
   all["logs"] = nlohmann::json::object();
   const std::vector<std::string> header{"log",          "step at [s]", "rise [s]",        "settling [s]",
                                         "overshoot [%]", "undershoot [%]", "peak [rad]",  "ss error [rad]",
-                                        "IAE [rad·s]",  "RMS e [rad]", "max |D-D̂| [rad/s²]", "chattering [V/s]"};
+                                        "IAE [rad·s]",  "RMS e [rad]", "max |D-D̂| [rad/s²]", "logged u TV [V/s]"};
   std::vector<std::vector<std::string>> rows;
   for (std::size_t i = 0; i < logs.size(); ++i) {
     const LogTrace& lt = logs[i];
@@ -140,7 +140,7 @@ int metrics_command(const MetricsCmdOptions& o) {
                     opt(m.settling_time_s, "{:.4g}"), opt(m.overshoot_pct, "{:.3g}"), opt(m.undershoot_pct, "{:.3g}"),
                     opt(m.peak_rad, "{:.4g}"), opt(m.steady_state_error_rad, "{:.3e}"), num(m.iae, "{:.4g}"),
                     num(m.rms_error_rad, "{:.3e}"), num(m.max_observer_error, "{:.3e}"),
-                    num(m.chattering_V_per_s, "{:.4g}")});
+                    num(m.logged_u_tv_V_per_s, "{:.4g}")});
   }
   // Checked: `eostab metrics ... --format json > full-disk/m.json` fails.
   if (o.format == "json") {

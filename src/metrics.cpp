@@ -119,7 +119,7 @@ Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
     const double nan = std::nan("");
     m.iae = m.ise = m.itae = nan;
     m.rms_error_rad = m.max_abs_error_rad = m.max_observer_error = nan;
-    m.chattering_V_per_s = m.control_rms_V = m.max_abs_u_V = nan;
+    m.logged_u_tv_V_per_s = m.control_rms_V = m.max_abs_u_V = nan;
     m.non_finite_samples = bad;
     return m;
   }
@@ -159,7 +159,7 @@ Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
     if (i > 0) tv += std::fabs(tr.u_V[i] - tr.u_V[i - 1]);
   }
   m.control_rms_V = std::sqrt(u_sq / static_cast<double>(n));
-  m.chattering_V_per_s = duration > 0.0 ? tv / duration : 0.0;
+  m.logged_u_tv_V_per_s = duration > 0.0 ? tv / duration : 0.0;
 
   // Convergence time: |e| below the threshold from then on (from the first sample)
   {
@@ -196,7 +196,7 @@ Metrics compute_metrics(const Trace& tr, const MetricsOptions& opt) {
     }
   }
 
-  if (!opt.have_command) m.chattering_V_per_s = m.control_rms_V = m.max_abs_u_V = std::nan("");
+  if (!opt.have_command) m.logged_u_tv_V_per_s = m.control_rms_V = m.max_abs_u_V = std::nan("");
   if (!opt.have_observer) m.max_observer_error = std::nan("");
   if (opt.step_response) step_metrics(tr, opt, m);
   return m;

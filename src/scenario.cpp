@@ -415,6 +415,9 @@ const char* key_of(core::ParamError e) {
     case E::kN: return "N";
     case E::kF: return "F";
     case E::kSigmaThreshold: return "sigma_threshold";
+    case E::kGainSchedule: return "gain_schedule";
+    case E::kRearmThreshold: return "rearm_reference_rad";
+    case E::kRateFilter: return "observer_rate_filter_hz";
     case E::kBoundaryLayer: return "boundary_layer";
     case E::kSwitching: return "switching";
     case E::kSmcC: return "c";
@@ -495,6 +498,12 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
       n.n_rad_s3 = r.real("N");
       n.f_rad_s2 = r.real("F");
       n.sigma_threshold = r.real("sigma_threshold");
+      const std::string schedule = r.choice("gain_schedule");
+      n.gain_schedule = schedule == "on-reference-change" ? core::GainSchedule::kOnReferenceChange
+                        : schedule == "on-error"          ? core::GainSchedule::kOnError
+                                                          : core::GainSchedule::kFromStart;
+      n.rearm_reference_rad = r.real("rearm_reference_rad");
+      n.rearm_surface = r.real("rearm_surface");
     } else {
       n.gain_mode = core::GainMode::kFixed;
     }
@@ -525,6 +534,7 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
     p.observer.discretization = r.choice("observer_discretization") == "euler"
                                     ? core::ObserverDiscretization::kEuler
                                     : core::ObserverDiscretization::kExactZoh;
+    p.observer.rate_filter_hz = r.real("observer_rate_filter_hz");
   }
   const core::ParamError err = core::validate(p);
   if (err != core::ParamError::kOk) {
@@ -825,6 +835,10 @@ Scenario build(const toml::table& root, const std::string& file, FileAccess file
       ref.amplitude_rad = r.real("amplitude_rad");
       ref.frequency_rad_s = r.real("frequency_rad_s");
       ref.phase_rad = r.real("phase_rad");
+    } else if (type == "square") {
+      ref.kind = ReferenceKind::kSquare;
+      ref.amplitude_rad = r.real("amplitude_rad");
+      ref.hold_s = r.real("hold_s");
     } else if (type == "ramp") {
       ref.kind = ReferenceKind::kRamp;
       ref.slope_rad_s = r.real("slope_rad_s");
@@ -890,6 +904,19 @@ Scenario build(const toml::table& root, const std::string& file, FileAccess file
     if (sc.metrics.los_window_s > sc.duration_s)
       r.fail("los_window_s", "expected at most duration_s = " + num(sc.duration_s) + " (got " +
                                  num(sc.metrics.los_window_s) + ")");
+    if (r.has("hf_cutoff_hz")) {
+      sc.metrics.hf_cutoff_hz = r.real("hf_cutoff_hz");
+      const double nyquist = 0.5 / sc.simulation.control_period_s;
+      if (!(sc.metrics.hf_cutoff_hz < nyquist))
+        r.fail("hf_cutoff_hz", "expected below the control Nyquist rate 1/(2 control_period_s) = " + num(nyquist) +
+                                   " Hz (got " + num(sc.metrics.hf_cutoff_hz) + ")");
+    }
+  }
+  // The default cut-off, 100 Hz, or a fifth of the control rate on a loop slower than 500 Hz.
+  {
+    const toml::table* mt = root["metrics"].as_table();
+    if (mt == nullptr || !mt->contains("hf_cutoff_hz"))
+      sc.metrics.hf_cutoff_hz = std::min(100.0, 0.2 / sc.simulation.control_period_s);
   }
 
   // [[controller]]

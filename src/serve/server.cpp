@@ -2,6 +2,7 @@
 // the bytes; every request goes through dispatch(): the Host and Origin
 // checks, the route table (404, 405), the Content-Type check (415), then the
 // handler, whose exceptions become JSON errors with their status.
+#include "eostab/version.hpp"
 #include "eostab/serve/server.hpp"
 
 #include <netinet/in.h>
