@@ -51,6 +51,9 @@ file(GLOB EOSTAB_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.
 pybind11_add_module(_eostab MODULE ${EOSTAB_PY_SOURCES})
 target_include_directories(_eostab PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(_eostab PRIVATE ${EOSTAB_WARNINGS})
+# eostab.paper()'s default scenario folder: the shipped scenarios of this source
+# tree (the library itself has no source path since the packaging change).
+target_compile_definitions(_eostab PRIVATE EOSTAB_PY_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 target_link_libraries(_eostab PRIVATE eostab)
 set_target_properties(_eostab PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${EOSTAB_PY_PACKAGE_DIR})
 

@@ -3,10 +3,11 @@
 // each other. The package eostab/__init__.py re-exports it; eostab/_eostab.pyi
 // is its typed stub (tests/python/test_stub.py keeps the two equal).
 #include "common.hpp"
+#include "eostab/version.hpp"
 
 PYBIND11_MODULE(_eostab, m) {
   m.doc() = "eostab: line-of-sight stabilization control of airborne EO gimbals (the C++ engine).";
-  m.attr("__version__") = EOSTAB_VERSION;
+  m.attr("__version__") = eostab::version();
   eostab::python::bind_errors(m);
   eostab::python::bind_io(m);
   eostab::python::bind_sim(m);

@@ -40,7 +40,7 @@ void bind_report(py::module_& m) {
           throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " +
                                 std::to_string(jobs) + ")");
         PaperOptions po;
-        po.scenario_dir = scenario_dir.is_none() ? std::string(EOSTAB_SOURCE_DIR "/scenarios")
+        po.scenario_dir = scenario_dir.is_none() ? std::string(EOSTAB_PY_SCENARIO_DIR)
                                                  : path_of(scenario_dir, "scenario_dir");
         std::error_code ec;
         if (!fs::is_directory(po.scenario_dir, ec))
