@@ -47,7 +47,7 @@ total=$(($(date +%s) - start_all))
 echo
 echo "== stage wall times"
 width=5
-for n in "${names[@]}"; do ((${#n} > width)) && width=${#n}; done
+for n in "${stages[@]}"; do ((${#n} > width)) && width=${#n}; done
 for i in "${!names[@]}"; do
   printf '  %-*s  %12s  %s\n' "$width" "${names[$i]}" "$(fmt "${times[$i]}")" "${results[$i]}"
 done
