@@ -46,8 +46,13 @@ TEST(CliMetrics, RecordedTraceGivesTheSimulationsOwnMetrics) {
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json rec = nlohmann::json::parse(r.out)["logs"]["o/i-nftsmc.csv"];
   for (const char* k : {"rise_time_s", "settling_time_s", "overshoot_pct", "iae_rad_s", "rms_error_rad",
-                        "max_observer_error_rad_s2", "chattering_V_per_s"})
+                        "max_observer_error_rad_s2", "logged_u_tv_V_per_s"})
     EXPECT_EQ(rec[k].get<double>(), sim[k].get<double>()) << k;  // bit-exact CSV round trip
+  // The control-rate command metrics need every control tick: only the simulation has them.
+  for (const char* k : {"u_tv_V_per_s", "u_sign_changes_per_s", "u_hf_rms_V"}) {
+    EXPECT_TRUE(sim[k].is_number()) << k;
+    EXPECT_FALSE(rec.contains(k)) << k;
+  }
 }
 
 TEST(CliMetrics, BadCsvIsALocatedOneLineError) {
@@ -106,7 +111,7 @@ TEST(CliMetrics, NamedColumnsInDegreesAndMilliseconds) {
   EXPECT_NEAR(j["peak_rad"].get<double>(), 10.0 * deg * (1.0 - std::exp(-7.0 / tau)), 1e-15);
   EXPECT_EQ(j["overshoot_pct"].get<double>(), 0.0);
   // u = ±0.5 V alternating: |Δu| = 1 V per sample over 8 s.
-  EXPECT_NEAR(j["chattering_V_per_s"].get<double>(), 8000.0 / 8.0, 1e-9);
+  EXPECT_NEAR(j["logged_u_tv_V_per_s"].get<double>(), 8000.0 / 8.0, 1e-9);
   EXPECT_DOUBLE_EQ(j["control_rms_V"].get<double>(), 0.5);
   EXPECT_TRUE(j["max_observer_error_rad_s2"].is_null());  // no D, D̂ in a bench log
   // Without --command the control metrics are undefined (null), not 0.
@@ -114,7 +119,7 @@ TEST(CliMetrics, NamedColumnsInDegreesAndMilliseconds) {
   no_u.insert(no_u.end(), kBenchArgs.begin(), kBenchArgs.end());
   const auto r2 = run_cli(dir.path(), no_u);
   ASSERT_EQ(r2.status, 0) << r2.err;
-  EXPECT_TRUE(nlohmann::json::parse(r2.out)["logs"]["bench.csv"]["chattering_V_per_s"].is_null());
+  EXPECT_TRUE(nlohmann::json::parse(r2.out)["logs"]["bench.csv"]["logged_u_tv_V_per_s"].is_null());
 }
 
 TEST(CliMetrics, ReferenceValueStepTimeInitialValueAndRiseLimits) {
