@@ -154,7 +154,7 @@ std::vector<ScenarioRun> run_scenarios(const std::vector<Scenario>& scenarios, u
         const auto [i, j] = tasks[k];
         ControllerRun& r = out[i].runs[j];
         r.result = simulate(scenarios[i], scenarios[i].controllers[j]);
-        r.metrics = compute_metrics(r.result.trace, options[i]);
+        r.metrics = compute_metrics(r.result, options[i]);
         r.samples = r.result.trace.size();
       }
     } catch (...) {

@@ -176,7 +176,7 @@ std::vector<ErrorCase> cases() {
        {{8, "type = \"stpe\""}},
        {},
        f + "8:8: reference.type: ",
-       "unknown reference type \"stpe\" (expected one of: step, sine, ramp, chirp, multisine); did you mean \"step\"?"},
+       "unknown reference type \"stpe\" (expected one of: step, sine, ramp, chirp, multisine, square); did you mean \"step\"?"},
       {"DuplicateControllerType",
        {{22, "type = \"i-nftsmc\""}, {23, ""}},
        {},

@@ -318,15 +318,15 @@ TEST(Hardening4Limits, ASweepOfABillionRunsIsRefused) {
   const CliResult r2 = run_cli(d.path(), {"sweep", "sweep2.toml", "--out", "o", "--jobs", "2"});
   EXPECT_EQ(r2.status, 2);
   EXPECT_EQ(r2.err,
-            "eostab: needs 65.62 GiB of memory: 2 traces of 502 samples (--jobs 2), and the summary's values of "
+            "eostab: needs 74.57 GiB of memory: 2 traces of 502 samples (--jobs 2), and the summary's values of "
             "50,000,000 runs (limit 4 GiB); lower --jobs, raise simulation.log_period_s, lower envelope_points or "
             "split the sweep with --shard\n");
-  // Within memory, not within the disk limit: 3,000,000 lines of up to 8.6 KiB.
-  write_text(d / "sweep3.toml", "[sweep]\nname = \"s\"\nscenario = \"s.toml\"\nruns = 3000000\n");
+  // Within memory (3.8 GiB), not within the disk limit: 2,500,000 lines of up to 8.5 KiB.
+  write_text(d / "sweep3.toml", "[sweep]\nname = \"s\"\nscenario = \"s.toml\"\nruns = 2500000\n");
   const CliResult r3 = run_cli(d.path(), {"sweep", "sweep3.toml", "--out", "o", "--jobs", "2"});
   EXPECT_EQ(r3.status, 2);
   EXPECT_EQ(r3.err.rfind("eostab: o: needs up to ", 0), 0u) << r3.err;
-  EXPECT_NE(r3.err.find(" on disk for results.jsonl (3,000,000 runs of up to "), std::string::npos) << r3.err;
+  EXPECT_NE(r3.err.find(" on disk for results.jsonl (2,500,000 runs of up to "), std::string::npos) << r3.err;
   EXPECT_NE(r3.err.find("(limit 16 GiB); split the sweep with --shard I/N"), std::string::npos) << r3.err;
   EXPECT_FALSE(fs::exists(d / "o"));
 }

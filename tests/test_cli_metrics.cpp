@@ -48,10 +48,12 @@ TEST(CliMetrics, RecordedTraceGivesTheSimulationsOwnMetrics) {
   for (const char* k : {"rise_time_s", "settling_time_s", "overshoot_pct", "iae_rad_s", "rms_error_rad",
                         "max_observer_error_rad_s2", "logged_u_tv_V_per_s"})
     EXPECT_EQ(rec[k].get<double>(), sim[k].get<double>()) << k;  // bit-exact CSV round trip
-  // The control-rate command metrics need every control tick: only the simulation has them.
+  // The control-rate command metrics need every control tick: only the
+  // simulation has them; a log's metrics keep the keys (one JSON shape) as null.
   for (const char* k : {"u_tv_V_per_s", "u_sign_changes_per_s", "u_hf_rms_V"}) {
     EXPECT_TRUE(sim[k].is_number()) << k;
-    EXPECT_FALSE(rec.contains(k)) << k;
+    ASSERT_TRUE(rec.contains(k)) << k;
+    EXPECT_TRUE(rec[k].is_null()) << k;
   }
 }
 

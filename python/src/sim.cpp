@@ -127,7 +127,7 @@ PyRun run_with_ticks(const PyScenario& ps) {
       SimOptions so;
       so.ticks = &ticks[i];
       run.runs[i].result = simulate(sc, sc.controllers[i], so);
-      run.runs[i].metrics = compute_metrics(run.runs[i].result.trace, mo);
+      run.runs[i].metrics = compute_metrics(run.runs[i].result, mo);
       interrupted = !python_keep_going();
     }
   }

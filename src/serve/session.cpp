@@ -80,7 +80,7 @@ PageRun run_with_reuse(const Scenario& sc, const ScenarioInput& in, RunCache* ca
       try {
         ControllerRun& r = *slots[todo[k]];
         simulate_into(sc, sc.controllers[todo[k]], r.result);
-        r.metrics = compute_metrics(r.result.trace, mo);
+        r.metrics = compute_metrics(r.result, mo);
       } catch (...) {
         const std::lock_guard lock(error_mu);
         if (!error) error = std::current_exception();
