@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Build the libFuzzer targets with clang (libFuzzer + ASan + UBSan) in their own
-# build directory and run each for EOSTAB_FUZZ_SECONDS (60 s in CI):
+# build directory and run each for EOSTAB_FUZZ_SECONDS (60 s in CI, the three at once):
 #   fuzz_scenario  the scenario loader (+ --set), seeds: scenarios/, fuzz/seeds/
 #   fuzz_sweep     the sweep-file loader, seeds: fuzz/seeds-sweep/ (base: fuzz/sweep-base/)
 #   fuzz_trace     the trace-CSV reader and the metrics, seeds: fuzz/seeds-csv/
@@ -70,6 +70,9 @@ csv_dict="$build/csv.dict"
 
 failed=0
 summary=()
+# The targets run side by side (each still runs for the full $seconds of wall
+# time, sharing the cores): the stage costs one fuzzing period, not three.
+declare -A pid_of
 for target in $targets; do
   corpus="$build/corpus-$target"
   artifacts="$build/artifacts-$target"
@@ -81,10 +84,15 @@ for target in $targets; do
     fuzz_sweep) cp "$root"/fuzz/seeds-sweep/*.toml "$corpus"/; d="$dict"; max_len=4096 ;;
     fuzz_trace) cp "$root"/fuzz/seeds-csv/*.csv "$corpus"/; d="$csv_dict"; max_len=8192 ;;
   esac
+  (cd "$build" && exec "./fuzz/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len="$max_len" \
+    -dict="$d" -artifact_prefix="$artifacts/" -print_final_stats=1 "$corpus") > "$build/$target.log" 2>&1 &
+  pid_of[$target]=$!
+done
+for target in $targets; do
+  artifacts="$build/artifacts-$target"
   log="$build/$target.log"
   set +e
-  (cd "$build" && "./fuzz/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len="$max_len" \
-    -dict="$d" -artifact_prefix="$artifacts/" -print_final_stats=1 "$corpus") > "$log" 2>&1
+  wait "${pid_of[$target]}"
   rc=$?
   set -e
   execs="$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || true)"

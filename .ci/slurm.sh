@@ -13,7 +13,7 @@
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${EOSTAB_PY_BUILD:-$root/build-python}"
+build="${EOSTAB_PY_BUILD:-${EOSTAB_BUILD:-$root/build}}"
 jobs="${EOSTAB_JOBS:-2}"
 sweep="${EOSTAB_SLURM_SWEEP:-$root/tests/python/data/mini-sweep.toml}"
 shards="${EOSTAB_SLURM_SHARDS:-4}"
@@ -33,7 +33,7 @@ if ((${#need[@]})); then
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}"
 fi
 
-# The eostab binary: the Python stage's build folder (built here if missing).
+# The eostab binary: the Release stage's build folder (built here if missing).
 if [[ ! -x "$build/eostab" ]]; then
   launcher=()
   command -v ccache > /dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)

@@ -40,6 +40,12 @@ endif()
 # The extension links the static library, whose objects must then be
 # position-independent (the executables are PIE on Debian anyway).
 set_target_properties(eostab PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# A static library's functions are never interposed: let GCC inline and clone
+# them as in non-PIC code (the Release stage builds the module too, and its
+# benchmarks measure this library).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(eostab PRIVATE -fno-semantic-interposition)
+endif()
 
 # No link-time optimization of the module (pybind11's default in Release): the
 # engine is the static library, compiled as usual; LTO of the bindings alone
@@ -51,9 +57,16 @@ file(GLOB EOSTAB_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.
 pybind11_add_module(_eostab MODULE ${EOSTAB_PY_SOURCES})
 target_include_directories(_eostab PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(_eostab PRIVATE ${EOSTAB_WARNINGS})
-# eostab.paper()'s default scenario folder: the shipped scenarios of this source
-# tree (the library itself has no source path since the packaging change).
-target_compile_definitions(_eostab PRIVATE EOSTAB_PY_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+# eostab.paper()'s default scenario folder is found from the module's own file,
+# as the program finds it (include/eostab/io/data_dir.hpp): in the build tree a
+# locator next to the module names this source tree (never installed); an
+# installed module goes from its folder to the installed data folder.
+cmake_path(ABSOLUTE_PATH EOSTAB_PYTHON_INSTALL_DIR BASE_DIRECTORY "/eostab-prefix" OUTPUT_VARIABLE _eostab_pymod)
+cmake_path(APPEND _eostab_pymod "eostab")
+cmake_path(ABSOLUTE_PATH EOSTAB_INSTALL_DATADIR BASE_DIRECTORY "/eostab-prefix" OUTPUT_VARIABLE _eostab_pydata)
+cmake_path(RELATIVE_PATH _eostab_pydata BASE_DIRECTORY "${_eostab_pymod}" OUTPUT_VARIABLE EOSTAB_PY_TO_DATA_DIR)
+target_compile_definitions(_eostab PRIVATE EOSTAB_PY_TO_DATA_DIR="${EOSTAB_PY_TO_DATA_DIR}")
+file(GENERATE OUTPUT "${EOSTAB_PY_PACKAGE_DIR}/eostab-data-dir.txt" CONTENT "${PROJECT_SOURCE_DIR}\n")
 target_link_libraries(_eostab PRIVATE eostab)
 set_target_properties(_eostab PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${EOSTAB_PY_PACKAGE_DIR})
 

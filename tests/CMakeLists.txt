@@ -34,10 +34,17 @@ endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/firmware.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/serve.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)
-# GCC 12 reports a false -Wmaybe-uninitialized inside <regex>'s std::function
-# when optimising with the sanitizers (RelWithDebInfo + ASan): not our code.
+# GCC 12 reports false -Wmaybe-uninitialized warnings inside <regex>'s
+# std::function (libstdc++ code, not ours) in test files that use std::regex;
+# with the sanitizers' instrumentation it does so in more of them (GCC's manual
+# warns that -fsanitize makes this warning unreliable). The library and the
+# program keep the warning as an error in every build.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(test_package.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+  if(EOSTAB_SANITIZE)
+    target_compile_options(eostab_tests PRIVATE -Wno-maybe-uninitialized)
+  else()
+    set_source_files_properties(test_package.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+  endif()
 endif()
 # test_cli_tune.cpp compiles the tuned_params.h that `eostab tune` writes as C99
 # against the C API of the library.

@@ -2,6 +2,8 @@
 // names the key, the location and the bad value.
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <ostream>
 #include <string>
 
 #include "eostab/sim/scenario.hpp"
@@ -19,6 +21,18 @@ struct Bad {
 std::string file_with(const Bad& b) {
   return std::string("name = \"v\"\nduration_s = 1.0\n[reference]\ntype = \"step\"\n[[controller]]\n") + b.line +
          "\ntype = \"" + b.type + "\"\n";
+}
+
+// gtest prints a parameter with this (not as the bytes of the struct).
+void PrintTo(const Bad& b, std::ostream* os) { *os << b.type << ": " << b.line; }
+
+/// The test's name: its index, the controller type and the key (gtest allows
+/// only letters, digits and '_').
+std::string bad_name(const ::testing::TestParamInfo<Bad>& info) {
+  std::string n = std::to_string(info.index) + "_" + info.param.type + "_" + info.param.key;
+  for (char& c : n)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return n;
 }
 
 class InvalidControllerParameter : public ::testing::TestWithParam<Bad> {};
@@ -65,7 +79,8 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"pid", "output_limit_V = -12", "output_limit_V", "expected >= 0"},
         Bad{"pid", "rate_feedforward = 1", "rate_feedforward", "expected true or false"},
         Bad{"i-nftsmc", "alpha = nan", "alpha", "expected a finite number"},
-        Bad{"i-nftsmc", "alpha = \"three\"", "alpha", "expected a number"}));
+        Bad{"i-nftsmc", "alpha = \"three\"", "alpha", "expected a number"}),
+    bad_name);
 
 TEST(Validation, TheConstraintEdgesThatAreValid) {
   // p/q = 9/5 < 2 and g/h = 2 > 9/5 are valid; so is every paper value.

@@ -4,6 +4,7 @@
 #include <optional>
 
 #include "common.hpp"
+#include "eostab/io/data_dir.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/report/paper.hpp"
 
@@ -40,8 +41,18 @@ void bind_report(py::module_& m) {
           throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " +
                                 std::to_string(jobs) + ")");
         PaperOptions po;
-        po.scenario_dir = scenario_dir.is_none() ? std::string(EOSTAB_PY_SCENARIO_DIR)
-                                                 : path_of(scenario_dir, "scenario_dir");
+        if (scenario_dir.is_none()) {
+          // The module's own folder: the build tree's locator or the installed layout.
+          const fs::path module_file(py::module_::import("eostab._eostab").attr("__file__").cast<std::string>());
+          const fs::path data = data_dir_from(module_file.parent_path(), EOSTAB_PY_TO_DATA_DIR);
+          if (data.empty())
+            throw ScenarioError(module_file.parent_path().string(), 0, 0, "",
+                                "no scenarios/ from the module's folder (neither the build tree's locator nor " +
+                                    std::string(EOSTAB_PY_TO_DATA_DIR) + "); pass scenario_dir");
+          po.scenario_dir = (data / "scenarios").string();
+        } else {
+          po.scenario_dir = path_of(scenario_dir, "scenario_dir");
+        }
         std::error_code ec;
         if (!fs::is_directory(po.scenario_dir, ec))
           throw ScenarioError(po.scenario_dir, 0, 0, "", "scenario folder not found (scenario_dir)");

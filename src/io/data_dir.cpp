@@ -34,17 +34,21 @@ fs::path read_locator(const fs::path& file) {
 
 const char* installed_data_dir_from_bin() noexcept { return EOSTAB_BIN_TO_DATA_DIR; }
 
-fs::path data_dir_for_executable(const fs::path& executable) {
-  if (executable.empty()) return {};
-  const fs::path bin = executable.parent_path();
+fs::path data_dir_from(const fs::path& folder, const fs::path& installed_relative) {
+  if (folder.empty()) return {};
   // The locator first: it exists only in a build tree, and a build folder may
   // well sit inside a prefix that has an installed eostab of its own.
-  fs::path located = read_locator(bin / kDataDirLocator);
-  if (!located.empty() && located.is_relative()) located = bin / located;
+  fs::path located = read_locator(folder / kDataDirLocator);
+  if (!located.empty() && located.is_relative()) located = folder / located;
   if (has_scenarios(located)) return located.lexically_normal();
-  const fs::path installed = (bin / installed_data_dir_from_bin()).lexically_normal();
+  const fs::path installed = (folder / installed_relative).lexically_normal();
   if (has_scenarios(installed)) return installed;
   return {};
+}
+
+fs::path data_dir_for_executable(const fs::path& executable) {
+  if (executable.empty()) return {};
+  return data_dir_from(executable.parent_path(), installed_data_dir_from_bin());
 }
 
 fs::path current_executable() {

@@ -98,8 +98,11 @@ def test_shards_and_merge_equal_one_run(tmp_path, single):
     for f in ("results.jsonl", "sweep.json", "summary.json"):
         assert (tmp_path / "merged" / f).read_bytes() == (single / f).read_bytes(), f
     assert summary == json.loads((single / "summary.json").read_text())
-    with pytest.raises(eostab.SweepError, match="missing or overlap"):
+    # The middle shard left out: its runs are named, and the folder that comes next.
+    with pytest.raises(eostab.SweepError, match=r"runs 5 to 9 are missing \(no folder holds them; the next, .*s2, "
+                                                r"starts at run 10\)"):
         eostab.merge(dirs[:1] + dirs[2:], tmp_path / "bad")
+    assert not (tmp_path / "bad").exists()
 
 
 def test_record_is_the_results_line(single):

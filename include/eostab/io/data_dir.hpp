@@ -23,6 +23,12 @@ inline constexpr const char* kDataDirLocator = "eostab-data-dir.txt";
 /// ../share/eostab). Returns an empty path when neither has a scenarios/ folder.
 [[nodiscard]] std::filesystem::path data_dir_for_executable(const std::filesystem::path& executable);
 
+/// The same search for any installed file of eostab (the Python module, say):
+/// kDataDirLocator in `folder` first, then `folder/<installed_relative>`.
+/// Returns an empty path when neither has a scenarios/ folder.
+[[nodiscard]] std::filesystem::path data_dir_from(const std::filesystem::path& folder,
+                                                  const std::filesystem::path& installed_relative);
+
 /// `<bin-to-data>`: the installed data folder relative to the installed
 /// executable's folder ("../share/eostab" for the default GNU layout).
 [[nodiscard]] const char* installed_data_dir_from_bin() noexcept;

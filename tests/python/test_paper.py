@@ -1,0 +1,34 @@
+"""eostab.paper(): the reproduction from Python, its default scenario folder found from the module's file."""
+
+import json
+
+import pytest
+
+import eostab
+from conftest import SCENARIOS, run_cli
+
+
+@pytest.fixture(scope="module")
+def cli_paper(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli-paper") / "paper"
+    run_cli("paper", "--out", out, "--jobs", "2")
+    return out
+
+
+def test_the_default_folder_is_the_source_trees_scenarios_and_the_claims_equal_the_clis(cli_paper, tmp_path):
+    by_default = eostab.paper(jobs=2, out=tmp_path / "p")
+    explicit = eostab.paper(SCENARIOS, jobs=2)
+    assert by_default["total"] == explicit["total"] > 0
+    assert by_default["held"] == explicit["held"]
+    assert [r["ours"] for r in by_default["claims"]] == [r["ours"] for r in explicit["claims"]]
+    assert by_default["out_dir"] == str(tmp_path / "p") and explicit["out_dir"] is None
+    # The same metrics document as `eostab paper` (bit for bit: one engine).
+    cli = json.loads((cli_paper / "metrics.json").read_text())
+    ours = json.loads((tmp_path / "p" / "metrics.json").read_text())
+    assert ours == cli
+    assert "| claim" in by_default["report_markdown"] or by_default["report_markdown"].count("|") > 10
+
+
+def test_a_folder_without_the_claims_is_a_located_error(tmp_path):
+    with pytest.raises(eostab.ScenarioError, match="paper.toml"):
+        eostab.paper(tmp_path, jobs=1)
