@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_harness.hpp"
+#include "eostab/io/transaction.hpp"
 
 namespace {
 
@@ -112,10 +113,19 @@ TEST(Hardening1TomlDepth, A50000ComponentHeaderIsALocatedErrorForEveryTomlFile) 
 
 // ---- 2. one writer per output folder ----------------------------------------------
 
+/// True while the process runs (false once it has exited, even before it is reaped).
+bool still_running(pid_t pid) {
+  const std::string stat = read_text(fs::path("/proc") / std::to_string(pid) / "stat");
+  const std::size_t close = stat.rfind(')');
+  return close != std::string::npos && close + 2 < stat.size() && stat[close + 2] != 'Z';
+}
+
 TEST(Hardening2Lock, ASecondWriterGetsExitTwoAndTheHoldersPid) {
   const TempDir d;
-  // Long enough (3 controllers x 20 s) that the first still runs when the second starts.
-  write_text(d / "long.toml", "name = \"long\"\nduration_s = 20\n[[controller]]\ntype = \"i-nftsmc\"\n"
+  // Long enough (3 controllers x 400 s on one thread: seconds) that the first
+  // surely still runs while the two others start and exit; checked below, so a
+  // first run that ends too early fails the test instead of passing it vacuously.
+  write_text(d / "long.toml", "name = \"long\"\nduration_s = 400\n[[controller]]\ntype = \"i-nftsmc\"\n"
                               "[[controller]]\ntype = \"smc\"\n[[controller]]\ntype = \"nftsmc-fixed\"\n");
   const auto first = start_cli(d.path(), {"run", "long.toml", "--out", "out", "--jobs", "1"});
   const auto t0 = std::chrono::steady_clock::now();
@@ -124,6 +134,7 @@ TEST(Hardening2Lock, ASecondWriterGetsExitTwoAndTheHoldersPid) {
   ASSERT_TRUE(fs::exists(d / ".out.lock"));
   for (const char* cmd : {"run", "compare"}) {
     const CliResult second = run_cli(d.path(), {cmd, "long.toml", "--out", "out"});
+    ASSERT_TRUE(still_running(first.pid)) << "the first writer ended before `" << cmd << "` was refused";
     EXPECT_EQ(second.status, 2) << cmd;
     EXPECT_EQ(second.err, "eostab: out: another eostab (pid " + std::to_string(first.pid) +
                               ") is writing into this folder (lock file " + (d / ".out.lock").string() +
@@ -138,25 +149,47 @@ TEST(Hardening2Lock, ASecondWriterGetsExitTwoAndTheHoldersPid) {
   EXPECT_EQ(m["controllers"].size(), 3u);
 }
 
+TEST(Hardening2Lock, TheLockOfTheLibraryRefusesTheProgramWithTheHoldersPid) {
+  // The same refusal without a race: this process holds the lock, as a
+  // running eostab does (eostab::io::OutputLock), then lets it go.
+  const TempDir d;
+  write_text(d / "s.toml", kSmall);
+  {
+    const eostab::io::OutputLock lock((d / ".out.lock").string(), "out");
+    const CliResult refused = run_cli(d.path(), {"run", "s.toml", "--out", "out"});
+    EXPECT_EQ(refused.status, 2);
+    EXPECT_EQ(refused.err, "eostab: out: another eostab (pid " + std::to_string(getpid()) +
+                               ") is writing into this folder (lock file " + (d / ".out.lock").string() +
+                               "); wait for it to finish or choose another --out\n");
+    EXPECT_FALSE(fs::exists(d / "out"));
+  }
+  EXPECT_FALSE(fs::exists(d / ".out.lock"));
+  const CliResult after = run_cli(d.path(), {"run", "s.toml", "--out", "out"});
+  EXPECT_EQ(after.status, 0) << after.err;
+  EXPECT_TRUE(leftovers(d.path()).empty());
+}
+
 TEST(Hardening2Lock, TwoSweepsResumingOneFolderDoNotBothWrite) {
   const TempDir d;
   write_text(d / "s.toml", kSmall);
   write_text(d / "sweep.toml",
-             "[sweep]\nname = \"s\"\nscenario = \"s.toml\"\nruns = 400\nseed = 3\nset = [\"duration_s = 0.3\"]\n"
+             "[sweep]\nname = \"s\"\nscenario = \"s.toml\"\nruns = 2000\nseed = 3\nset = [\"duration_s = 0.3\"]\n"
              "[[vary]]\nkey = \"plant.actual.inertia_kg_m2\"\nrelative = 0.1\n");
   const auto first = start_cli(d.path(), {"sweep", "sweep.toml", "--out", "sw", "--jobs", "1", "--no-figures"});
   const auto t0 = std::chrono::steady_clock::now();
   while (!fs::exists(d / "sw" / "results.jsonl") && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30))
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   const CliResult second = run_cli(d.path(), {"sweep", "sweep.toml", "--out", "sw", "--resume", "--no-figures"});
+  // The race this test is about needs the first sweep still running here.
+  ASSERT_TRUE(still_running(first.pid)) << "the first sweep ended before the second was refused";
   const CliResult done = wait_cli(first);
   EXPECT_EQ(done.status, 0) << done.err;
   EXPECT_EQ(second.status, 2) << second.err;
   EXPECT_NE(second.err.find("another eostab (pid " + std::to_string(first.pid) + ")"), std::string::npos)
       << second.err;
-  // 400 records, once each: the summary is over n = 400.
-  EXPECT_EQ(lines_of(read_text(d / "sw" / "results.jsonl")).size(), 400u);
-  EXPECT_EQ(nlohmann::json::parse(read_text(d / "sw" / "summary.json"))["runs"], 400);
+  // 2000 records, once each: the summary is over n = 2000.
+  EXPECT_EQ(lines_of(read_text(d / "sw" / "results.jsonl")).size(), 2000u);
+  EXPECT_EQ(nlohmann::json::parse(read_text(d / "sw" / "summary.json"))["runs"], 2000);
 }
 
 // ---- 3. all or nothing ------------------------------------------------------------
