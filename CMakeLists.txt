@@ -110,6 +110,13 @@ file(GLOB EOSTAB_LIB_SOURCES CONFIGURE_DEPENDS src/*.cpp src/*/*.cpp)
 list(FILTER EOSTAB_LIB_SOURCES EXCLUDE REGEX "/src/c_api/")  # eostab::ctrl
 list(FILTER EOSTAB_LIB_SOURCES EXCLUDE REGEX "/src/serve/")  # eostab_serve: cmake/serve.cmake
 add_library(eostab STATIC ${EOSTAB_LIB_SOURCES} "${EOSTAB_BUILD_INFO_CPP}")
+if(EOSTAB_SANITIZE)
+  # The identification's residuals are Ceres Jets through Eigen expression
+  # templates, which need the inliner of -O2: at the sanitizer build's -O1 they
+  # run twice as slowly again (instrumented all the same).
+  file(GLOB _eostab_ident_sources CONFIGURE_DEPENDS src/ident/*.cpp)
+  set_source_files_properties(${_eostab_ident_sources} PROPERTIES COMPILE_OPTIONS "-O2")
+endif()
 add_library(eostab::eostab ALIAS eostab)
 add_dependencies(eostab eostab_build_info)
 target_compile_options(eostab PRIVATE ${EOSTAB_WARNINGS})

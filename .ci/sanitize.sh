@@ -50,6 +50,17 @@ nonfinite_tests="CApi.EachInvalidParameterHasItsOwnCode:SignCorrectPowers.Negati
 nonfinite_tests+=":FloatCore.NeverNaNForFiniteInputs:Controller.NeverEmitsNaNForHugeErrors"
 # Issue 8: a NaN reference, an infinite surface, NaN samples in a trace, on purpose.
 nonfinite_tests+=":NonFinite.*"
+# The no-allocation tests of the float core and the C API: every 101st input
+# has theta = 1e30, which overflows the single-precision surface to inf on
+# purpose (the never-NaN path must not allocate either).
+nonfinite_tests+=":NoAlloc.FloatCoreStepAllocatesNothing:NoAlloc.CApiInitAndStepAllocateNothing"
 export EOSTAB_TRAP_FPE="${EOSTAB_TRAP_FPE-*-$nonfinite_tests}"
 echo "sanitize.sh: ASan+UBSan, FP traps in: ${EOSTAB_TRAP_FPE:-<none>}"
-ctest --test-dir "$build" --output-on-failure --no-tests=error -j "$jobs"
+# One test is left to the Release stage: the 100-trial statistics of the
+# identification (95 of 100 within two standard errors), 6 s in Release and
+# over 6 minutes instrumented. It runs the code the other Identify.* and
+# CliIdentify.* tests run here, 100 times over; its subject is a statistic, not
+# memory or undefined behaviour.
+release_only='^Identify\.RecoversThePlantWithinTwoStandardErrorsIn95Of100Trials$'
+echo "sanitize.sh: left to the Release stage: $release_only"
+ctest --test-dir "$build" --output-on-failure --no-tests=error -j "$jobs" -E "$release_only"
