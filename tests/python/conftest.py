@@ -3,7 +3,7 @@
 Run from the repository root with Debian's interpreter, against a build made
 with -DEOSTAB_PYTHON=ON (.ci/python.sh does both):
 
-    EOSTAB_BUILD=build-python /usr/bin/python3 -m pytest tests/python
+    EOSTAB_BUILD=build /usr/bin/python3 -m pytest tests/python
 
 EOSTAB_BUILD (default: build) is the CMake build folder; its python/ folder
 holds the package and its eostab binary is the CLI the tests compare with.
