@@ -22,6 +22,8 @@ option(EOSTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(EOSTAB_WERROR "Treat compiler warnings as errors" ${PROJECT_IS_TOP_LEVEL})
 option(EOSTAB_INSTALL "Generate the install rules (cmake --install)" ${PROJECT_IS_TOP_LEVEL})
 option(EOSTAB_PYTHON "Build the Python module eostab (pybind11, docs/python.md)" OFF)
+option(EOSTAB_UNITY_BUILD "Compile the program's and the tests' sources in batches (a unity build)" OFF)
+set(EOSTAB_UNITY_BATCH_SIZE 8 CACHE STRING "source files per batch of EOSTAB_UNITY_BUILD")
 set(EOSTAB_GIT_COMMIT "" CACHE STRING
     "commit reported by --version when building without git metadata (a source tarball); empty: ask git")
 
@@ -49,6 +51,12 @@ if(EOSTAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# The optimisation of the code that drives the library in the sanitizer build:
+# the test files and the program's subcommand files (argument parsing, file
+# output; the work is in the library, at the build type's level). -O0 compiles
+# them in about 60 % of the time of -O1, under the same instrumentation.
+set(EOSTAB_SANITIZE_DRIVER_OPT "" CACHE STRING
+    "extra compile options of the tests and the program under EOSTAB_SANITIZE (e.g. -O0)")
 
 # ---- eostab::core: header-only, freestanding ------------------------------
 add_library(eostab_core INTERFACE)
@@ -116,6 +124,11 @@ if(EOSTAB_SANITIZE)
   # run twice as slowly again (instrumented all the same).
   file(GLOB _eostab_ident_sources CONFIGURE_DEPENDS src/ident/*.cpp)
   set_source_files_properties(${_eostab_ident_sources} PROPERTIES COMPILE_OPTIONS "-O2")
+  # The files that only format results (reports, tables, figures' data) are
+  # driver code too (EOSTAB_SANITIZE_DRIVER_OPT): no simulation runs in them.
+  set_source_files_properties(src/report/paper.cpp src/report/sections.cpp src/ident/report.cpp src/tune/report.cpp
+                              src/freq/report.cpp src/pareto/report.cpp src/theory/report.cpp
+                              PROPERTIES COMPILE_OPTIONS "${EOSTAB_SANITIZE_DRIVER_OPT}")
 endif()
 add_library(eostab::eostab ALIAS eostab)
 add_dependencies(eostab eostab_build_info)
@@ -143,6 +156,12 @@ if(EOSTAB_BUILD_CLI)
   set_target_properties(eostab_cli PROPERTIES OUTPUT_NAME eostab)
   target_compile_options(eostab_cli PRIVATE ${EOSTAB_WARNINGS})
   target_link_libraries(eostab_cli PRIVATE eostab CLI11::CLI11 fmt::fmt)
+  if(EOSTAB_UNITY_BUILD)
+    set_target_properties(eostab_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${EOSTAB_UNITY_BATCH_SIZE})
+  endif()
+  if(EOSTAB_SANITIZE)
+    target_compile_options(eostab_cli PRIVATE ${EOSTAB_SANITIZE_DRIVER_OPT})
+  endif()
   # The build tree's program finds the scenarios of this source tree through
   # a locator next to it (kDataDirLocator); it is never installed.
   file(GENERATE OUTPUT "$<TARGET_FILE_DIR:eostab_cli>/eostab-data-dir.txt"

@@ -143,6 +143,6 @@ static Command add_compare_command(CLI::App& root) {
   return {app, [o] { return compare_command(*o); }};
 }
 
-const CommandRegistration kRegistration{20, add_compare_command};
+const CommandRegistration kCompareRegistration{20, add_compare_command};
 
 }  // namespace eostab::cli

@@ -104,6 +104,6 @@ static Command add_excite_command(CLI::App& root) {
   return {app, [o] { return excite_command(*o); }};
 }
 
-const CommandRegistration kRegistration{84, add_excite_command};
+const CommandRegistration kExciteRegistration{84, add_excite_command};
 
 }  // namespace eostab::cli

@@ -40,10 +40,6 @@ struct FreqOptions {
   unsigned jobs{0};
 };
 
-[[noreturn]] void bad_flag(const std::string& flag, const std::string& msg) {
-  throw ScenarioError(flag, 0, 0, "", msg);
-}
-
 double nyquist_of(const Scenario& sc) {
   const double T = std::max(1.0, std::round(sc.simulation.control_period_s / sc.simulation.dt_s)) * sc.simulation.dt_s;
   return 0.5 / T;
@@ -245,6 +241,6 @@ static Command add_freq_command(CLI::App& root) {
   return {app, [o] { return freq_command(*o); }};
 }
 
-const CommandRegistration kRegistration{90, add_freq_command};
+const CommandRegistration kFreqRegistration{90, add_freq_command};
 
 }  // namespace eostab::cli

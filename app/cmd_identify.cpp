@@ -236,6 +236,6 @@ static Command add_identify_command(CLI::App& root) {
   return {app, [o] { return identify_command(*o); }};
 }
 
-const CommandRegistration kRegistration{85, add_identify_command};
+const CommandRegistration kIdentifyRegistration{85, add_identify_command};
 
 }  // namespace eostab::cli

@@ -116,6 +116,6 @@ static Command add_jitter_command(CLI::App& root) {
   return {app, [o] { return jitter_command(*o); }};
 }
 
-const CommandRegistration kRegistration{92, add_jitter_command};
+const CommandRegistration kJitterRegistration{92, add_jitter_command};
 
 }  // namespace eostab::cli

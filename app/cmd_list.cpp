@@ -126,6 +126,6 @@ static Command add_list_command(CLI::App& root) {
   return {app, [o] { return list_command(*o); }};
 }
 
-const CommandRegistration kRegistration{40, add_list_command};
+const CommandRegistration kListRegistration{40, add_list_command};
 
 }  // namespace eostab::cli

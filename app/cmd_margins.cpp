@@ -35,10 +35,6 @@ struct MarginsOptions {
   unsigned jobs{0};
 };
 
-[[noreturn]] void bad_flag(const std::string& flag, const std::string& msg) {
-  throw ScenarioError(flag, 0, 0, "", msg);
-}
-
 int margins_command(const MarginsOptions& o) {
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
   freq::MarginsRequest rq = o.rq;
@@ -174,6 +170,6 @@ static Command add_margins_command(CLI::App& root) {
   return {app, [o] { return margins_command(*o); }};
 }
 
-const CommandRegistration kRegistration{91, add_margins_command};
+const CommandRegistration kMarginsRegistration{91, add_margins_command};
 
 }  // namespace eostab::cli

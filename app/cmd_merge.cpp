@@ -49,6 +49,6 @@ static Command add_merge_command(CLI::App& root) {
   return {app, [o] { return merge_command(*o); }};
 }
 
-const CommandRegistration kRegistration{70, add_merge_command};
+const CommandRegistration kMergeRegistration{70, add_merge_command};
 
 }  // namespace eostab::cli

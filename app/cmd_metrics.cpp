@@ -41,10 +41,6 @@ struct MetricsCmdOptions {
   std::string rise_limits{"0.1,0.9"};
 };
 
-[[noreturn]] void bad_flag(const std::string& flag, const std::string& what) {
-  throw ScenarioError(flag, 0, 0, "", what);
-}
-
 std::string g(double v) { return fmt::format("{:.10g}", v); }
 
 /// --rise-limits LOW,HIGH with 0 <= LOW < HIGH <= 1.
@@ -211,6 +207,6 @@ static Command add_metrics_command(CLI::App& root) {
   return {app, [o] { return metrics_command(*o); }};
 }
 
-const CommandRegistration kRegistration{80, add_metrics_command};
+const CommandRegistration kMetricsRegistration{80, add_metrics_command};
 
 }  // namespace eostab::cli

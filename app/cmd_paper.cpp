@@ -122,6 +122,6 @@ static Command add_paper_command(CLI::App& root) {
   return {app, [o] { return paper_command(*o); }};
 }
 
-const CommandRegistration kRegistration{50, add_paper_command};
+const CommandRegistration kPaperRegistration{50, add_paper_command};
 
 }  // namespace eostab::cli

@@ -128,6 +128,6 @@ static Command add_pareto_command(CLI::App& root) {
   return {app, [o] { return pareto_command(*o); }};
 }
 
-const CommandRegistration kRegistration{67, add_pareto_command};
+const CommandRegistration kParetoRegistration{67, add_pareto_command};
 
 }  // namespace eostab::cli

@@ -36,7 +36,7 @@ void check_positive(const char* flag, double v, const char* unit) {
                                             std::to_string(v) + ")");
 }
 
-std::string g(double v) {
+std::string g4(double v) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
@@ -51,8 +51,8 @@ int robustness_command(const RobustnessOptions& o) {
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
   if (o.delay_max_s / sc.simulation.dt_s > 1e6)
     throw ScenarioError("--delay-max", 0, 0, "",
-                        "expected at most 1e6 integration steps of " + g(sc.simulation.dt_s) + " s (got " +
-                            g(o.delay_max_s) + " s)");
+                        "expected at most 1e6 integration steps of " + g4(sc.simulation.dt_s) + " s (got " +
+                            g4(o.delay_max_s) + " s)");
   std::vector<std::string> noisy_sets = o.sets;
   noisy_sets.push_back("sensors.gyro_noise_density_rad_s_rtHz=" + std::to_string(o.gyro_noise));
   noisy_sets.push_back("simulation.control_period_s=" + std::to_string(o.noise_control_s));
@@ -60,8 +60,8 @@ int robustness_command(const RobustnessOptions& o) {
   const double nyquist = 0.5 / noisy.simulation.control_period_s;
   if (!(o.rate_filter_hz < nyquist))
     throw ScenarioError("--rate-filter-hz", 0, 0, "",
-                        "expected below the noisy loop's Nyquist rate " + g(nyquist) + " Hz (got " +
-                            g(o.rate_filter_hz) + ")");
+                        "expected below the noisy loop's Nyquist rate " + g4(nyquist) + " Hz (got " +
+                            g4(o.rate_filter_hz) + ")");
 
   DelaySearchOptions dso;
   dso.max_delay_s = o.delay_max_s;
@@ -97,30 +97,30 @@ int robustness_command(const RobustnessOptions& o) {
   }
   std::string out = "scenario " + sc.name + "\n\n";
   out += "Added computation delay at which the loop diverges (run diverged, or max |e| after t = " +
-         g(sc.metrics.transient_s) + " s above " + g(o.error_bound_rad) + " rad), bisected to dt = " +
-         g(sc.simulation.dt_s) + " s, on top of computation_delay_samples = " +
+         g4(sc.metrics.transient_s) + " s above " + g4(o.error_bound_rad) + " rad), bisected to dt = " +
+         g4(sc.simulation.dt_s) + " s, on top of computation_delay_samples = " +
          std::to_string(sc.simulation.computation_delay_samples) + ":\n\n";
   char line[512];
   std::snprintf(line, sizeof line, "%-16s %14s %14s %5s  %s\n", "controller", "diverges at", "holds up to", "runs",
                 "what failed");
   out += line;
   for (const DelaySearchResult& d : delays) {
-    const std::string at = d.diverges_at_zero ? "0 (no delay)" : d.found ? g(d.delay_s * 1e3) + " ms" : "-";
-    const std::string held = d.diverges_at_zero ? "-" : g(d.last_stable_s * 1e3) + " ms";
+    const std::string at = d.diverges_at_zero ? "0 (no delay)" : d.found ? g4(d.delay_s * 1e3) + " ms" : "-";
+    const std::string held = d.diverges_at_zero ? "-" : g4(d.last_stable_s * 1e3) + " ms";
     std::snprintf(line, sizeof line, "%-16s %14s %14s %5d  %s\n", d.controller.c_str(), at.c_str(), held.c_str(),
-                  d.runs, d.found ? d.why.c_str() : ("held up to --delay-max " + g(o.delay_max_s) + " s").c_str());
+                  d.runs, d.found ? d.why.c_str() : ("held up to --delay-max " + g4(o.delay_max_s) + " s").c_str());
     out += line;
   }
-  out += "\nNDOB error D - D^ over t >= " + g(noisy.metrics.transient_s) + " s with gyro noise " + g(o.gyro_noise) +
-         " rad/s/sqrt(Hz) at a " + g(1.0 / o.noise_control_s) +
-         " Hz control rate (the robustness sweep's), Q-filter off and at " + g(o.rate_filter_hz) + " Hz:\n\n";
+  out += "\nNDOB error D - D^ over t >= " + g4(noisy.metrics.transient_s) + " s with gyro noise " + g4(o.gyro_noise) +
+         " rad/s/sqrt(Hz) at a " + g4(1.0 / o.noise_control_s) +
+         " Hz control rate (the robustness sweep's), Q-filter off and at " + g4(o.rate_filter_hz) + " Hz:\n\n";
   std::snprintf(line, sizeof line, "%-16s %12s %14s %14s\n", "controller", "Q-filter", "RMS [rad/s^2]",
                 "peak [rad/s^2]");
   out += line;
   for (const ObserverErrorRow& r : obs) {
     std::snprintf(line, sizeof line, "%-16s %12s %14s %14s%s\n", r.controller.c_str(),
-                  r.rate_filter_hz > 0 ? (g(r.rate_filter_hz) + " Hz").c_str() : "off", g(r.rms_rad_s2).c_str(),
-                  g(r.peak_rad_s2).c_str(), r.ok ? "" : "  (run failed)");
+                  r.rate_filter_hz > 0 ? (g4(r.rate_filter_hz) + " Hz").c_str() : "off", g4(r.rms_rad_s2).c_str(),
+                  g4(r.peak_rad_s2).c_str(), r.ok ? "" : "  (run failed)");
     out += line;
   }
   io::write_stdout(out);
@@ -162,6 +162,6 @@ static Command add_robustness_command(CLI::App& root) {
   return {app, [o] { return robustness_command(*o); }};
 }
 
-const CommandRegistration kRegistration{75, add_robustness_command};
+const CommandRegistration kRobustnessRegistration{75, add_robustness_command};
 
 }  // namespace eostab::cli

@@ -90,6 +90,6 @@ static Command add_run_command(CLI::App& root) {
   return {app, [o] { return run_command(*o); }};
 }
 
-const CommandRegistration kRegistration{10, add_run_command};
+const CommandRegistration kRunRegistration{10, add_run_command};
 
 }  // namespace eostab::cli

@@ -114,6 +114,6 @@ static Command add_serve_command(CLI::App& root) {
   return {app, [o] { return serve_command(*o); }};
 }
 
-const CommandRegistration kRegistration{75, add_serve_command};
+const CommandRegistration kServeRegistration{75, add_serve_command};
 
 }  // namespace eostab::cli

@@ -74,6 +74,6 @@ static Command add_sweep_command(CLI::App& root) {
   return {app, [o] { return sweep_command(*o); }};
 }
 
-const CommandRegistration kRegistration{60, add_sweep_command};
+const CommandRegistration kSweepRegistration{60, add_sweep_command};
 
 }  // namespace eostab::cli

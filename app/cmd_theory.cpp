@@ -87,6 +87,6 @@ static Command add_theory_command(CLI::App& root) {
   return {app, [o] { return theory_command(*o); }};
 }
 
-const CommandRegistration kRegistration{72, add_theory_command};
+const CommandRegistration kTheoryRegistration{72, add_theory_command};
 
 }  // namespace eostab::cli

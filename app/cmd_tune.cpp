@@ -235,6 +235,6 @@ static Command add_tune_command(CLI::App& root) {
   return {app, [o] { return tune_command(*o); }};
 }
 
-const CommandRegistration kRegistration{65, add_tune_command};
+const CommandRegistration kTuneRegistration{65, add_tune_command};
 
 }  // namespace eostab::cli

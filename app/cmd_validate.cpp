@@ -39,6 +39,6 @@ static Command add_validate_command(CLI::App& root) {
   return {app, [o] { return validate_command(*o); }};
 }
 
-const CommandRegistration kRegistration{30, add_validate_command};
+const CommandRegistration kValidateRegistration{30, add_validate_command};
 
 }  // namespace eostab::cli

@@ -48,6 +48,8 @@ std::vector<CommandFactory> registered_commands() {
   return out;
 }
 
+void bad_flag(const std::string& flag, const std::string& what) { throw ScenarioError(flag, 0, 0, "", what); }
+
 void print_error(const std::string& message) {
   std::string line = "eostab: ";
   line.reserve(message.size() + 10);

@@ -34,7 +34,9 @@ struct Command {
 };
 
 /// How a subcommand file makes itself known: a namespace-scope
-///   const CommandRegistration kRegistration{ORDER, add_verb_command};
+///   const CommandRegistration kVerbRegistration{ORDER, add_verb_command};
+/// (a name of its own in each file: EOSTAB_UNITY_BUILD compiles several files
+/// as one).
 /// main() builds every registered command, sorted by ORDER (the order of
 /// `eostab --help`), so a new subcommand is one new app/cmd_<verb>.cpp and
 /// nothing else changes.
@@ -53,6 +55,10 @@ void print_error(const std::string& message);
 /// message), std::bad_alloc -> 5, anything else -> 1. Then checks standard
 /// output (io::finish_stdout): a failed write there is exit status 2.
 [[nodiscard]] int guarded(const std::function<int()>& body);
+
+/// A bad value of command-line flag FLAG ("--from-hz"): throws the
+/// ScenarioError that prints as "FLAG: WHAT" (exit status 2).
+[[noreturn]] void bad_flag(const std::string& flag, const std::string& what);
 
 /// `--set KEY=VALUE` (repeatable), the same on run, compare, validate, paper.
 void add_set_option(CLI::App& app, std::vector<std::string>& sets);

@@ -7,10 +7,11 @@ endif()
 
 set(EOSTAB_FUZZ_SANITIZERS address,undefined)
 # The library under test is instrumented for coverage and checked by ASan and
-# UBSan (UBSan findings abort, so the fuzzer reports them as crashes). Every
+# UBSan (UBSan findings abort, so the fuzzer reports them as crashes), with
+# line tables (-g1) for the reports. Every
 # consumer of the library then needs the sanitizer runtimes at link time.
 target_compile_options(eostab PRIVATE -fsanitize=fuzzer-no-link,${EOSTAB_FUZZ_SANITIZERS}
-                       -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+                       -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
 target_link_options(eostab INTERFACE -fsanitize=${EOSTAB_FUZZ_SANITIZERS})
 
 # One target per input format: the scenario loader, the sweep-file loader, the
@@ -18,7 +19,7 @@ target_link_options(eostab INTERFACE -fsanitize=${EOSTAB_FUZZ_SANITIZERS})
 foreach(target fuzz_scenario fuzz_sweep fuzz_trace)
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE ${EOSTAB_WARNINGS}
-                         -fsanitize=fuzzer,${EOSTAB_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+                         -fsanitize=fuzzer,${EOSTAB_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer -g1)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,${EOSTAB_FUZZ_SANITIZERS})
   target_link_libraries(${target} PRIVATE eostab)
   target_compile_definitions(${target} PRIVATE EOSTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")  # seeds and the sweep base

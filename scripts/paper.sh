@@ -11,7 +11,7 @@ launcher=()
 if command -v ccache > /dev/null; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 fi
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DEOSTAB_BUILD_TESTS=OFF -DEOSTAB_BUILD_BENCH=OFF \
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DEOSTAB_BUILD_TESTS=OFF -DEOSTAB_BUILD_BENCH=OFF -DEOSTAB_UNITY_BUILD=ON \
   -DEOSTAB_SANITIZE=OFF -DEOSTAB_FUZZ=OFF "${launcher[@]}" > /dev/null
 cmake --build "$build" -j"$(nproc)" --target eostab_cli
 case "$build" in

@@ -3,6 +3,9 @@ include(GoogleTest)
 file(GLOB EOSTAB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(eostab_tests ${EOSTAB_TEST_SOURCES})
 target_compile_options(eostab_tests PRIVATE ${EOSTAB_WARNINGS})
+if(EOSTAB_UNITY_BUILD)
+  set_target_properties(eostab_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${EOSTAB_UNITY_BATCH_SIZE})
+endif()
 target_link_libraries(eostab_tests PRIVATE eostab eostab_ctrl GTest::gtest GTest::gtest_main)
 # Test-only paths into the source tree (the library and program have none).
 target_compile_definitions(eostab_tests PRIVATE
@@ -41,7 +44,7 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)
 # program keep the warning as an error in every build.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   if(EOSTAB_SANITIZE)
-    target_compile_options(eostab_tests PRIVATE -Wno-maybe-uninitialized)
+    target_compile_options(eostab_tests PRIVATE -Wno-maybe-uninitialized ${EOSTAB_SANITIZE_DRIVER_OPT})
   else()
     set_source_files_properties(test_package.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
   endif()

@@ -15,7 +15,7 @@ using namespace eostab::freq;
 
 namespace {
 
-const char* kPid = R"(
+const char* kPidTable = R"(
 name = "pid"
 duration_s = 1.0
 [simulation]
@@ -33,7 +33,7 @@ std::string paper() { return std::string(EOSTAB_SCENARIO_DIR) + "/freq-paper.tom
 }  // namespace
 
 TEST(SteppedSine, FrequencyHoldsWholePeriodsInWholeTicks) {
-  const Scenario sc = load_scenario_string(kPid, "<test>");
+  const Scenario sc = load_scenario_string(kPidTable, "<test>");
   SweepSettings st;
   st.settle_min_s = 0.5;
   for (double f : {1.0, 5.0, 10.0, 20.0, 3.3333, 1234.5}) {
@@ -79,7 +79,7 @@ TEST(SteppedSine, ResultDoesNotDependOnJobs) {
 TEST(SteppedSine, DivergedPointsAreMarkedAndTheSweepGoesOn) {
   // |θ| beyond 0.5 rad stops a run. With θ_d = 0.48 sin ωt, the frequencies
   // where the tracking response peaks above 0.5/0.48 diverge, the others not.
-  Scenario sc = load_scenario_string(kPid, "<test>");
+  Scenario sc = load_scenario_string(kPidTable, "<test>");
   sc.simulation.divergence_bound_rad = 0.5;
   SteppedSineRequest rq;
   rq.frequencies_hz = {0.5, 5.0, 40.0};
@@ -96,7 +96,7 @@ TEST(SteppedSine, DivergedPointsAreMarkedAndTheSweepGoesOn) {
 }
 
 TEST(SteppedSine, BadInputIsRefusedWithTheField) {
-  const Scenario sc = load_scenario_string(kPid, "<test>");
+  const Scenario sc = load_scenario_string(kPidTable, "<test>");
   const ControllerSpec& c = sc.controllers[0];
   const SweepSettings st;
   EXPECT_THROW((void)measure_frequency(sc, c, Input::kReference, Output::kAngle, 0.01, 5000.0, st),

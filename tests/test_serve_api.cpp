@@ -23,14 +23,14 @@ using nlohmann::json;
 
 namespace {
 
-std::string read(const std::string& path) {
+std::string file_text(const std::string& path) {
   std::ifstream in(path);
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
 
-std::string scenario_text(const std::string& name) { return read(std::string(EOSTAB_SCENARIO_DIR) + "/" + name); }
+std::string scenario_text(const std::string& name) { return file_text(std::string(EOSTAB_SCENARIO_DIR) + "/" + name); }
 
 /// The ApiError a callable throws (fails the test if it throws none).
 template <class F>

@@ -19,7 +19,7 @@ using nlohmann::json;
 
 namespace {
 
-const char* kSmall = R"(name = "small"
+const char* kSmallScenario = R"(name = "small"
 duration_s = 0.5
 [reference]
 type = "step"
@@ -49,7 +49,7 @@ class ServeHttp : public ::testing::Test {
  protected:
   void start(ServerOptions o = {}) {
     o.port = 0;
-    o.startup = {kSmall, "small.toml", {"controller.smc.c=5"}};
+    o.startup = {kSmallScenario, "small.toml", {"controller.smc.c=5"}};
     server_ = std::make_unique<Server>(o);
     server_->start();
   }
@@ -90,8 +90,6 @@ void expect_json_error(const httplib::Result& r, int status, const std::string& 
   EXPECT_FALSE(r->has_header("Access-Control-Allow-Origin"));
 }
 
-}  // namespace
-
 TEST_F(ServeHttp, ThePageAndTheReadRoutesAnswer200) {
   start();
   EXPECT_EQ(server_->url(), "http://127.0.0.1:" + std::to_string(server_->port()) + "/");
@@ -114,7 +112,7 @@ TEST_F(ServeHttp, ThePageAndTheReadRoutesAnswer200) {
   const auto sc = client().Get("/api/scenarios");
   ASSERT_TRUE(sc);
   const json s = json::parse(sc->body);
-  EXPECT_EQ(s["startup"]["text"], kSmall);
+  EXPECT_EQ(s["startup"]["text"], kSmallScenario);
   EXPECT_EQ(s["startup"]["overrides"], json({"controller.smc.c=5"}));
   EXPECT_EQ(s["examples"].size(), 3u);
   const auto head = client().Head("/");
@@ -125,7 +123,7 @@ TEST_F(ServeHttp, ThePageAndTheReadRoutesAnswer200) {
 TEST_F(ServeHttp, SimulateAnswersTheLibrarysMetricsAndDecimatedTraces) {
   start();
   const std::vector<std::string> sets{"controller.i-nftsmc.F=5.5"};
-  const auto r = post({{"scenario", kSmall}, {"source", "small.toml"}, {"overrides", sets}, {"client", "t"},
+  const auto r = post({{"scenario", kSmallScenario}, {"source", "small.toml"}, {"overrides", sets}, {"client", "t"},
                        {"seq", 9}, {"points", 100}});
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 200) << r->body;
@@ -136,7 +134,7 @@ TEST_F(ServeHttp, SimulateAnswersTheLibrarysMetricsAndDecimatedTraces) {
   // 501 logged samples onto 100 columns: 5 or 6 per column, two points each.
   EXPECT_EQ(b["t_s"].size(), 200u);
   EXPECT_EQ(b["reference_rad"].size(), 200u);
-  const ScenarioRun lib = run_scenario(load_scenario_string(kSmall, "small.toml", sets), 1);
+  const ScenarioRun lib = run_scenario(load_scenario_string(kSmallScenario, "small.toml", sets), 1);
   ASSERT_EQ(b["controllers"].size(), lib.runs.size());
   for (std::size_t i = 0; i < lib.runs.size(); ++i) {
     EXPECT_EQ(b["controllers"][i]["name"], lib.runs[i].result.controller);
@@ -144,18 +142,18 @@ TEST_F(ServeHttp, SimulateAnswersTheLibrarysMetricsAndDecimatedTraces) {
     EXPECT_EQ(b["controllers"][i]["theta_rad"].size(), 200u);
   }
   // The same request again: nothing simulated, the same answer.
-  const auto again = post({{"scenario", kSmall}, {"source", "small.toml"}, {"overrides", sets}, {"client", "t"},
+  const auto again = post({{"scenario", kSmallScenario}, {"source", "small.toml"}, {"overrides", sets}, {"client", "t"},
                            {"seq", 10}, {"points", 100}});
   ASSERT_TRUE(again);
   const json a = json::parse(again->body);
   EXPECT_EQ(a["reused"], json({"i-nftsmc", "smc"}));
   EXPECT_EQ(a["controllers"], b["controllers"]);
   // Parameters and export answer too.
-  const auto p = post({{"scenario", kSmall}, {"source", "small.toml"}}, "/api/parameters");
+  const auto p = post({{"scenario", kSmallScenario}, {"source", "small.toml"}}, "/api/parameters");
   ASSERT_TRUE(p);
   EXPECT_EQ(p->status, 200);
   EXPECT_EQ(json::parse(p->body)["groups"][0]["id"], "controller.i-nftsmc");
-  const auto x = post({{"scenario", kSmall}, {"source", "small.toml"}, {"overrides", sets}}, "/api/export");
+  const auto x = post({{"scenario", kSmallScenario}, {"source", "small.toml"}, {"overrides", sets}}, "/api/export");
   ASSERT_TRUE(x);
   EXPECT_EQ(x->status, 200);
   EXPECT_NE(json::parse(x->body)["toml"].get<std::string>().find("F = 5.5"), std::string::npos);
@@ -165,11 +163,11 @@ TEST_F(ServeHttp, MalformedUnknownAndOutOfRangeAre400WithTheLocatedMessage) {
   start();
   expect_json_error(client().Post("/api/simulate", "{\"scenario\": ", "application/json"), 400,
                     "request body: malformed JSON: parse error at line 1, column 14");
-  expect_json_error(post({{"scenario", kSmall}, {"overide", json::array()}}), 400,
+  expect_json_error(post({{"scenario", kSmallScenario}, {"overide", json::array()}}), 400,
                     "request body: unknown key \"overide\"");
-  expect_json_error(post({{"scenario", kSmall}, {"overrides", {"controller.smc.cc=1"}}}), 400,
+  expect_json_error(post({{"scenario", kSmallScenario}, {"overrides", {"controller.smc.cc=1"}}}), 400,
                     "--set controller.smc.cc=1: unknown key \"cc\" in [[controller]] type = \"smc\"; did you mean \"c\"?");
-  const auto r = post({{"scenario", kSmall}, {"source", "small.toml"}, {"overrides", {"controller.i-nftsmc.F=-1"}}});
+  const auto r = post({{"scenario", kSmallScenario}, {"source", "small.toml"}, {"overrides", {"controller.i-nftsmc.F=-1"}}});
   expect_json_error(r, 400, "--set controller.i-nftsmc.F=-1: controller.i-nftsmc.F: expected >= 0 (got -1)");
   EXPECT_EQ(json::parse(r->body)["set_key"], "controller.i-nftsmc.F");
   expect_json_error(post({{"scenario", "name = \"x\"\nduration_s = 1\n"}, {"source", "x.toml"}}, "/api/parameters"), 400,
@@ -179,7 +177,7 @@ TEST_F(ServeHttp, MalformedUnknownAndOutOfRangeAre400WithTheLocatedMessage) {
                     "request body: malformed JSON: nested deeper than 64 levels");
   expect_json_error(post({{"scenario", "a = " + std::string(100000, '[')}, {"source", "deep.toml"}}), 400,
                     "deep.toml:1:");
-  expect_json_error(post({{"scenario", kSmall}, {"overrides", {"controller.smc.c=" + std::string(1000, '[')}}}), 400,
+  expect_json_error(post({{"scenario", kSmallScenario}, {"overrides", {"controller.smc.c=" + std::string(1000, '[')}}}), 400,
                     "--set controller.smc.c=[");
 }
 
@@ -191,7 +189,7 @@ TEST_F(ServeHttp, AForeignHostOrOriginIs403WithoutCorsHeaders) {
   expect_json_error(client().Get("/", {{"Host", "127.0.0.1:1"}}), 403, "Host \"127.0.0.1:1\"");
   // Another origin's script: refused, and no Access-Control-Allow-* to read anything.
   httplib::Client c = client();
-  const auto cross = c.Post("/api/simulate", {{"Origin", "http://attacker.example"}}, json{{"scenario", kSmall}}.dump(),
+  const auto cross = c.Post("/api/simulate", {{"Origin", "http://attacker.example"}}, json{{"scenario", kSmallScenario}}.dump(),
                             "application/json");
   expect_json_error(cross, 403, "Origin \"http://attacker.example\" is not this server's");
   const auto preflight = c.Options("/api/simulate", {{"Origin", "http://attacker.example"},
@@ -228,11 +226,11 @@ TEST_F(ServeHttp, ABodyOverTheLimitIs413AndNotJsonIs415) {
   const std::string big = json{{"scenario", std::string(8000, '#')}}.dump();
   expect_json_error(client().Post("/api/simulate", big, "application/json"), 413, "payload too large");
   // The connection is still usable afterwards (a new one), and a body under the limit is read.
-  expect_json_error(client().Post("/api/simulate", json{{"scenario", kSmall}}.dump(), "text/plain"), 415,
+  expect_json_error(client().Post("/api/simulate", json{{"scenario", kSmallScenario}}.dump(), "text/plain"), 415,
                     "expected Content-Type: application/json (got \"text/plain\")");
   expect_json_error(client().Post("/api/simulate", "scenario=x", "application/x-www-form-urlencoded"), 415,
                     "expected Content-Type");
-  const auto ok = client().Post("/api/simulate", json{{"scenario", kSmall}}.dump(), "application/json; charset=utf-8");
+  const auto ok = client().Post("/api/simulate", json{{"scenario", kSmallScenario}}.dump(), "application/json; charset=utf-8");
   ASSERT_TRUE(ok);
   EXPECT_EQ(ok->status, 200);
 }
@@ -244,14 +242,14 @@ TEST_F(ServeHttp, BeyondTheTotalOfSimulationsIs503) {
   std::optional<httplib::Result> first;
   std::thread t([&] { first.emplace(post({{"scenario", kLong}, {"client", "a"}, {"seq", 1}})); });
   ASSERT_TRUE(eventually([&] { return status_field("running") == 1; }));
-  const auto busy = post({{"scenario", kSmall}, {"client", "b"}, {"seq", 1}});
+  const auto busy = post({{"scenario", kSmallScenario}, {"client", "b"}, {"seq", 1}});
   expect_json_error(busy, 503, "busy: 1 simulations are running (the limit)");
   EXPECT_EQ(busy->get_header_value("Retry-After"), "1");
-  expect_json_error(post({{"scenario", kSmall}}), 503, "busy");  // anonymous too
+  expect_json_error(post({{"scenario", kSmallScenario}}), 503, "busy");  // anonymous too
   t.join();
   ASSERT_TRUE(first && *first);
   EXPECT_EQ((*first)->status, 200);
-  EXPECT_EQ(post({{"scenario", kSmall}, {"client", "b"}, {"seq", 2}})->status, 200);  // free again
+  EXPECT_EQ(post({{"scenario", kSmallScenario}, {"client", "b"}, {"seq", 2}})->status, 200);  // free again
 }
 
 TEST_F(ServeHttp, ANewerRequestOfTheSameClientSupersedesTheWaitingOneWith409) {
@@ -259,9 +257,9 @@ TEST_F(ServeHttp, ANewerRequestOfTheSameClientSupersedesTheWaitingOneWith409) {
   std::optional<httplib::Result> first, second, third;
   std::thread t1([&] { first.emplace(post({{"scenario", kLong}, {"client", "p"}, {"seq", 1}})); });
   ASSERT_TRUE(eventually([&] { return status_field("running") == 1; }));
-  std::thread t2([&] { second.emplace(post({{"scenario", kSmall}, {"client", "p"}, {"seq", 2}})); });
+  std::thread t2([&] { second.emplace(post({{"scenario", kSmallScenario}, {"client", "p"}, {"seq", 2}})); });
   ASSERT_TRUE(eventually([&] { return status_field("waiting") == 1; }));
-  std::thread t3([&] { third.emplace(post({{"scenario", kSmall}, {"client", "p"}, {"seq", 3}})); });
+  std::thread t3([&] { third.emplace(post({{"scenario", kSmallScenario}, {"client", "p"}, {"seq", 3}})); });
   t2.join();
   ASSERT_TRUE(second);
   expect_json_error(*second, 409, "superseded by request 3 of the same client");
@@ -274,7 +272,7 @@ TEST_F(ServeHttp, ANewerRequestOfTheSameClientSupersedesTheWaitingOneWith409) {
   EXPECT_EQ((*third)->status, 200);
   EXPECT_EQ(json::parse((*third)->body)["seq"], 3);
   // An answer to an older seq would be stale: refused.
-  const auto stale = post({{"scenario", kSmall}, {"client", "p"}, {"seq", 2}});
+  const auto stale = post({{"scenario", kSmallScenario}, {"client", "p"}, {"seq", 2}});
   expect_json_error(stale, 409, "seq 2 is not newer than 3");
   EXPECT_EQ(json::parse(stale->body)["superseded"], false);
 }
@@ -284,7 +282,7 @@ TEST_F(ServeHttp, StopWaitsForTheRunningRequestAndReleasesTheWaitingOne) {
   std::optional<httplib::Result> first, second;
   std::thread t1([&] { first.emplace(post({{"scenario", kLong}, {"client", "p"}, {"seq", 1}})); });
   ASSERT_TRUE(eventually([&] { return status_field("running") == 1; }));
-  std::thread t2([&] { second.emplace(post({{"scenario", kSmall}, {"client", "p"}, {"seq", 2}})); });
+  std::thread t2([&] { second.emplace(post({{"scenario", kSmallScenario}, {"client", "p"}, {"seq", 2}})); });
   ASSERT_TRUE(eventually([&] { return status_field("waiting") == 1; }));
   server_->stop();  // returns once both handlers are done
   t1.join();
@@ -295,6 +293,7 @@ TEST_F(ServeHttp, StopWaitsForTheRunningRequestAndReleasesTheWaitingOne) {
   expect_json_error(*second, 503, "busy: the server is stopping");
   EXPECT_FALSE(client().Get("/api/status"));  // nothing listens any more
 }
+}  // namespace
 
 TEST(ServeServer, OnlyALoopbackHostAndAValidPort) {
   ServerOptions o;

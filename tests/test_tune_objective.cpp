@@ -19,7 +19,7 @@ using eostab::tune::TuneError;
 
 /// The message of the TuneError `f` throws ("" when it throws none).
 template <class F>
-std::string error_of(F f) {
+std::string tune_error_of(F f) {
   try {
     f();
   } catch (const TuneError& e) {
@@ -85,38 +85,38 @@ TEST(TuneExpression, UndefinedValuesAreReportedNotComputed) {
 }
 
 TEST(TuneExpression, ErrorsNameTheColumnAndTheClosestMetric) {
-  EXPECT_EQ(error_of([] { (void)Expression::parse("setling_time_s + 0.5*max_abs_u_V"); }),
+  EXPECT_EQ(tune_error_of([] { (void)Expression::parse("setling_time_s + 0.5*max_abs_u_V"); }),
             "--objective \"setling_time_s + 0.5*max_abs_u_V\": column 1: unknown metric \"setling_time_s\"; did you "
             "mean \"settling_time_s\"?");
-  EXPECT_EQ(error_of([] { (void)Expression::parse("settling_time_s + 0.5*max_abs_u"); }),
+  EXPECT_EQ(tune_error_of([] { (void)Expression::parse("settling_time_s + 0.5*max_abs_u"); }),
             "--objective \"settling_time_s + 0.5*max_abs_u\": column 23: unknown metric \"max_abs_u\"; did you mean "
             "\"max_abs_u_V\"?");
-  EXPECT_NE(error_of([] { (void)Expression::parse("zzzz"); }).find("unknown metric \"zzzz\" (metrics: "),
+  EXPECT_NE(tune_error_of([] { (void)Expression::parse("zzzz"); }).find("unknown metric \"zzzz\" (metrics: "),
             std::string::npos);
-  EXPECT_EQ(error_of([] { (void)Expression::parse("(iae_rad_s + 1"); }),
+  EXPECT_EQ(tune_error_of([] { (void)Expression::parse("(iae_rad_s + 1"); }),
             "--objective \"(iae_rad_s + 1\": column 1: unbalanced \"(\": expected \")\"");
-  EXPECT_EQ(error_of([] { (void)Expression::parse("iae_rad_s +"); }),
+  EXPECT_EQ(tune_error_of([] { (void)Expression::parse("iae_rad_s +"); }),
             "--objective \"iae_rad_s +\": column 12: expected a number, a metric or \"(\" (got the end of the "
             "expression)");
-  EXPECT_EQ(error_of([] { (void)Expression::parse("iae_rad_s 2"); }),
+  EXPECT_EQ(tune_error_of([] { (void)Expression::parse("iae_rad_s 2"); }),
             "--objective \"iae_rad_s 2\": column 11: unexpected \"2\" after a complete expression");
-  EXPECT_EQ(error_of([] { (void)Expression::parse("0.5max_abs_u_V"); }),
+  EXPECT_EQ(tune_error_of([] { (void)Expression::parse("0.5max_abs_u_V"); }),
             "--objective \"0.5max_abs_u_V\": column 1: a number runs into a name: write a product with \"*\" (e.g. "
             "0.5*max_abs_u_V)");
-  EXPECT_EQ(error_of([] { (void)Expression::parse("maxx(iae_rad_s, 1)"); }),
+  EXPECT_EQ(tune_error_of([] { (void)Expression::parse("maxx(iae_rad_s, 1)"); }),
             "--objective \"maxx(iae_rad_s, 1)\": column 1: unknown function \"maxx\" (known: min, max, abs, sqrt); "
             "did you mean \"max\"?");
-  EXPECT_EQ(error_of([] { (void)Expression::parse("max(iae_rad_s)"); }),
+  EXPECT_EQ(tune_error_of([] { (void)Expression::parse("max(iae_rad_s)"); }),
             "--objective \"max(iae_rad_s)\": column 1: max() takes two or more arguments (got 1)");
-  EXPECT_EQ(error_of([] { (void)Expression::parse("abs(iae_rad_s, 1)"); }),
+  EXPECT_EQ(tune_error_of([] { (void)Expression::parse("abs(iae_rad_s, 1)"); }),
             "--objective \"abs(iae_rad_s, 1)\": column 1: abs() takes one argument (got 2)");
-  EXPECT_EQ(error_of([] { (void)Expression::parse(""); }),
+  EXPECT_EQ(tune_error_of([] { (void)Expression::parse(""); }),
             "--objective \"\": column 1: expected an expression over the metrics (got an empty string)");
-  EXPECT_EQ(error_of([] { (void)Expression::parse("iae_rad_s $ 2"); }),
+  EXPECT_EQ(tune_error_of([] { (void)Expression::parse("iae_rad_s $ 2"); }),
             "--objective \"iae_rad_s $ 2\": column 11: unexpected \"$\" after a complete expression");
   std::string deep(70, '(');
   deep += "1" + std::string(70, ')');
-  EXPECT_NE(error_of([&] { (void)Expression::parse(deep + "+" + deep); }), "");
+  EXPECT_NE(tune_error_of([&] { (void)Expression::parse(deep + "+" + deep); }), "");
 }
 
 TEST(TuneConstraint, ParsesBothRelationsAndNormalisesTheViolation) {
@@ -138,20 +138,20 @@ TEST(TuneConstraint, ParsesBothRelationsAndNormalisesTheViolation) {
 
 TEST(TuneConstraint, MalformedConstraintsAreRefusedWithTheirText) {
   const std::string form = "expected METRIC<=NUMBER or METRIC>=NUMBER, e.g. overshoot_pct<=0.5 (one \"<=\" or \">=\")";
-  EXPECT_EQ(error_of([] { (void)eostab::tune::parse_constraint("overshoot_pct<0.5"); }),
+  EXPECT_EQ(tune_error_of([] { (void)eostab::tune::parse_constraint("overshoot_pct<0.5"); }),
             "--constraint \"overshoot_pct<0.5\": " + form);
-  EXPECT_EQ(error_of([] { (void)eostab::tune::parse_constraint("overshoot_pct=0.5"); }),
+  EXPECT_EQ(tune_error_of([] { (void)eostab::tune::parse_constraint("overshoot_pct=0.5"); }),
             "--constraint \"overshoot_pct=0.5\": " + form);
-  EXPECT_EQ(error_of([] { (void)eostab::tune::parse_constraint("0<=overshoot_pct<=0.5"); }),
+  EXPECT_EQ(tune_error_of([] { (void)eostab::tune::parse_constraint("0<=overshoot_pct<=0.5"); }),
             "--constraint \"0<=overshoot_pct<=0.5\": " + form);
-  EXPECT_EQ(error_of([] { (void)eostab::tune::parse_constraint("overshoot_pct<=abc"); }),
+  EXPECT_EQ(tune_error_of([] { (void)eostab::tune::parse_constraint("overshoot_pct<=abc"); }),
             "--constraint \"overshoot_pct<=abc\": expected a finite number after \"<=\" (got \"abc\")");
-  EXPECT_EQ(error_of([] { (void)eostab::tune::parse_constraint("overshoot_pct<="); }),
+  EXPECT_EQ(tune_error_of([] { (void)eostab::tune::parse_constraint("overshoot_pct<="); }),
             "--constraint \"overshoot_pct<=\": expected a finite number after \"<=\" (got \"\")");
-  EXPECT_EQ(error_of([] { (void)eostab::tune::parse_constraint("overshot_pct<=0.5"); }),
+  EXPECT_EQ(tune_error_of([] { (void)eostab::tune::parse_constraint("overshot_pct<=0.5"); }),
             "--constraint \"overshot_pct<=0.5\": column 1: unknown metric \"overshot_pct\"; did you mean "
             "\"overshoot_pct\"?");
-  EXPECT_EQ(error_of([] { (void)eostab::tune::parse_constraint("<=0.5"); }),
+  EXPECT_EQ(tune_error_of([] { (void)eostab::tune::parse_constraint("<=0.5"); }),
             "--constraint \"<=0.5\": column 1: expected an expression over the metrics (got an empty string)");
 }
 
@@ -170,22 +170,22 @@ TEST(TuneParameter, ParsesLinearAndLogRanges) {
 
 TEST(TuneParameter, BadRangesAreRefusedWithTheFlag) {
   using eostab::tune::parse_parameter;
-  EXPECT_EQ(error_of([] { (void)parse_parameter("F=2:2"); }),
+  EXPECT_EQ(tune_error_of([] { (void)parse_parameter("F=2:2"); }),
             "--param \"F=2:2\": empty range (LOW = HIGH = 2); to fix a value use --set controller.NAME.F=2");
-  EXPECT_EQ(error_of([] { (void)parse_parameter("F=10:0"); }),
+  EXPECT_EQ(tune_error_of([] { (void)parse_parameter("F=10:0"); }),
             "--param \"F=10:0\": inverted bounds: expected LOW < HIGH (got LOW 10 > HIGH 0)");
-  EXPECT_EQ(error_of([] { (void)parse_parameter("k=0:10:log"); }),
+  EXPECT_EQ(tune_error_of([] { (void)parse_parameter("k=0:10:log"); }),
             "--param \"k=0:10:log\": a log scale needs LOW > 0 (got LOW 0)");
-  EXPECT_EQ(error_of([] { (void)parse_parameter("F"); }),
+  EXPECT_EQ(tune_error_of([] { (void)parse_parameter("F"); }),
             "--param \"F\": expected KEY=LOW:HIGH or KEY=LOW:HIGH:log, e.g. F=0:10 or k=0.1:10:log");
-  EXPECT_EQ(error_of([] { (void)parse_parameter("F=0"); }),
+  EXPECT_EQ(tune_error_of([] { (void)parse_parameter("F=0"); }),
             "--param \"F=0\": expected LOW:HIGH or LOW:HIGH:log after \"=\" (got \"0\")");
-  EXPECT_EQ(error_of([] { (void)parse_parameter("F=a:1"); }), "--param \"F=a:1\": LOW: expected a finite number (got \"a\")");
-  EXPECT_EQ(error_of([] { (void)parse_parameter("F=0:inf"); }),
+  EXPECT_EQ(tune_error_of([] { (void)parse_parameter("F=a:1"); }), "--param \"F=a:1\": LOW: expected a finite number (got \"a\")");
+  EXPECT_EQ(tune_error_of([] { (void)parse_parameter("F=0:inf"); }),
             "--param \"F=0:inf\": HIGH: expected a finite number (got \"inf\")");
-  EXPECT_EQ(error_of([] { (void)parse_parameter("F=0:1:cubic"); }),
+  EXPECT_EQ(tune_error_of([] { (void)parse_parameter("F=0:1:cubic"); }),
             "--param \"F=0:1:cubic\": expected the scale \"log\" or \"linear\" after HIGH (got \"cubic\")");
-  EXPECT_EQ(error_of([] { (void)parse_parameter("controller.i-nftsmc.F=0:1"); }),
+  EXPECT_EQ(tune_error_of([] { (void)parse_parameter("controller.i-nftsmc.F=0:1"); }),
             "--param \"controller.i-nftsmc.F=0:1\": expected a key of the controller alone (e.g. F), not a dotted "
             "path (got \"controller.i-nftsmc.F\"); --controller chooses the controller");
 }

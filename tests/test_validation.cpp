@@ -36,7 +36,6 @@ std::string bad_name(const ::testing::TestParamInfo<Bad>& info) {
 }
 
 class InvalidControllerParameter : public ::testing::TestWithParam<Bad> {};
-}  // namespace
 
 TEST_P(InvalidControllerParameter, IsRejectedWithItsKeyAndLocation) {
   const Bad& b = GetParam();
@@ -81,6 +80,8 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{"i-nftsmc", "alpha = nan", "alpha", "expected a finite number"},
         Bad{"i-nftsmc", "alpha = \"three\"", "alpha", "expected a number"}),
     bad_name);
+
+}  // namespace
 
 TEST(Validation, TheConstraintEdgesThatAreValid) {
   // p/q = 9/5 < 2 and g/h = 2 > 9/5 are valid; so is every paper value.

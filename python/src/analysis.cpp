@@ -17,8 +17,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string num(double v) { return py::repr(py::float_(v)); }
-
 /// An optional column: the same length as t, or zeros when not given.
 std::vector<double> optional_column(py::handle values, const char* name, std::size_t n) {
   if (values.is_none()) return std::vector<double>(n, 0.0);

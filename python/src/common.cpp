@@ -350,4 +350,6 @@ std::vector<double> real_vector(py::handle values, const char* name) {
   return out;
 }
 
+std::string num(double v) { return py::repr(py::float_(v)); }
+
 }  // namespace eostab::python

@@ -87,4 +87,7 @@ void bind_report(py::module_& m);    // report.cpp: paper
 /// finite number (got nan)".
 [[nodiscard]] std::vector<double> real_vector(py::handle values, const char* name);
 
+/// A number as Python prints it (repr of a float), for messages.
+[[nodiscard]] std::string num(double v);
+
 }  // namespace eostab::python

@@ -20,8 +20,6 @@ struct PyController {
   core::Status<double> status{};
 };
 
-std::string num(double v) { return py::repr(py::float_(v)); }
-
 /// Puts the validated spec into a controller (the invariant: the loader accepted it).
 PyController ready(ControllerSpec spec) {
   PyController c;

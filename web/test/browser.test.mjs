@@ -196,6 +196,11 @@ try {
     simulate_median: median(latencies.map((l) => l.simulate_ms)),
     request_median: median(latencies.map((l) => l.request_ms)),
     draw_median: median(latencies.map((l) => l.draw_ms)),
+    // The draw's parts: uPlot's setData and the table, the queued canvas redraws, the wait for the paint.
+    setdata_median: median(latencies.map((l) => l.setdata_ms)),
+    canvas_median: median(latencies.map((l) => l.canvas_ms)),
+    frame_median: median(latencies.map((l) => l.frame_ms)),
+    queued_median: median(latencies.map((l) => l.queued_ms)),
     all: ms.map((x) => Math.round(x * 10) / 10),
   };
   console.log(`   input -> plot: median ${results.latency_ms.median.toFixed(1)} ms, max ${results.latency_ms.max.toFixed(1)} ms ` +
