@@ -22,7 +22,11 @@ option(EOSTAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(EOSTAB_WERROR "Treat compiler warnings as errors" ${PROJECT_IS_TOP_LEVEL})
 option(EOSTAB_INSTALL "Generate the install rules (cmake --install)" ${PROJECT_IS_TOP_LEVEL})
 option(EOSTAB_PYTHON "Build the Python module eostab (pybind11, docs/python.md)" OFF)
-option(EOSTAB_UNITY_BUILD "Compile the program's and the tests' sources in batches (a unity build)" OFF)
+option(EOSTAB_UNITY_BUILD "Compile the program's, the tests' and the Python module's sources in batches (a unity build)" OFF)
+# Not for a library that is installed: a pkg-config user links libeostab.a
+# without Ceres and NLopt, which works only while the objects that need them
+# are separate (a unity object that also holds what the user needs pulls them in).
+option(EOSTAB_UNITY_BUILD_LIBRARY "The library's sources in batches too (the sanitizer and fuzzer builds)" OFF)
 set(EOSTAB_UNITY_BATCH_SIZE 8 CACHE STRING "source files per batch of EOSTAB_UNITY_BUILD")
 set(EOSTAB_GIT_COMMIT "" CACHE STRING
     "commit reported by --version when building without git metadata (a source tarball); empty: ask git")
@@ -129,6 +133,12 @@ if(EOSTAB_SANITIZE)
   set_source_files_properties(src/report/paper.cpp src/report/sections.cpp src/ident/report.cpp src/tune/report.cpp
                               src/freq/report.cpp src/pareto/report.cpp src/theory/report.cpp
                               PROPERTIES COMPILE_OPTIONS "${EOSTAB_SANITIZE_DRIVER_OPT}")
+endif()
+if(EOSTAB_UNITY_BUILD_LIBRARY)
+  set_target_properties(eostab PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${EOSTAB_UNITY_BATCH_SIZE})
+  # Inlined with the frequency engines, GCC 12 reports a false
+  # -Wfree-nonheap-object in a std::vector's destructor here: compiled alone.
+  set_source_files_properties(src/ident/identify.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 add_library(eostab::eostab ALIAS eostab)
 add_dependencies(eostab eostab_build_info)

@@ -37,11 +37,11 @@ if command -v ccache > /dev/null; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 fi
 # -O1 -g1 (line tables for the reports), as libFuzzer's documentation builds
-# its targets: half the compile time of RelWithDebInfo's -O2 -g.
+# its targets, and the library as a unity build (EOSTAB_UNITY_BUILD_LIBRARY).
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DEOSTAB_FUZZ=ON -DEOSTAB_BUILD_TESTS=OFF -DEOSTAB_BUILD_BENCH=OFF -DEOSTAB_SANITIZE=OFF "${launcher[@]}"
+  -DEOSTAB_FUZZ=ON -DEOSTAB_BUILD_TESTS=OFF -DEOSTAB_BUILD_BENCH=OFF -DEOSTAB_SANITIZE=OFF -DEOSTAB_UNITY_BUILD=ON -DEOSTAB_UNITY_BUILD_LIBRARY=ON "${launcher[@]}"
 # shellcheck disable=SC2086
 cmake --build "$build" -j "$jobs" --target $targets
 

@@ -37,7 +37,7 @@ fi
 # as unity builds: together what makes this stage fit the CI budget.
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEOSTAB_SANITIZE=ON -DEOSTAB_BUILD_TESTS=ON \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
-  -DEOSTAB_BUILD_BENCH=OFF -DEOSTAB_FUZZ=OFF -DEOSTAB_PYTHON=OFF -DEOSTAB_UNITY_BUILD=ON -DEOSTAB_SANITIZE_DRIVER_OPT=-O0 "${launcher[@]}" > /dev/null
+  -DEOSTAB_BUILD_BENCH=OFF -DEOSTAB_FUZZ=OFF -DEOSTAB_PYTHON=OFF -DEOSTAB_UNITY_BUILD=ON -DEOSTAB_UNITY_BUILD_LIBRARY=ON -DEOSTAB_SANITIZE_DRIVER_OPT=-O0 "${launcher[@]}" > /dev/null
 cmake --build "$build" -j "$jobs"
 
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1}"

@@ -41,5 +41,8 @@ set_source_files_properties(${EOSTAB_ASSETS_CPP} PROPERTIES COMPILE_OPTIONS "-Wn
 file(GLOB EOSTAB_SERVE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/serve/*.cpp)
 add_library(eostab_serve STATIC ${EOSTAB_SERVE_SOURCES} ${EOSTAB_ASSETS_CPP})
 target_compile_options(eostab_serve PRIVATE ${EOSTAB_WARNINGS})
+if(EOSTAB_UNITY_BUILD)
+  set_target_properties(eostab_serve PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${EOSTAB_UNITY_BATCH_SIZE})
+endif()
 target_link_libraries(eostab_serve PUBLIC eostab PRIVATE PkgConfig::HTTPLIB)
 target_link_libraries(eostab_cli PRIVATE eostab_serve)

@@ -19,6 +19,7 @@
 #include "eostab/io/parse.hpp"
 #include "eostab/io/schema.hpp"
 #include "eostab/sim/replay.hpp"
+#include "eostab/io/text.hpp"
 
 namespace eostab {
 
@@ -82,17 +83,13 @@ using schema::Param;
 using schema::Section;
 using schema::Type;
 
-std::string num(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+using io::number_text;
 
 std::string describe(const toml::node& n) {
   std::ostringstream os;
   if (n.is_string()) os << quoted_text(*n.value<std::string>());
   else if (n.is_floating_point()) {
-    std::string t = num(*n.value<double>());
+    std::string t = number_text(*n.value<double>());
     if (t.find_first_of(".eEn") == std::string::npos) t += ".0";  // 7.0 is not the integer 7
     os << t;
   } else if (n.is_integer()) os << *n.value<std::int64_t>();
@@ -174,7 +171,7 @@ class Reader {
     else if (n->is_integer()) v = static_cast<double>(*n->value<std::int64_t>());
     else fail(key, "expected a number [" + p.unit + "], " + schema::range_text(p) + " (got " + describe(*n) + ")");
     if (!std::isfinite(v)) fail(key, "expected a finite number (got " + describe(*n) + ")");
-    if (!schema::in_range(p, v)) fail(key, "expected " + schema::range_text(p) + " (got " + num(v) + ")");
+    if (!schema::in_range(p, v)) fail(key, "expected " + schema::range_text(p) + " (got " + number_text(v) + ")");
     return v;
   }
   int odd(const std::string& key) const {
@@ -593,7 +590,7 @@ const toml::array* array_of_tables(const toml::table& root, const std::string& k
 void check_multiple(const Reader& r, const std::string& key, double period, double dt) {
   const double ratio = period / dt;
   if (std::fabs(ratio - std::round(ratio)) > 1e-9 * std::max(1.0, ratio) || std::round(ratio) < 1.0)
-    r.fail(key, "expected a whole multiple of dt_s = " + num(dt) + " (got " + num(period) + ")");
+    r.fail(key, "expected a whole multiple of dt_s = " + number_text(dt) + " (got " + number_text(period) + ")");
 }
 
 /// One controller's trace must fit the memory limit: at most kMaxTraceSamples
@@ -604,8 +601,8 @@ void check_samples(const Reader& top, const Reader* sim, const Scenario& sc) {
   if (samples <= static_cast<double>(io::kMaxTraceSamples)) return;
   const double bytes = samples * static_cast<double>(io::kTraceSampleBytes);
   const std::string msg =
-      "the run logs " + num(samples) + " samples per controller (duration_s / simulation.log_period_s = " +
-      num(sc.duration_s) + " / " + num(sc.simulation.log_period_s) + "), " +
+      "the run logs " + number_text(samples) + " samples per controller (duration_s / simulation.log_period_s = " +
+      number_text(sc.duration_s) + " / " + number_text(sc.simulation.log_period_s) + "), " +
       io::byte_text(bytes < 1.8e19 ? static_cast<std::uint64_t>(bytes) : UINT64_MAX) +
       " of trace memory; expected at most " + io::count_text(io::kMaxTraceSamples) + " samples (" +
       io::byte_text(io::kMaxTraceSamples * io::kTraceSampleBytes) +
@@ -621,16 +618,16 @@ void read_multisine(const Reader& r, ReferenceSpec& ref) {
   const double f_hi = r.real("f_hi_hz");
   const auto lines = static_cast<int>(r.integer("lines"));
   const double period = r.real("period_s");
-  if (f_hi < f_lo) r.fail("f_hi_hz", "expected >= f_lo_hz = " + num(f_lo) + " (got " + num(f_hi) + ")");
+  if (f_hi < f_lo) r.fail("f_hi_hz", "expected >= f_lo_hz = " + number_text(f_lo) + " (got " + number_text(f_hi) + ")");
   if (f_lo * period < 1.0 - 1e-9)
-    r.fail("f_lo_hz", "expected at least 1/period_s = " + num(1.0 / period) + " Hz, the lowest line of the grid (got " +
-                          num(f_lo) + ")");
+    r.fail("f_lo_hz", "expected at least 1/period_s = " + number_text(1.0 / period) + " Hz, the lowest line of the grid (got " +
+                          number_text(f_lo) + ")");
   // The phase optimisation costs lines x max(1024, 8 f_hi period) samples per
   // iteration (signal::schroeder_multisine); bounded before any work.
   const double samples = std::max(1024.0, 8.0 * std::round(f_hi * period));
   if (static_cast<double>(lines) * samples > 2e6)
     r.fail("period_s", "expected lines x max(1024, 8 f_hi_hz period_s) <= 2e6 (the crest-factor optimisation's budget; got " +
-                           num(static_cast<double>(lines) * samples) + "): fewer lines, a lower f_hi_hz or a shorter period_s");
+                           number_text(static_cast<double>(lines) * samples) + "): fewer lines, a lower f_hi_hz or a shorter period_s");
   if (r.has("rms_rad") && r.has("amplitude_rad")) r.fail("amplitude_rad", "give rms_rad or amplitude_rad, not both");
   const bool by_peak = r.has("amplitude_rad");
   const double level = by_peak ? r.real("amplitude_rad") : r.real("rms_rad");
@@ -658,8 +655,8 @@ void check_reference_band(const toml::table& root, const std::string& file, cons
     if (!(f < nyquist)) {
       const toml::node* n = rt->get(key);
       fail_at(n != nullptr ? n : rt, file, std::string("reference.") + key,
-              "expected below the control Nyquist rate 1/(2 control_period_s) = " + num(nyquist) + " Hz (got " +
-                  num(f) + ")");
+              "expected below the control Nyquist rate 1/(2 control_period_s) = " + number_text(nyquist) + " Hz (got " +
+                  number_text(f) + ")");
     }
   };
   if (ref.kind == ReferenceKind::kChirp) {
@@ -737,12 +734,12 @@ void read_realism(const toml::table& root, const std::string& file, FileAccess f
       if (psd) {
         const double nyq = 0.5 / b.sample_period_s;
         if (!(b.psd->highest_nonzero_hz() < nyq))
-          r.fail("sample_period_s", "the PSD profile reaches " + num(b.psd->highest_nonzero_hz()) +
-                                        " Hz, at or above the synthesis Nyquist rate 1/(2 sample_period_s) = " + num(nyq) +
-                                        " Hz (expected a smaller sample_period_s; got " + num(b.sample_period_s) + ")");
+          r.fail("sample_period_s", "the PSD profile reaches " + number_text(b.psd->highest_nonzero_hz()) +
+                                        " Hz, at or above the synthesis Nyquist rate 1/(2 sample_period_s) = " + number_text(nyq) +
+                                        " Hz (expected a smaller sample_period_s; got " + number_text(b.sample_period_s) + ")");
         const double samples = std::ceil(sc.duration_s / b.sample_period_s) + 2.0;
         if (!(samples <= static_cast<double>(kMaxPsdSamples)))
-          r.fail("sample_period_s", "expected at most 2^23 synthesised samples in duration_s (got " + num(samples) + ")");
+          r.fail("sample_period_s", "expected at most 2^23 synthesised samples in duration_s (got " + number_text(samples) + ")");
       }
     }
   }
@@ -812,12 +809,12 @@ Scenario build(const toml::table& root, const std::string& file, FileAccess file
     if ((f.model == FrictionModel::kStribeck || f.model == FrictionModel::kLuGre) && f.static_Nm < f.coulomb_Nm) {
       if (r.has("static_rad_s2") || r.has("coulomb_rad_s2"))
         r.fail(r.has("static_rad_s2") ? "static_rad_s2" : "static_Nm",
-               "expected a static level >= the Coulomb level (got " + num(f.static_Nm / sc.actual.inertia_kg_m2) +
-                   " < " + num(f.coulomb_Nm / sc.actual.inertia_kg_m2) + " rad/s²)");
-      r.fail("static_Nm", "expected >= coulomb_Nm = " + num(f.coulomb_Nm) + " (got " + num(f.static_Nm) + ")");
+               "expected a static level >= the Coulomb level (got " + number_text(f.static_Nm / sc.actual.inertia_kg_m2) +
+                   " < " + number_text(f.coulomb_Nm / sc.actual.inertia_kg_m2) + " rad/s²)");
+      r.fail("static_Nm", "expected >= coulomb_Nm = " + number_text(f.coulomb_Nm) + " (got " + number_text(f.static_Nm) + ")");
     }
     if (f.model == FrictionModel::kLuGre && !(f.coulomb_Nm > 0.0))
-      r.fail("coulomb_Nm", "expected > 0 for the LuGre model (got " + num(f.coulomb_Nm) + ")");
+      r.fail("coulomb_Nm", "expected > 0 for the LuGre model (got " + number_text(f.coulomb_Nm) + ")");
   }
 
   // [reference]
@@ -877,17 +874,17 @@ Scenario build(const toml::table& root, const std::string& file, FileAccess file
     check_multiple(r, "control_period_s", s.control_period_s, s.dt_s);
     check_multiple(r, "log_period_s", s.log_period_s, s.dt_s);
     if (sc.duration_s < s.dt_s)
-      top.fail("duration_s", "expected at least dt_s = " + num(s.dt_s) + " (got " + num(sc.duration_s) + ")");
+      top.fail("duration_s", "expected at least dt_s = " + number_text(s.dt_s) + " (got " + number_text(sc.duration_s) + ")");
     if (sc.duration_s / s.dt_s > 2e9)
-      r.fail("dt_s", "expected at most 2e9 steps in duration_s (got " + num(sc.duration_s / s.dt_s) + ")");
+      r.fail("dt_s", "expected at most 2e9 steps in duration_s (got " + number_text(sc.duration_s / s.dt_s) + ")");
     check_samples(top, r.has("log_period_s") ? &r : nullptr, sc);
   } else {
     if (sc.duration_s < sc.simulation.dt_s)
       top.fail("duration_s",
-               "expected at least dt_s = " + num(sc.simulation.dt_s) + " (got " + num(sc.duration_s) + ")");
+               "expected at least dt_s = " + number_text(sc.simulation.dt_s) + " (got " + number_text(sc.duration_s) + ")");
     if (sc.duration_s / sc.simulation.dt_s > 2e9)
       top.fail("duration_s",
-               "expected at most 2e9 steps of dt_s (got " + num(sc.duration_s / sc.simulation.dt_s) + ")");
+               "expected at most 2e9 steps of dt_s (got " + number_text(sc.duration_s / sc.simulation.dt_s) + ")");
     check_samples(top, nullptr, sc);
   }
 
@@ -902,14 +899,14 @@ Scenario build(const toml::table& root, const std::string& file, FileAccess file
     sc.metrics.transient_s = r.real("transient_s");
     sc.metrics.los_window_s = r.real("los_window_s");
     if (sc.metrics.los_window_s > sc.duration_s)
-      r.fail("los_window_s", "expected at most duration_s = " + num(sc.duration_s) + " (got " +
-                                 num(sc.metrics.los_window_s) + ")");
+      r.fail("los_window_s", "expected at most duration_s = " + number_text(sc.duration_s) + " (got " +
+                                 number_text(sc.metrics.los_window_s) + ")");
     if (r.has("hf_cutoff_hz")) {
       sc.metrics.hf_cutoff_hz = r.real("hf_cutoff_hz");
       const double nyquist = 0.5 / sc.simulation.control_period_s;
       if (!(sc.metrics.hf_cutoff_hz < nyquist))
-        r.fail("hf_cutoff_hz", "expected below the control Nyquist rate 1/(2 control_period_s) = " + num(nyquist) +
-                                   " Hz (got " + num(sc.metrics.hf_cutoff_hz) + ")");
+        r.fail("hf_cutoff_hz", "expected below the control Nyquist rate 1/(2 control_period_s) = " + number_text(nyquist) +
+                                   " Hz (got " + number_text(sc.metrics.hf_cutoff_hz) + ")");
     }
   }
   // The default cut-off, 100 Hz, or a fifth of the control rate on a loop slower than 500 Hz.

@@ -113,3 +113,21 @@ TEST(RenderTable, ListAlignsEveryUnitColumn) {
     }
   }
 }
+
+// The number and quoting helpers of messages: values worked out by hand.
+TEST(MessageText, NumbersAndQuotes) {
+  using eostab::io::in_quotes;
+  using eostab::io::number_text;
+  using eostab::io::shortest_text;
+  EXPECT_EQ(number_text(0.1), "0.1");
+  EXPECT_EQ(number_text(1.0 / 3.0), "0.3333333333");      // 10 significant digits
+  EXPECT_EQ(number_text(6.02214076e23), "6.02214076e+23");
+  EXPECT_EQ(number_text(-2.5e-7), "-2.5e-07");
+  EXPECT_EQ(shortest_text(0.1), "0.1");                   // the shortest text that reads back as 0.1
+  EXPECT_EQ(shortest_text(1.0 / 3.0), "0.3333333333333333");  // 16 digits are needed to read it back
+  EXPECT_EQ(shortest_text(1e300), "1e+300");
+  EXPECT_EQ(std::stod(shortest_text(0.1 + 0.2)), 0.1 + 0.2);  // 0.30000000000000004
+  EXPECT_EQ(shortest_text(0.1 + 0.2), "0.30000000000000004");
+  EXPECT_EQ(in_quotes("F"), "\"F\"");
+  EXPECT_EQ(in_quotes(""), "\"\"");
+}

@@ -8,15 +8,12 @@
 #include "eostab/sim/random.hpp"
 #include "eostab/sim/simulator.hpp"
 #include "parallel.hpp"
+#include "common.hpp"
 
 namespace eostab::freq {
 
 namespace {
-std::string num(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+using detail::num6;
 
 double window_of(const Scenario& sc, const JitterSettings& st) {
   if (st.window_s > 0.0) return st.window_s;
@@ -91,17 +88,17 @@ JitterReport analyze_jitter(const Scenario& sc, const JitterSettings& st) {
   JitterReport rep;
   rep.window_s = window_of(sc, st);
   if (!(rep.window_s > 0.0) || rep.window_s > sc.duration_s + 1e-12)
-    throw std::invalid_argument("window: expected in (0, duration_s = " + num(sc.duration_s) + "] s (got " +
-                                num(rep.window_s) + ")");
+    throw std::invalid_argument("window: expected in (0, duration_s = " + num6(sc.duration_s) + "] s (got " +
+                                num6(rep.window_s) + ")");
   rep.sample_period_s = sc.simulation.log_period_s;
   const auto samples = static_cast<std::size_t>(std::floor(rep.window_s / rep.sample_period_s + 1e-9)) + 1;
   if (samples < 16)
     throw std::invalid_argument("window: expected at least 16 trace samples of log_period_s = " +
-                                num(rep.sample_period_s) + " s (got " + num(static_cast<double>(samples)) + ")");
+                                num6(rep.sample_period_s) + " s (got " + num6(static_cast<double>(samples)) + ")");
   if (st.segment != 0 && (!signal::is_power_of_two(st.segment) || st.segment < 16 || st.segment > samples))
     throw std::invalid_argument("segment: expected a power of two between 16 and the window's " +
-                                num(static_cast<double>(samples)) + " samples (got " +
-                                num(static_cast<double>(st.segment)) + ")");
+                                num6(static_cast<double>(samples)) + " samples (got " +
+                                num6(static_cast<double>(st.segment)) + ")");
   std::vector<const ControllerSpec*> ctrls;
   for (const ControllerSpec& c : sc.controllers)
     if (st.controllers.empty() ||

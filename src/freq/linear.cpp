@@ -8,6 +8,8 @@
 
 #include <Eigen/Dense>
 
+#include "common.hpp"
+
 namespace eostab::freq {
 
 namespace {
@@ -16,7 +18,7 @@ using cd = std::complex<double>;
 using Mat = Eigen::MatrixXd;
 using CMat = Eigen::MatrixXcd;
 using CVec = Eigen::VectorXcd;
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
+using detail::kTwoPi;
 
 // E1(h) = ∫_0^h e^(ασ) dσ = (e^(αh) - 1)/α, and E2(h) = ∫_0^h E1(σ) dσ = (e^(αh) - 1 - αh)/α².
 double e1(double a, double h) { return std::fabs(a * h) < 1e-12 ? h : std::expm1(a * h) / a; }

@@ -7,22 +7,20 @@
 #include <stdexcept>
 
 #include "eostab/sim/simulator.hpp"
+#include "common.hpp"
 #include "parallel.hpp"
 
 namespace eostab::freq {
 
 namespace {
 
-std::string num(double v) {
+std::string num4(double v) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
 }
 
-double control_period(const Scenario& sc) {
-  const SimulationSpec& s = sc.simulation;
-  return static_cast<double>(std::max<long long>(1, std::llround(s.control_period_s / s.dt_s))) * s.dt_s;
-}
+using detail::control_period;
 
 // AC power of e = θ - θ_d over two windows of control ticks (Welford-free: the
 // sums are shifted by the window's first sample for precision).
@@ -58,7 +56,7 @@ class WindowProbe final : public TickProbe {
 };
 
 // Where y crosses `level` between a and b, linear in log f.
-double cross_log(double f1, double y1, double f2, double y2, double level) {
+double cross_log_clamped(double f1, double y1, double f2, double y2, double level) {
   if (y2 == y1) return std::sqrt(f1 * f2);
   const double t = std::clamp((level - y1) / (y2 - y1), 0.0, 1.0);
   return f1 * std::pow(f2 / f1, t);
@@ -249,7 +247,7 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
   const auto refined = [&](FrequencyPoint a, FrequencyPoint b, auto value, double level) {
     // Secant steps on value(point) - level between a and b, measuring at the estimate.
     for (int r = 0; r < refinements && refine; ++r) {
-      const double f = cross_log(a.frequency_hz, value(a), b.frequency_hz, value(b), level);
+      const double f = cross_log_clamped(a.frequency_hz, value(a), b.frequency_hz, value(b), level);
       if (!(f > a.frequency_hz && f < b.frequency_hz)) break;
       FrequencyPoint p = refine(f);
       if (!p.valid()) break;
@@ -273,12 +271,12 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
       const double coh = std::min(a0.coherence, b0.coherence);
       if (coh < thr) {
         m.notes.push_back("gain crossover near " +
-                          num(cross_log(a0.frequency_hz, a0.gain_db, b0.frequency_hz, b0.gain_db, 0.0)) +
-                          " Hz: coherence " + num(coh) + " < " + num(thr) +
+                          num4(cross_log_clamped(a0.frequency_hz, a0.gain_db, b0.frequency_hz, b0.gain_db, 0.0)) +
+                          " Hz: coherence " + num4(coh) + " < " + num4(thr) +
                           ", the loop is not linear enough there (no phase margin from it)");
       } else {
         const auto [a, b] = refined(a0, b0, gain, 0.0);
-        const double fc = cross_log(a.frequency_hz, a.gain_db, b.frequency_hz, b.gain_db, 0.0);
+        const double fc = cross_log_clamped(a.frequency_hz, a.gain_db, b.frequency_hz, b.gain_db, 0.0);
         double pm = 180.0 + interp_log(a.frequency_hz, a.phase_deg, b.frequency_hz, b.phase_deg, fc);
         pm -= 360.0 * std::round(pm / 360.0);
         if (!m.phase_margin_deg || pm < *m.phase_margin_deg) {
@@ -295,15 +293,15 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
     if (level <= hi && lo < hi) {
       const double coh = std::min(a0.coherence, b0.coherence);
       if (coh < thr) {
-        const double fx = cross_log(a0.frequency_hz, a0.phase_deg, b0.frequency_hz, b0.phase_deg, level);
+        const double fx = cross_log_clamped(a0.frequency_hz, a0.phase_deg, b0.frequency_hz, b0.phase_deg, level);
         rejected_upper =
             rejected_upper || interp_log(a0.frequency_hz, a0.gain_db, b0.frequency_hz, b0.gain_db, fx) < 0.0;
-        m.notes.push_back("phase crossover near " + num(fx) + " Hz: coherence " + num(coh) + " < " + num(thr) +
+        m.notes.push_back("phase crossover near " + num4(fx) + " Hz: coherence " + num4(coh) + " < " + num4(thr) +
                           ", the loop is not linear enough there (no gain margin from it)");
         continue;
       }
       const auto [a, b] = refined(a0, b0, phase, level);
-      const double fp = cross_log(a.frequency_hz, a.phase_deg, b.frequency_hz, b.phase_deg, level);
+      const double fp = cross_log_clamped(a.frequency_hz, a.phase_deg, b.frequency_hz, b.phase_deg, level);
       const double g = interp_log(a.frequency_hz, a.gain_db, b.frequency_hz, b.gain_db, fp);
       if (g < 0.0) {
         if (!m.gain_margin_db || -g < *m.gain_margin_db) {
@@ -318,12 +316,12 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
     }
   }
   if (!pts.empty()) {
-    const std::string range = num(pts.front().frequency_hz) + "-" + num(pts.back().frequency_hz) + " Hz";
+    const std::string range = num4(pts.front().frequency_hz) + "-" + num4(pts.back().frequency_hz) + " Hz";
     if (!any_gain_cross) m.notes.push_back("no gain crossover (|L| = 1) in " + range + ": no phase margin");
     if (!m.gain_margin_db && !rejected_upper)
       m.notes.push_back("no phase crossover (arg L = -180°) with |L| < 1 in " + range +
-                        ": no gain margin from the loop (|L| at " + num(pts.back().frequency_hz) +
-                        " Hz: " + num(pts.back().gain_db) + " dB)");
+                        ": no gain margin from the loop (|L| at " + num4(pts.back().frequency_hz) +
+                        " Hz: " + num4(pts.back().gain_db) + " dB)");
   } else {
     m.notes.push_back("no valid loop measurement");
   }
@@ -336,28 +334,28 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
 void validate(const Scenario& sc, const MarginsRequest& rq) {
   const ProbeSettings& p = rq.probe;
   if (!(p.step_rad != 0.0) || !std::isfinite(p.step_rad))
-    throw std::invalid_argument("probe step: expected a finite non-zero angle (got " + num(p.step_rad) + ")");
+    throw std::invalid_argument("probe step: expected a finite non-zero angle (got " + num4(p.step_rad) + ")");
   const double T = control_period(sc);
   if (!(p.duration_s >= 30.0 * T) || !std::isfinite(p.duration_s))
-    throw std::invalid_argument("probe duration: expected at least 30 control periods (got " + num(p.duration_s) +
+    throw std::invalid_argument("probe duration: expected at least 30 control periods (got " + num4(p.duration_s) +
                                 " s)");
   if (!(p.sustain_ratio > 0.0 && p.sustain_ratio <= 1.0))
-    throw std::invalid_argument("sustain ratio: expected in (0, 1] (got " + num(p.sustain_ratio) + ")");
+    throw std::invalid_argument("sustain ratio: expected in (0, 1] (got " + num4(p.sustain_ratio) + ")");
   if (!(p.floor_fraction >= 0.0) || !std::isfinite(p.floor_fraction))
-    throw std::invalid_argument("floor fraction: expected >= 0 (got " + num(p.floor_fraction) + ")");
+    throw std::invalid_argument("floor fraction: expected >= 0 (got " + num4(p.floor_fraction) + ")");
   if (!(rq.max_gain_factor > 1.0) || !std::isfinite(rq.max_gain_factor))
-    throw std::invalid_argument("max gain factor: expected > 1 (got " + num(rq.max_gain_factor) + ")");
+    throw std::invalid_argument("max gain factor: expected > 1 (got " + num4(rq.max_gain_factor) + ")");
   if (!(rq.gain_tolerance > 0.0 && rq.gain_tolerance < 1.0))
-    throw std::invalid_argument("gain tolerance: expected in (0, 1) (got " + num(rq.gain_tolerance) + ")");
+    throw std::invalid_argument("gain tolerance: expected in (0, 1) (got " + num4(rq.gain_tolerance) + ")");
   if (!(rq.max_delay_s >= sc.simulation.dt_s) || !std::isfinite(rq.max_delay_s))
-    throw std::invalid_argument("max delay: expected at least dt_s (got " + num(rq.max_delay_s) + " s)");
+    throw std::invalid_argument("max delay: expected at least dt_s (got " + num4(rq.max_delay_s) + " s)");
   if (rq.max_delay_s / sc.simulation.dt_s > 1e8)
-    throw std::invalid_argument("max delay: expected at most 1e8 integration steps (got " + num(rq.max_delay_s) +
+    throw std::invalid_argument("max delay: expected at most 1e8 integration steps (got " + num4(rq.max_delay_s) +
                                 " s)");
   if (!(rq.coherence_threshold >= 0.0 && rq.coherence_threshold <= 1.0))
-    throw std::invalid_argument("coherence threshold: expected in [0, 1] (got " + num(rq.coherence_threshold) + ")");
+    throw std::invalid_argument("coherence threshold: expected in [0, 1] (got " + num4(rq.coherence_threshold) + ")");
   if (rq.refinements < 0 || rq.refinements > 10)
-    throw std::invalid_argument("refinements: expected 0..10 (got " + num(rq.refinements) + ")");
+    throw std::invalid_argument("refinements: expected 0..10 (got " + num4(rq.refinements) + ")");
   if (rq.loop_sweep) {
     SteppedSineRequest s;
     s.input = Input::kPlantInput;

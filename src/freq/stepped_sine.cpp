@@ -9,25 +9,16 @@
 
 #include "eostab/freq/harmonic.hpp"
 #include "eostab/sim/simulator.hpp"
+#include "common.hpp"
 #include "parallel.hpp"
 
 namespace eostab::freq {
 
 namespace {
 
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
-
-std::string num(double v) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
-double control_period(const Scenario& sc) {
-  const SimulationSpec& s = sc.simulation;
-  const auto m = std::max<std::int64_t>(1, std::llround(s.control_period_s / s.dt_s));
-  return static_cast<double>(m) * s.dt_s;
-}
+using detail::control_period;
+using detail::kTwoPi;
+using detail::num6;
 
 // The input sample and the output sample of one control tick.
 class PointProbe final : public TickProbe {
@@ -75,26 +66,26 @@ class PointProbe final : public TickProbe {
 
 void check_settings(const SweepSettings& s) {
   if (s.settle_periods < 0)
-    throw std::invalid_argument("settle_periods: expected >= 0 (got " + num(s.settle_periods) + ")");
+    throw std::invalid_argument("settle_periods: expected >= 0 (got " + num6(s.settle_periods) + ")");
   if (!(s.settle_min_s >= 0.0) || !std::isfinite(s.settle_min_s))
-    throw std::invalid_argument("settle_min_s: expected >= 0 (got " + num(s.settle_min_s) + ")");
+    throw std::invalid_argument("settle_min_s: expected >= 0 (got " + num6(s.settle_min_s) + ")");
   if (s.measure_periods < 1)
-    throw std::invalid_argument("measure_periods: expected >= 1 (got " + num(s.measure_periods) + ")");
+    throw std::invalid_argument("measure_periods: expected >= 1 (got " + num6(s.measure_periods) + ")");
   if (!(s.measure_min_s >= 0.0) || !std::isfinite(s.measure_min_s))
-    throw std::invalid_argument("measure_min_s: expected >= 0 (got " + num(s.measure_min_s) + ")");
+    throw std::invalid_argument("measure_min_s: expected >= 0 (got " + num6(s.measure_min_s) + ")");
   if (!(s.settle_tolerance > 0.0))
-    throw std::invalid_argument("settle_tolerance: expected > 0 (got " + num(s.settle_tolerance) + ")");
+    throw std::invalid_argument("settle_tolerance: expected > 0 (got " + num6(s.settle_tolerance) + ")");
   if (s.max_settle_doublings < 0 || s.max_settle_doublings > 10)
-    throw std::invalid_argument("max_settle_doublings: expected 0..10 (got " + num(s.max_settle_doublings) + ")");
+    throw std::invalid_argument("max_settle_doublings: expected 0..10 (got " + num6(s.max_settle_doublings) + ")");
   if (s.harmonics < 1 || s.harmonics > 100)
-    throw std::invalid_argument("harmonics: expected 1..100 (got " + num(s.harmonics) + ")");
+    throw std::invalid_argument("harmonics: expected 1..100 (got " + num6(s.harmonics) + ")");
 }
 
 void check_frequency(const Scenario& sc, double f) {
   const double nyquist = 0.5 / control_period(sc);
   if (!(f > 0.0 && f < nyquist) || !std::isfinite(f))
-    throw std::invalid_argument("frequency " + num(f) + " Hz: expected in (0, " + num(nyquist) +
-                                ") Hz, below the Nyquist rate of the " + num(2.0 * nyquist) + " Hz control rate");
+    throw std::invalid_argument("frequency " + num6(f) + " Hz: expected in (0, " + num6(nyquist) +
+                                ") Hz, below the Nyquist rate of the " + num6(2.0 * nyquist) + " Hz control rate");
 }
 
 // The longest simulation one point can take, bounded before any work.
@@ -103,15 +94,15 @@ void check_cost(double f, const SweepSettings& st) {
   const double periods = std::max<double>(st.measure_periods, std::ceil(st.measure_min_s * f - 1e-9)) + 1.0;
   const double longest = settle * std::ldexp(1.0, st.max_settle_doublings) + periods / f;
   if (longest > kMaxPointSimulated_s)
-    throw std::invalid_argument("frequency " + num(f) + " Hz: one point needs up to " + num(longest) +
-                                " s of simulation (settling and " + num(periods) + " periods, the settling doubled " +
-                                num(st.max_settle_doublings) + " times); at most " + num(kMaxPointSimulated_s) +
+    throw std::invalid_argument("frequency " + num6(f) + " Hz: one point needs up to " + num6(longest) +
+                                " s of simulation (settling and " + num6(periods) + " periods, the settling doubled " +
+                                num6(st.max_settle_doublings) + " times); at most " + num6(kMaxPointSimulated_s) +
                                 " s: a higher frequency, or fewer settling/measured periods");
 }
 
 void check_amplitude(double a) {
   if (!(a != 0.0) || !std::isfinite(a))
-    throw std::invalid_argument("amplitude " + num(a) + ": expected a finite non-zero value");
+    throw std::invalid_argument("amplitude " + num6(a) + ": expected a finite non-zero value");
 }
 
 }  // namespace
@@ -290,8 +281,8 @@ FrequencyPoint measure_frequency(const Scenario& base, const ControllerSpec& con
     const bool decaying = p.settle_change <= 0.5 * previous_change;
     if (run >= st.max_settle_doublings || !decaying) {
       p.status = PointStatus::kUnsettled;
-      p.message = "the window's halves differ by " + num(100.0 * p.settle_change) + " % after " + num(p.settle_s) +
-                  " s of settling (tolerance " + num(100.0 * st.settle_tolerance) + " %)" +
+      p.message = "the window's halves differ by " + num6(100.0 * p.settle_change) + " % after " + num6(p.settle_s) +
+                  " s of settling (tolerance " + num6(100.0 * st.settle_tolerance) + " %)" +
                   (decaying ? "" : "; not decaying with a longer settling time");
       return p;
     }
@@ -335,8 +326,8 @@ void validate(const Scenario& sc, const SteppedSineRequest& rq) {
     check_frequency(sc, rq.frequencies_hz[i]);
     check_cost(rq.frequencies_hz[i], rq.settings);
     if (i > 0 && !(rq.frequencies_hz[i] > rq.frequencies_hz[i - 1]))
-      throw std::invalid_argument("frequencies: expected increasing (got " + num(rq.frequencies_hz[i]) + " after " +
-                                  num(rq.frequencies_hz[i - 1]) + ")");
+      throw std::invalid_argument("frequencies: expected increasing (got " + num6(rq.frequencies_hz[i]) + " after " +
+                                  num6(rq.frequencies_hz[i - 1]) + ")");
   }
   for (double f : rq.isolation_hz) {
     check_frequency(sc, f);

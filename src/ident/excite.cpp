@@ -12,6 +12,7 @@
 #include <numbers>
 
 #include "eostab/sim/scenario.hpp"
+#include "internal.hpp"
 
 namespace eostab::ident {
 
@@ -19,11 +20,7 @@ namespace {
 
 constexpr double kPrbsHalfPower = 0.443;  // |sinc(f/f_c)|² = 1/2 at f ≈ 0.443 f_c
 
-std::string g6(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
+using detail::g6;
 
 [[noreturn]] void bad(const std::string& flag, const std::string& msg) { throw ScenarioError(flag, 0, 0, "", msg); }
 

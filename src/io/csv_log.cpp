@@ -8,6 +8,7 @@
 #include "eostab/io/input.hpp"
 #include "eostab/io/schema.hpp"
 #include "eostab/sim/scenario.hpp"
+#include "eostab/io/text.hpp"
 
 namespace eostab {
 
@@ -30,11 +31,7 @@ constexpr UnitRow kUnits[] = {
     {Quantity::kVoltage, "mV", 1e-3},
 };
 
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+using io::number_text;
 
 /// "512 MiB", or bytes below 1 MiB.
 std::string size_text(std::size_t bytes) {
@@ -206,7 +203,7 @@ CsvLog read_csv_log(std::string_view text, const std::string& source, const CsvL
       if (c == time_col && !log.values[c].empty() && !(si > log.values[c].back()))
         throw ScenarioError(source, lineno, col, log.names[c],
                             "time must increase from row to row (got " + shown(f) + " after " +
-                                num(log.values[c].back() / spec.columns[c].to_si) + " on line " +
+                                number_text(log.values[c].back() / spec.columns[c].to_si) + " on line " +
                                 std::to_string(log.lines.back()) + ")");
       log.values[c].push_back(si);
     }

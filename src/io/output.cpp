@@ -51,7 +51,7 @@ namespace {
 nlohmann::json opt(const std::optional<double>& v) {
   return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
 }
-nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json json_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 /// The metric keys, then "samples" (the keys of every metrics JSON object).
 nlohmann::json metric_fields(const Metrics& m, std::size_t samples) {
@@ -69,22 +69,22 @@ nlohmann::json metric_fields(const Metrics& m, std::size_t samples) {
   j["peak_time_s"] = opt(m.peak_time_s);
   j["steady_state_error_rad"] = opt(m.steady_state_error_rad);
   j["convergence_time_s"] = opt(m.convergence_time_s);
-  j["iae_rad_s"] = num(m.iae);
-  j["ise_rad2_s"] = num(m.ise);
-  j["itae_rad_s2"] = num(m.itae);
-  j["rms_error_rad"] = num(m.rms_error_rad);
-  j["max_abs_error_rad"] = num(m.max_abs_error_rad);
-  j["max_observer_error_rad_s2"] = num(m.max_observer_error);
+  j["iae_rad_s"] = json_number(m.iae);
+  j["ise_rad2_s"] = json_number(m.ise);
+  j["itae_rad_s2"] = json_number(m.itae);
+  j["rms_error_rad"] = json_number(m.rms_error_rad);
+  j["max_abs_error_rad"] = json_number(m.max_abs_error_rad);
+  j["max_observer_error_rad_s2"] = json_number(m.max_observer_error);
   j["u_tv_V_per_s"] = opt(m.u_tv_V_per_s);  // from every control tick (null for a recorded trace)
   j["u_sign_changes_per_s"] = opt(m.u_sign_changes_per_s);
   j["u_hf_rms_V"] = opt(m.u_hf_rms_V);
-  j["logged_u_tv_V_per_s"] = num(m.logged_u_tv_V_per_s);  // on the logged samples: aliased for a fast switching law
-  j["control_rms_V"] = num(m.control_rms_V);
-  j["max_abs_u_V"] = num(m.max_abs_u_V);
+  j["logged_u_tv_V_per_s"] = json_number(m.logged_u_tv_V_per_s);  // on the logged samples: aliased for a fast switching law
+  j["control_rms_V"] = json_number(m.control_rms_V);
+  j["max_abs_u_V"] = json_number(m.max_abs_u_V);
   if (m.los_rms_urad) {  // only when the scenario asks ([metrics] los_window_s)
-    j["los_rms_urad"] = num(*m.los_rms_urad);
-    j["los_peak_urad"] = num(*m.los_peak_urad);
-    j["los_mean_urad"] = num(*m.los_mean_urad);
+    j["los_rms_urad"] = json_number(*m.los_rms_urad);
+    j["los_peak_urad"] = json_number(*m.los_peak_urad);
+    j["los_mean_urad"] = json_number(*m.los_mean_urad);
   }
   j["samples"] = samples;
   return j;

@@ -1,7 +1,9 @@
 #include "eostab/io/text.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdint>
+#include <cstdio>
 
 #include <fmt/format.h>
 
@@ -121,6 +123,27 @@ std::string render_table(const std::vector<std::string>& header, const std::vect
   for (std::size_t c = 0; c < nc; ++c) total += w[c] + (c ? 2 : 0);
   out += std::string(total, '-') + "\n";
   for (const auto& r : rows) out += line(r);
+  return out;
+}
+
+std::string number_text(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+
+std::string shortest_text(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string in_quotes(std::string_view s) {
+  std::string out;
+  out.reserve(s.size() + 2);
+  out += '"';
+  out += s;
+  out += '"';
   return out;
 }
 

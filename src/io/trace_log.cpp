@@ -7,6 +7,7 @@
 
 #include "eostab/io/csv_log.hpp"
 #include "eostab/sim/scenario.hpp"
+#include "eostab/io/text.hpp"
 
 namespace eostab {
 
@@ -50,11 +51,7 @@ bool has_name(const std::vector<std::string>& names, std::string_view n) {
   return false;
 }
 
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+using io::number_text;
 
 }  // namespace
 
@@ -119,7 +116,7 @@ LogTrace read_trace_log(const std::string& text, const std::string& source, cons
                             "inconsistent with the output and reference columns: expected " +
                                 log.name_of("output") + " - " +
                                 (log.has("reference") ? log.name_of("reference") : std::string("the reference")) +
-                                " = " + num(tr.error_rad[i] / to_rad) + " (got " + num(e[i] / to_rad) + ")");
+                                " = " + number_text(tr.error_rad[i] / to_rad) + " (got " + number_text(e[i] / to_rad) + ")");
     }
   }
   return out;

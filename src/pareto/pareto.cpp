@@ -10,16 +10,13 @@
 #include "eostab/io/output.hpp"
 #include "eostab/sim/random.hpp"
 #include "eostab/sim/scenario.hpp"
+#include "eostab/io/text.hpp"
 
 namespace eostab::pareto {
 
 namespace {
 
-std::string shortest(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+using io::shortest_text;
 
 }  // namespace
 
@@ -113,7 +110,7 @@ Plan make_plan(const ParetoProblem& P, const ParetoOptions& O) {
     for (double b : sorted)
       if (!(b > 0) || !std::isfinite(b))
         throw ParetoError(std::string(effort_flag(kind)) + ": every bound must be a finite number > 0 (got " +
-                          shortest(b) + ")");
+                          shortest_text(b) + ")");
     std::sort(sorted.begin(), sorted.end());
     sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
     plan.series.emplace_back(kind, sorted);
@@ -161,7 +158,7 @@ tune::TuneProblem point_problem(const ParetoProblem& P, const Plan& plan, std::s
   tp.controller = plan.base.controllers[plan.controllers[c]].name;
   tp.parameters = plan.params[c];
   tp.objective = plan.objective;
-  tp.constraints = {std::string(effort_metric(kind)) + "<=" + shortest(bound)};
+  tp.constraints = {std::string(effort_metric(kind)) + "<=" + shortest_text(bound)};
   return tp;
 }
 

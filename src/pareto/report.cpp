@@ -8,6 +8,7 @@
 #include <set>
 
 #include "eostab/tune/objective.hpp"
+#include "eostab/io/text.hpp"
 
 namespace eostab::pareto {
 
@@ -15,11 +16,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string shortest(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+using io::shortest_text;
 std::string g(double v, const char* f = "%.3g") {
   char buf[48];
   std::snprintf(buf, sizeof buf, f, v);
@@ -32,7 +29,7 @@ std::string values_text(const std::vector<tune::Parameter>& params, const std::v
     if (i > 0) s += ';';
     s += params[i].key;
     s += '=';
-    s += shortest(values[i]);
+    s += shortest_text(values[i]);
   }
   return s;
 }
@@ -109,13 +106,13 @@ std::string pareto_csv(const ParetoResult& r) {
   for (const Front& f : r.fronts)
     for (const Point& p : f.points) {
       s += f.controller + "," + f.type + "," + effort_name(f.kind) + "," + effort_metric(f.kind) + "," +
-           shortest(p.bound) + "," + (p.feasible ? "true" : "false") + "," + (p.carried ? "true" : "false") + "," +
-           (p.feasible ? shortest(p.objective) : "") + "," + (p.feasible ? shortest(p.effort) : "") + "," +
+           shortest_text(p.bound) + "," + (p.feasible ? "true" : "false") + "," + (p.carried ? "true" : "false") + "," +
+           (p.feasible ? shortest_text(p.objective) : "") + "," + (p.feasible ? shortest_text(p.effort) : "") + "," +
            std::to_string(p.evaluations) + "," + values_text(f.parameters, p.values);
       for (const std::string& n : names) {
         s += ",";
         if (p.metrics.is_object() && p.metrics.contains(n) && p.metrics[n].is_number())
-          s += shortest(p.metrics[n].get<double>());
+          s += shortest_text(p.metrics[n].get<double>());
       }
       s += "\n";
     }

@@ -51,7 +51,7 @@ struct Variant {
 };
 
 /// A table of rows beyond the paper's own comparison.
-struct Section {
+struct ClaimSection {
   std::string id, title, note;
 };
 
@@ -66,7 +66,7 @@ struct ClaimsFile {
   std::vector<FigureSpec> figures;
   std::vector<Claim> claims;
   std::vector<Variant> variants;
-  std::vector<Section> sections;
+  std::vector<ClaimSection> sections;
   std::vector<Chosen> chosen;
 };
 
@@ -208,7 +208,7 @@ ClaimsFile load_claims(const std::string& path) {
         fail(*t->get("variants"), path, "claim.variants", "no [[variant]] with id " + quoted_text(v));
     c.section = get_str(*t, path, "claim", "section", false);
     if (!c.section.empty() &&
-        std::none_of(cf.sections.begin(), cf.sections.end(), [&](const Section& x) { return x.id == c.section; }))
+        std::none_of(cf.sections.begin(), cf.sections.end(), [&](const ClaimSection& x) { return x.id == c.section; }))
       fail(*t->get("section"), path, "claim.section", "no [[section]] with id " + quoted_text(c.section));
     c.controller = get_str(*t, path, "claim", "controller", true);
     c.metric = get_str(*t, path, "claim", "metric", true);
@@ -591,7 +591,7 @@ PaperSummary run_paper(const PaperOptions& opt) {
     }
     md += "\n";
   }
-  for (const Section& sec : cf.sections) {
+  for (const ClaimSection& sec : cf.sections) {
     if (!sum.tally.count(sec.id)) continue;
     md += "## " + sec.title + "\n\n" + sec.note + "\n\n" + table_head;
     int k = 0;

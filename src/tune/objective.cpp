@@ -13,6 +13,7 @@
 #include "eostab/analysis/run.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/schema.hpp"
+#include "eostab/io/text.hpp"
 
 namespace eostab::tune {
 
@@ -21,7 +22,7 @@ namespace {
 constexpr int kMaxDepth = 256;  // stack slots of the evaluator
 constexpr int kMaxNesting = 64;  // parentheses and calls inside each other
 
-std::string in_quotes(const std::string& s) { return "\"" + s + "\""; }
+using io::in_quotes;
 
 const std::vector<std::string>& function_names() {
   static const std::vector<std::string> names{"min", "max", "abs", "sqrt"};

@@ -13,12 +13,13 @@
 #include <toml++/toml.h>
 
 #include "eostab/io/schema.hpp"
+#include "eostab/io/text.hpp"
 
 namespace eostab::tune {
 
 namespace {
 
-std::string in_quotes(const std::string& s) { return "\"" + s + "\""; }
+using io::in_quotes;
 
 std::string trim(std::string s) {
   s.erase(0, s.find_first_not_of(" \t"));

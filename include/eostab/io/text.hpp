@@ -24,6 +24,15 @@ namespace eostab::io {
 /// (never inside a UTF-8 sequence, combining marks stay with their base).
 [[nodiscard]] std::string truncate_to_width(std::string_view s, std::size_t width);
 
+/// `v` with 10 significant digits ("%.10g"), for messages.
+[[nodiscard]] std::string number_text(double v);
+
+/// The shortest text that reads back as `v` (std::to_chars).
+[[nodiscard]] std::string shortest_text(double v);
+
+/// `s` between double quotes, for messages.
+[[nodiscard]] std::string in_quotes(std::string_view s);
+
 enum class Align : int { kLeft = 0, kRight = 1 };
 
 /// An aligned table: the header, a rule of '-' under it, the rows; columns
