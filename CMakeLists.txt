@@ -27,7 +27,7 @@ option(EOSTAB_UNITY_BUILD "Compile the program's, the tests' and the Python modu
 # without Ceres and NLopt, which works only while the objects that need them
 # are separate (a unity object that also holds what the user needs pulls them in).
 option(EOSTAB_UNITY_BUILD_LIBRARY "The library's sources in batches too (the sanitizer and fuzzer builds)" OFF)
-set(EOSTAB_UNITY_BATCH_SIZE 8 CACHE STRING "source files per batch of EOSTAB_UNITY_BUILD")
+set(EOSTAB_UNITY_BATCH_SIZE 8 CACHE STRING "source files per batch of EOSTAB_UNITY_BUILD and EOSTAB_UNITY_BUILD_LIBRARY")
 set(EOSTAB_GIT_COMMIT "" CACHE STRING
     "commit reported by --version when building without git metadata (a source tarball); empty: ask git")
 

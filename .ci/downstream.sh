@@ -223,9 +223,10 @@ echo "   pkg-config $(pkg-config --modversion eostab): both programs print the s
 
 # ---- 5. As a subproject ---------------------------------------------------------------
 # No CMAKE_BUILD_TYPE: check-subproject.cmake asserts eostab left it empty.
-# -O0 through the flags: the quickest build of the library file by file (the
-# other stages build it as a unity build), and its programs must still print
-# what the installed -O3 build prints, to the last digit.
+# -O0 through the flags: the quickest build of the library file by file (a
+# subproject's default; the sanitizer and fuzzer stages build it as a unity
+# build), and its programs must still print what the installed -O3 build
+# prints, to the last digit.
 sub="$tmp/build-subproject"
 step "examples/downstream with eostab as a subproject (FetchContent SOURCE_DIR=$root)"
 cmake -S "$tmp/downstream-src" -B "$sub" -DEOSTAB_DOWNSTREAM_SOURCE="$root" -DEOSTAB_DOWNSTREAM_CHECK_SUBPROJECT=ON \
