@@ -34,6 +34,8 @@ const state = {
   refSeq: 0,
   stats: { sent: 0, applied: 0, dropped: 0, superseded: 0, busy: 0, rejected: 0 },
   latencies: [], // {seq, ms, simulate_ms, reused}
+  plotWidth: 0, // the points asked for in the last request
+  resizePending: false, // a window resize waits out its 200 ms
 };
 
 const controls = new Controls($("controls"), onParamChange);
@@ -91,7 +93,7 @@ async function simulate(tInput = performance.now()) {
     scenario: state.text,
     source: state.source,
     overrides: overrideList(sent),
-    points: plots.width(),
+    points: (state.plotWidth = plots.width()),
     window: state.window,
   };
   state.stats.sent++;
@@ -208,7 +210,7 @@ async function refreshReference() {
       client: refClient,
       seq,
       ...ref.input,
-      points: plots.width(),
+      points: (state.plotWidth = plots.width()),
       window: state.window,
     });
   } finally {
@@ -342,10 +344,15 @@ async function boot() {
     loadScenario({ text: state.text, source: state.source, window: null }),
   );
   $("banner").querySelector("button").addEventListener("click", () => banner(""));
+  // Only a change of the plots' width asks for new points: a window that grows taller (or a
+  // full-page screenshot, which resizes the viewport to the page's height) re-simulates nothing.
   let resizeTimer = 0;
   window.addEventListener("resize", () => {
     clearTimeout(resizeTimer);
+    state.resizePending = true;
     resizeTimer = setTimeout(() => {
+      state.resizePending = false;
+      if (plots.width() === state.plotWidth) return;
       plots.resize();
       simulate();
     }, 200);
@@ -377,7 +384,7 @@ window.eostab = {
   seriesCount: () => plots.seriesCount(),
   formatMetric,
   idle: () => state.inFlight === 0,
-  settled: () => state.inFlight === 0 && state.applied === state.seq,
+  settled: () => state.inFlight === 0 && state.applied === state.seq && !state.resizePending,
   redraw: () => draw(), // draws the last answer again, until painted (timing it without the server)
 };
 

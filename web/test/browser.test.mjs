@@ -168,7 +168,14 @@ try {
     .find((s) => s.path === "controller.i-nftsmc")
     .params.filter((p) => ["real", "integer", "odd"].includes(p.type)).length;
   check(sliders === numeric, `I-NFTSMC sliders ${sliders} = numeric keys in the key table ${numeric}`);
+  const seqBefore = await page.evaluate(() => window.eostab.state.seq);
+  // A full-page screenshot resizes the viewport to the page's height and back: the page must
+  // wait out that resize without simulating again, as the plots' width has not changed.
   await page.screenshot({ path: join(artifacts, "1-opened.png"), fullPage: true });
+  await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+  await settled(page);
+  const seqAfter = await page.evaluate(() => window.eostab.state.seq);
+  check(seqAfter === seqBefore, `a resize that keeps the plots' width simulates nothing (requests ${seqBefore} -> ${seqAfter})`);
 
   step(`move the F slider ${moves} times, timing input -> painted plot`);
   const slider = page.locator(`[data-set="${F}"] input[type=range]`);
@@ -349,6 +356,17 @@ try {
     mkdirSync(join(repo, "docs", "images"), { recursive: true });
     copyFileSync(join(artifacts, "2-reference.png"), join(repo, "docs", "images", "serve.png"));
   }
+
+  step("a narrower window: the plots ask for points at their new width, from the cached runs");
+  const wide = await page.evaluate(() => ({ seq: window.eostab.state.seq, width: window.eostab.state.plotWidth }));
+  await page.setViewportSize({ width: 1100, height: 1000 });
+  await page.waitForFunction((s) => window.eostab.state.seq > s, wide.seq, { timeout: 30000 });
+  await settled(page);
+  const narrow = await page.evaluate(() => ({ seq: window.eostab.state.seq, width: window.eostab.state.plotWidth,
+    reused: window.eostab.state.latencies.at(-1).reused }));
+  check(narrow.width < wide.width && narrow.seq === wide.seq + 1,
+    `one request for the new width (${wide.width} -> ${narrow.width} px, requests ${wide.seq} -> ${narrow.seq})`);
+  check(narrow.reused.length === 3, `a resize simulates nothing again (reused ${narrow.reused})`);
   check(consoleErrors.length === 0, `no errors in the page's console: ${consoleErrors.join("; ")}`);
   step("done");
   results.steps = steps.slice(0, -1);
