@@ -8,7 +8,7 @@ project(eostab VERSION 0.2.0
 #   eostab::core    header-only controller core, freestanding (no toml++, no threads, no heap)
 #   eostab::ctrl    the C API (include/eostab/eostab_ctrl.h) over the core, a small static library
 #   eostab::eostab  simulator, scenarios, metrics, sweeps, reports (static library)
-# and the `eostab` program. As a subproject nothing else is built, no warning
+# and the `eostab` program. As a subproject only the libraries the parent links are built, nothing else, no warning
 # is an error and no global setting is changed: tests, benchmarks, fuzzers,
 # -Werror and the program are on only when eostab is the top-level project.
 

@@ -254,6 +254,15 @@ cmp "$tmp/metrics-sub.txt" "$tmp/metrics-package.txt" || fail "subproject C++ pr
 grep -qiE "libceres|libnlopt|-lnlopt|-lceres" "$sub/CMakeFiles/eostab_downstream_metrics.dir/link.txt" &&
   fail "as a subproject, the simulator-only program links Ceres or NLopt"
 cmp "$tmp/ctrl-sub.txt" "$tmp/ctrl-package.txt" || fail "subproject C program printed something else"
+# What the parent's build compiled of eostab: the libraries its programs link, nothing above them.
+mapfile -t built < <(cd "$sub" && find . -name 'libeostab_*.a' -printf '%f\n' | sort)
+for lib in "${built[@]}"; do
+  case "$lib" in
+    libeostab_ident.a | libeostab_tune.a | libeostab_pareto.a | libeostab_paper.a | libeostab_freq.a)
+      fail "as a subproject, the parent's build compiled $lib, which neither program links" ;;
+  esac
+done
+echo "   subproject: built ${built[*]} only"
 echo "   subproject: both programs print the same as the installed build"
 
 step "downstream: all checks passed"

@@ -24,6 +24,11 @@ function(eostab_add_library area)
   if(EOSTAB_UNITY_BUILD_LIBRARY)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${EOSTAB_UNITY_BATCH_SIZE})
   endif()
+  # As a subproject, a library is built only when a target of the parent links it: a
+  # program on eostab::analysis compiles neither the identification (Ceres) nor the tuner.
+  if(NOT PROJECT_IS_TOP_LEVEL)
+    set_target_properties(${target} PROPERTIES EXCLUDE_FROM_ALL ON)
+  endif()
   set_property(GLOBAL APPEND PROPERTY EOSTAB_LIBRARIES ${target})
 endfunction()
 
