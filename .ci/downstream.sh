@@ -237,14 +237,14 @@ echo "   pkg-config $(pkg-config --modversion eostab): both programs print the s
 
 # ---- 5. As a subproject ---------------------------------------------------------------
 # No CMAKE_BUILD_TYPE: check-subproject.cmake asserts eostab left it empty.
-# -O0 through the flags: the quickest build of the library file by file (a
-# subproject's default; the sanitizer and fuzzer stages build it as a unity
-# build), and its programs must still print what the installed -O3 build
-# prints, to the last digit.
+# -O0 and a unity build through the parent's settings (CMAKE_UNITY_BUILD, as a
+# parent project may set it for all its targets): the quickest build of the
+# libraries the programs link, and their programs must still print what the
+# installed -O3 build prints, to the last digit.
 sub="$tmp/build-subproject"
 step "examples/downstream with eostab as a subproject (FetchContent SOURCE_DIR=$root)"
 cmake -S "$tmp/downstream-src" -B "$sub" -DEOSTAB_DOWNSTREAM_SOURCE="$root" -DEOSTAB_DOWNSTREAM_CHECK_SUBPROJECT=ON \
-  -DEOSTAB_DOWNSTREAM_EXPECT_BUILD_TYPE= -DCMAKE_CXX_FLAGS=-O0 -DCMAKE_C_FLAGS=-O0 "${launcher[@]}" \
+  -DEOSTAB_DOWNSTREAM_EXPECT_BUILD_TYPE= -DCMAKE_CXX_FLAGS=-O0 -DCMAKE_C_FLAGS=-O0 -DCMAKE_UNITY_BUILD=ON "${launcher[@]}" \
   >"$tmp/subproject-configure.log" 2>&1 || { cat "$tmp/subproject-configure.log" >&2; fail "subproject configure"; }
 grep "eostab subproject" "$tmp/subproject-configure.log" | sed 's/^-- /   /'
 cmake --build "$sub" -j "$jobs" >/dev/null

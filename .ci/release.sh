@@ -21,6 +21,6 @@ fi
 # the library again (issue 8: one build for the stages that can share it).
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DEOSTAB_BUILD_TESTS=ON -DEOSTAB_BUILD_BENCH=ON \
   -DEOSTAB_SANITIZE=OFF -DEOSTAB_FUZZ=OFF -DEOSTAB_PYTHON=ON -DPython_EXECUTABLE=/usr/bin/python3 -DEOSTAB_UNITY_BUILD=ON \
-  "${launcher[@]}" > /dev/null
+  -DEOSTAB_TESTS_OPT=-O1 "${launcher[@]}" > /dev/null
 cmake --build "$build" -j"$jobs"
 ctest --test-dir "$build" --output-on-failure --no-tests=error -j"$jobs"

@@ -60,7 +60,7 @@ nonfinite_tests+=":NonFinite.*"
 nonfinite_tests+=":NoAlloc.FloatCoreStepAllocatesNothing:NoAlloc.CApiInitAndStepAllocateNothing"
 export EOSTAB_TRAP_FPE="${EOSTAB_TRAP_FPE-*-$nonfinite_tests}"
 echo "sanitize.sh: ASan+UBSan, FP traps in: ${EOSTAB_TRAP_FPE:-<none>}"
-# Six tests are left to the Release stage, where they run as they are:
+# Eight tests are left to the Release stage, where they run as they are:
 # - the 100-trial statistics of the identification: 95 of 100 within two
 #   standard errors, and the coverage of the white and the Newey-West errors
 #   with white noise, coloured noise and a drift (IdentifyErrors.*), 6-10 s
@@ -70,11 +70,18 @@ echo "sanitize.sh: ASan+UBSan, FP traps in: ${EOSTAB_TRAP_FPE:-<none>}"
 # - the two closed-form margin checks of the linear loop (the eigenvalues'
 #   bisection to 1e-6), 0.2-0.9 s in Release and 150 s each instrumented:
 #   their code is the one FreqLinear.MeasuredResponsesMatchTheExactDiscreteLoop
-#   and the other FreqLinear.* tests run here.
+#   and the other FreqLinear.* tests run here;
+# - two identifications of the delay profile and of a saturated command, 5 and
+#   2 s in Release, 195 and 56 s instrumented (the Jets of the output-error fit
+#   through every delay of the profile, several fits each): their code is the
+#   one DelayProfile.ALogWithoutDelayProfilesToZeroAndSaysSo, the other
+#   Identify.* tests and the CLI's --saturation-V cases run here.
 release_only='^(Identify\.RecoversThePlantWithinTwoStandardErrorsIn95Of100Trials'
 release_only+='|IdentifyErrors\.WhiteNoiseBothStandardErrorsAreHonest'
 release_only+='|IdentifyErrors\.ColouredNoiseTheWhiteStandardErrorsAreOptimisticNeweyWestsAreNot'
 release_only+='|IdentifyErrors\.ModelErrorDriftNeweyWestIsNearlyHonestTheWhiteErrorsAreNot'
-release_only+='|FreqLinear\.ClosedFormMarginsAreConsistent|FreqLinear\.BisectedMarginsMatchTheClosedForm)$'
+release_only+='|FreqLinear\.ClosedFormMarginsAreConsistent|FreqLinear\.BisectedMarginsMatchTheClosedForm'
+release_only+='|DelayProfile\.NeverEndsWorseThanTheDelayFreeFitWhereTheLocalSearchDoes'
+release_only+='|Saturation\.GivenOrFoundTheSaturatedSamplesAreMaskedAndBIsRight)$'
 echo "sanitize.sh: left to the Release stage: $release_only"
 ctest --test-dir "$build" --output-on-failure --no-tests=error -j "$jobs" -E "$release_only"

@@ -8,6 +8,15 @@ file(GLOB EOSTAB_HOSTILE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/h
 list(APPEND EOSTAB_TEST_SOURCES ${EOSTAB_HOSTILE_SOURCES})
 add_executable(eostab_tests ${EOSTAB_TEST_SOURCES})
 target_compile_options(eostab_tests PRIVATE ${EOSTAB_WARNINGS})
+# The test program's own code (fixtures, expectations, independent references)
+# at another level than the build type's, e.g. -O1 in .ci/release.sh: it
+# compiles in about 3/4 of the time of -O3, and what it tests (the libraries,
+# the core's headers it instantiates, the program it runs) is unchanged; without
+# -ffast-math or FMA contraction no result depends on the level.
+set(EOSTAB_TESTS_OPT "" CACHE STRING "extra compile options of the test program outside EOSTAB_SANITIZE (e.g. -O1)")
+if(NOT EOSTAB_SANITIZE)
+  target_compile_options(eostab_tests PRIVATE ${EOSTAB_TESTS_OPT})
+endif()
 if(EOSTAB_UNITY_BUILD)
   set_target_properties(eostab_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${EOSTAB_UNITY_BATCH_SIZE})
   # Compiled alone: Eigen's product kernels do not survive the other test files'
