@@ -140,6 +140,11 @@ TEST(TheoryConditions, ReportedPerScenario) {
     EXPECT_TRUE(c.conditions.all()) << c.name;
     EXPECT_EQ(c.conditions.dtilde0_rad_s2, 0.0);
     EXPECT_TRUE(c.conditions.d_constant);
+    // What the bound rests on: undisturbed, the comparison system is the closed
+    // loop itself (so the bound equals the simulated reach, see above).
+    EXPECT_TRUE(c.nominal.same_closed_loop) << c.name;
+    EXPECT_FALSE(c.nominal.uses_run_ddot) << c.name;
+    EXPECT_FALSE(c.nominal.sigma_on) << c.name;  // σ = 0 without a disturbance (shipped threshold)
   }
   const TheoryResult sine = analyse(eostab::testing::shipped_scenario("sine-disturbed.toml"), scenario_path("sine-disturbed.toml"), opt);
   for (const ControllerTheory& c : sine.controllers) {
@@ -149,7 +154,22 @@ TEST(TheoryConditions, ReportedPerScenario) {
     EXPECT_TRUE(c.conditions.k_le_l);
     EXPECT_TRUE(c.conditions.n_nonnegative);
     EXPECT_FALSE(c.conditions.all());
+    // The bound is conditional on the run: its Ḋ_max is the run's up to the reach (<= over the whole run).
+    EXPECT_FALSE(c.nominal.same_closed_loop) << c.name;
+    EXPECT_TRUE(c.nominal.uses_run_ddot) << c.name;
+    EXPECT_GT(c.nominal.ddot_max_used_rad_s3, 0.0);
+    EXPECT_LE(c.nominal.ddot_max_used_rad_s3, c.conditions.ddot_max_rad_s3);
+    // σ switched on by the observed disturbance for the I-NFTSMC only (the fixed gain has no γ)
+    EXPECT_EQ(c.nominal.sigma_on, c.type == "i-nftsmc") << c.name;
+    const auto index = static_cast<std::size_t>(&c - sine.controllers.data());
+    const nlohmann::json b = theory_json(sine)["controllers"][index]["nominal"]["bound_basis"];
+    EXPECT_EQ(b["conditional_on_run_ddot"], true);
+    EXPECT_EQ(b["ddot_max_used_rad_s3"].get<double>(), c.nominal.ddot_max_used_rad_s3);
+    EXPECT_EQ(b["conditional_on_sigma_switch"], c.nominal.sigma_on);
   }
+  // The Markdown says so, per controller.
+  EXPECT_NE(theory_markdown(step).find("compares the simulated loop against the same closed loop"), std::string::npos);
+  EXPECT_NE(theory_markdown(sine).find("the bound is conditional on this simulated run"), std::string::npos);
   // k > l is reported
   opt.overrides = {"controller.i-nftsmc.k=150"};
   const TheoryResult fast = analyse(eostab::testing::shipped_scenario("step.toml"), scenario_path("step.toml"), opt);

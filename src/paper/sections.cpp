@@ -33,6 +33,13 @@ std::string theory_section(const std::vector<std::string>& paths, const PaperOpt
         "|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::string detail;
   std::size_t cases = 0, violations = 0, paper_fails = 0;
+  // What the bounds rest on (theory::Case): the headline says it.
+  std::size_t same_loop = 0, run_ddot = 0, run_sigma = 0;
+  double ddot_used_max = 0.0;
+  std::vector<std::string> same_loop_in, run_ddot_in;
+  const auto note = [](std::vector<std::string>& in, const std::string& name) {
+    if (std::find(in.begin(), in.end(), name) == in.end()) in.push_back(name);
+  };
   for (const std::string& path : paths) {
     const std::string text = io::read_input(path, io::kScenarioFile);
     theory::TheoryOptions to;
@@ -50,6 +57,20 @@ std::string theory_section(const std::vector<std::string>& paths, const PaperOpt
       cases += 1 + c.grid.size();
       paper_fails += c.nominal.paper_holds ? 0 : 1;
       for (const theory::Case& x : c.grid) paper_fails += x.paper_holds ? 0 : 1;
+      std::vector<const theory::Case*> all{&c.nominal};
+      for (const theory::Case& x : c.grid) all.push_back(&x);
+      for (const theory::Case* x : all) {
+        if (x->same_closed_loop) {
+          ++same_loop;
+          note(same_loop_in, r.scenario);
+        }
+        if (x->uses_run_ddot) {
+          ++run_ddot;
+          ddot_used_max = std::max(ddot_used_max, x->ddot_max_used_rad_s3);
+          note(run_ddot_in, r.scenario);
+        }
+        run_sigma += x->sigma_on ? 1 : 0;
+      }
       const theory::Case& k = c.nominal;
       const theory::Conditions& q = c.conditions;
       std::string fails;
@@ -78,8 +99,25 @@ std::string theory_section(const std::vector<std::string>& paths, const PaperOpt
   md += " the grid e(0) ∈ {";
   for (std::size_t i = 0; i < opt.theory_grid_rad.size(); ++i) md += (i ? ", " : "") + g(opt.theory_grid_rad[i]);
   md += "} rad from rest) the reaching bound is violated in " + std::to_string(violations) +
-        " (tolerance: two control periods) and the paper's |s(0)|/ε in " + std::to_string(paper_fails) +
-        ". The detail per scenario follows (also in theory/*.json).\n\n";
+        " (tolerance: two control periods) and the paper's |s(0)|/ε in " + std::to_string(paper_fails) + ".";
+  const auto names = [](const std::vector<std::string>& in) {
+    std::string out;
+    for (const std::string& n : in) out += std::string(out.empty() ? "" : ", ") + "`" + n + "`";
+    return out;
+  };
+  if (same_loop > 0)
+    md += " Without a disturbance (" + std::to_string(same_loop) + " cases, " + names(same_loop_in) +
+          ") D̃ ≡ 0 and the comparison system is the closed loop itself: the check compares the simulated loop "
+          "against the same closed loop, so its agreement is a consistency check, not an independent prediction.";
+  if (run_ddot > 0)
+    md += " With a disturbance (" + std::to_string(run_ddot) + " cases, " + names(run_ddot_in) +
+          ") the bound is conditional on the simulated run: its D̄ takes the run's Ḋ_max (up to " +
+          g(ddot_used_max) + " rad/s³), and where γ acts, σ's switch time is read from the run too; it is not an "
+          "a-priori guarantee.";
+  if (run_sigma > 0)
+    md += " In " + std::to_string(run_sigma) + " of the " + std::to_string(cases) +
+          " cases the bound takes K = ε + γ(t) from the time σ switched on in the run (column \"K used\").";
+  md += " The detail per scenario follows (also in theory/*.json).\n\n";
   return md + detail;
 }
 

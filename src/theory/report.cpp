@@ -40,10 +40,31 @@ json case_json(const Case& k) {
   j["sliding_to_threshold_s"] = k.sliding_to_threshold_s;
   j["sliding_simulated_s"] = opt_j(k.sliding_sim_s);
   j["total_bound_s"] = k.bound.available ? json(k.total_bound_s) : json(nullptr);
+  j["bound_basis"] = {{"same_closed_loop", k.same_closed_loop},
+                      {"conditional_on_run_ddot", k.uses_run_ddot},
+                      {"ddot_max_used_rad_s3", k.ddot_max_used_rad_s3},
+                      {"conditional_on_sigma_switch", k.sigma_on}};
   return j;
 }
 
 std::string yes(bool b) { return b ? "yes" : "**no**"; }
+
+// What the nominal case's bound rests on besides the law (Case::same_closed_loop, uses_run_ddot, sigma_on).
+std::string basis_sentence(const Case& k) {
+  std::string out;
+  if (k.same_closed_loop)
+    out = "No disturbance (D̃ ≡ 0): the comparison system is this closed loop itself, so the check compares the "
+          "simulated loop against the same closed loop (a consistency check, not an independent prediction)";
+  else if (k.uses_run_ddot)
+    out = "With a disturbance the bound is conditional on this simulated run: D̄ takes its Ḋ_max = " +
+          g(k.ddot_max_used_rad_s3) + " rad/s³ (up to the reach)";
+  else
+    out = "A constant disturbance (Ḋ = 0): D̄ = |D̃(0)| e^(−lt) as in the proof, a priori";
+  if (k.sigma_on)
+    out += std::string(k.same_closed_loop || !k.uses_run_ddot ? "; " : ", and ") + "K = ε + γ(t) from σ's switch time " +
+           g(k.sigma_from_s, "%.4g") + " s, read from the run";
+  return out + ".";
+}
 
 std::string bound_cell(const Case& k) { return k.bound.available ? g(k.bound.time_s, "%.3f") : "none (" + k.bound.why + ")"; }
 
@@ -113,7 +134,7 @@ std::string theory_markdown(const TheoryResult& r, int level) {
     md += "| K(t) > \\|D̃(t)\\| at every tick (simulated) | " + yes(k.gain_covers) + " | min margin " +
           g(k.min_gain_margin_rad_s2) + " rad/s² |\n";
     md += "| ideal loop (no limit, delay, sensor model) | " + yes(k.ideal_loop) + " | |\n\n";
-    md += std::string(kCaseHeader) + case_row(c.nominal) + "\n";
+    md += std::string(kCaseHeader) + case_row(c.nominal) + "\n" + basis_sentence(c.nominal) + "\n\n";
     if (!c.grid.empty()) {
       std::size_t held = 0, paper = 0;
       for (const Case& x : c.grid) {

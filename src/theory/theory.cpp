@@ -26,6 +26,10 @@ std::size_t TheoryResult::violations() const noexcept {
 
 namespace {
 
+/// D is constant (and D̃(0) zero) when it changes by less than this, relative:
+/// the round-off of D = ẋ2 − a x2 − b u recomputed from the state.
+constexpr double kRoundOffRelative = 1e-9;
+
 std::string shortest(double v) {
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
@@ -84,7 +88,7 @@ Observed observe(const Scenario& sc, const ControllerSpec& c, double threshold) 
     if (i <= upto) o.ddot_max = std::max(o.ddot_max, dd);
     o.ddot_max_all = std::max(o.ddot_max_all, dd);
     // constant up to the round-off of D = ẋ2 − a x2 − b u recomputed from the state
-    if (std::fabs(T.d[i] - T.d[0]) > 1e-9 * (1.0 + std::fabs(T.d[0]))) o.d_constant = false;
+    if (std::fabs(T.d[i] - T.d[0]) > kRoundOffRelative * (1.0 + std::fabs(T.d[0]))) o.d_constant = false;
     // σ(D̂) of eq. (10) as the controller computed it, from the logged D̂
     const bool sigma = tv && (T.d_hat[i] > np.sigma_threshold || T.d_hat[i] < -np.sigma_threshold);
     if (i < upto && !sigma) o.sigma_from_s = T.t_s[i] + (T.t_s[i] - T.t_s[i - 1]);
@@ -182,6 +186,9 @@ Case run_case(const std::string& text, const std::string& source, const std::vec
   else if (o.reached) k.bound_holds = o.reach_s <= k.bound.time_s + tolerance;
   else k.bound_holds = sc.duration_s < k.bound.time_s;  // not simulated long enough to tell
   k.paper_holds = o.reached && o.reach_s <= k.paper_implied_s + tolerance;
+  k.ddot_max_used_rad_s3 = o.ddot_max;
+  k.uses_run_ddot = !o.d_constant;
+  k.same_closed_loop = o.d_constant && o.dtilde0 <= kRoundOffRelative;
   return k;
 }
 

@@ -107,6 +107,15 @@ struct Case {
   double total_bound_s{0};  ///< bound.time_s + sliding_time_bound(|e| bound)
   bool bound_holds{false};  ///< reach_sim_s <= bound.time_s + tolerance (or bound unavailable)
   bool paper_holds{false};  ///< reach_sim_s <= paper_implied_s + tolerance
+  // What the bound rests on besides the law (the report's headline says it):
+  /// No disturbance: D constant and D̃(0) = 0 (to round-off), so D̄ ≡ 0 and the
+  /// comparison system is the closed loop itself; the bound then equals the
+  /// simulated reach and the check compares the loop against the same closed loop.
+  bool same_closed_loop{false};
+  /// Ḋ ≠ 0 in the run: the bound's D̄ takes Ḋ_max from the simulated run, so it
+  /// is conditional on that run (sigma_on: also on σ's switch time read from it).
+  bool uses_run_ddot{false};
+  double ddot_max_used_rad_s3{0};  ///< the Ḋ_max the bound took (max |Ḋ| of the run up to the reach)
 };
 
 struct ControllerTheory {
