@@ -7,6 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "eostab/analysis/run.hpp"
@@ -30,6 +33,20 @@ double max_abs(const std::vector<double>& v) {
   return m;
 }
 
+/// docs/reproduction.md quotes the round-off D̂ the report measures (max |D̂|
+/// over the logged samples, as the report's variant table computes it), to two digits.
+std::string reproduction_md() {
+  std::ifstream in(std::string(EOSTAB_SCENARIO_DIR) + "/../docs/reproduction.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+std::string two_digits(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1e", v);
+  return buf;
+}
+
 }  // namespace
 
 TEST(LiteralSigma, ReproducesTheUndisturbedTwoPointZeroEightSecondsWithinFivePercent) {
@@ -47,6 +64,9 @@ TEST(LiteralSigma, ReproducesTheUndisturbedTwoPointZeroEightSecondsWithinFivePer
   const double d_hat = max_abs(r.result.trace.d_hat);
   EXPECT_GT(d_hat, 0.0);
   EXPECT_LT(d_hat, 1e-9);
+  EXPECT_NE(reproduction_md().find("max \\|D̂\\| = " + two_digits(d_hat) + " rad/s² over the logged samples"),
+            std::string::npos)
+      << "docs/reproduction.md does not quote the measured " << two_digits(d_hat);
   // γ starts at F (eq. 9): the gain that σ = 1 adds to ε.
   EXPECT_EQ(r.result.trace.gamma.front(), literal.scenario.controllers[0].params.nftsmc.f_rad_s2);
 }
@@ -57,6 +77,8 @@ TEST(LiteralSigma, TheShippedThresholdRunsTheSameStepOnEpsilonAlone) {
   ASSERT_FALSE(r.result.diverged) << r.result.message;
   // σ = 0 at every tick: |D̂| never exceeds the threshold, so the gain is ε.
   EXPECT_LT(max_abs(r.result.trace.d_hat), shipped.scenario.controllers[0].params.nftsmc.sigma_threshold);
+  EXPECT_NE(reproduction_md().find("; " + two_digits(max_abs(r.result.trace.d_hat)) + " rad/s² under the shipped threshold"),
+            std::string::npos);
   // Slower than the literal reading by far more than the 5 % band.
   ASSERT_TRUE(r.metrics.settling_time_s.has_value());
   EXPECT_GT(*r.metrics.settling_time_s, 1.5 * 2.08);

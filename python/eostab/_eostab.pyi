@@ -368,5 +368,5 @@ def paper(
     figures: bool = False,
 ) -> Dict[str, Any]:
     """The paper's reproduction as ``eostab paper`` runs it: {claims: [{claim, section, scenario,
-    unit, paper, ours, difference, holds, reason}], held, total, any_diverged, runs, report_markdown,
+    unit, paper, ours, difference, holds, reason, basis}], held, total, any_diverged, runs, report_markdown,
     out_dir}. out: keep the files there (None: a temporary folder, removed)."""

@@ -85,6 +85,7 @@ void bind_report(py::module_& m) {
           d["difference"] = r.difference;
           d["holds"] = r.held;
           d["reason"] = r.reason;
+          d["basis"] = basis_name(r.basis);
           rows.append(d);
         }
         py::list runs;
@@ -102,7 +103,7 @@ void bind_report(py::module_& m) {
       py::arg("scenario_dir") = py::none(), py::kw_only(), py::arg("out") = py::none(), py::arg("set") = py::none(),
       py::arg("jobs") = 0, py::arg("figures") = false,
       "The paper's reproduction, as `eostab paper` runs it: the claims table (one dict per row: claim,\n"
-      "section, scenario, unit, paper, ours, difference, holds, reason), held/total, the metrics of every\n"
+      "section, scenario, unit, paper, ours, difference, holds, reason, basis), held/total, the metrics of every\n"
       "run and report.md's text. out: also keep its files there (None: a temporary folder, removed).");
 }
 

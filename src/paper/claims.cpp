@@ -66,6 +66,55 @@ bool get_num(const toml::table& t, const std::string& file, const std::string& w
   return true;
 }
 
+/// "independent, calibrated, derived, own-threshold".
+std::string basis_choices() {
+  std::string e;
+  for (ClaimBasis b : kClaimBases) e += std::string(e.empty() ? "" : ", ") + basis_name(b);
+  return e;
+}
+
+/// A basis value, or a located error naming the key and the value.
+ClaimBasis basis_of(const toml::node& n, const std::string& file, const std::string& key) {
+  const std::string expected = "expected one of: " + basis_choices();
+  if (!n.is_string()) fail(n, file, key, expected + " (got a " + std::string(n.is_table() ? "table" : "non-string") + ")");
+  const std::string text = *n.value<std::string>();
+  const std::optional<ClaimBasis> b = parse_basis(text);
+  if (!b) fail(n, file, key, expected + " (got " + quoted_text(text) + ")");
+  return *b;
+}
+
+/// claim.basis: a string for every row, or a table by "SCENARIO" (each of the
+/// claim's scenarios) and "SCENARIO@VARIANT" (optional: SCENARIO's otherwise).
+void read_basis(const toml::table& t, const std::string& file, Claim& c) {
+  const toml::node* n = t.get("basis");
+  if (n == nullptr)
+    fail(t, file, "claim.basis",
+         "missing required key (expected one of: " + basis_choices() + ", or a table of them by scenario)");
+  if (const toml::table* bt = n->as_table()) {
+    for (auto&& [k, v] : *bt) {
+      const std::string key(k.str());
+      const std::size_t at = key.find('@');
+      const std::string scenario = key.substr(0, at);
+      const bool known_scenario = std::find(c.scenarios.begin(), c.scenarios.end(), scenario) != c.scenarios.end();
+      const bool known_variant =
+          at == std::string::npos || std::find(c.variants.begin(), c.variants.end(), key.substr(at + 1)) != c.variants.end();
+      if (!known_scenario || !known_variant)
+        fail(v, file, "claim.basis." + key,
+             "expected a key SCENARIO or SCENARIO@VARIANT of this claim's scenarios and variants (got " +
+                 quoted_text(key) + ")");
+      c.basis_by_row[key] = basis_of(v, file, "claim.basis." + key);
+    }
+    for (const std::string& s : c.scenarios)
+      if (!c.basis_by_row.count(s))
+        fail(*n, file, "claim.basis." + s, "missing: every scenario of the claim needs a basis");
+  } else {
+    const ClaimBasis b = basis_of(*n, file, "claim.basis");
+    for (const std::string& s : c.scenarios) c.basis_by_row[s] = b;
+  }
+  for (const std::string& s : c.scenarios)
+    for (const std::string& v : c.variants) c.basis_by_row.emplace(s + "@" + v, c.basis_by_row.at(s));
+}
+
 }  // namespace
 
 ClaimsFile load_claims(const std::string& path) {
@@ -139,7 +188,7 @@ ClaimsFile load_claims(const std::string& path) {
     if (t == nullptr) fail(cn, path, "claim", "expected [[claim]] tables");
     check_keys(*t, path, "claim",
                {"text", "source", "kind", "scenarios", "controller", "baseline", "metric", "paper", "unit",
-                "tolerance_pct", "tolerance_abs", "reason", "overrides", "variants", "section"});
+                "tolerance_pct", "tolerance_abs", "reason", "overrides", "variants", "section", "basis"});
     Claim c;
     c.text = get_str(*t, path, "claim", "text", true);
     c.source = get_str(*t, path, "claim", "source", false);
@@ -153,6 +202,7 @@ ClaimsFile load_claims(const std::string& path) {
     for (const std::string& v : c.variants)
       if (std::none_of(cf.variants.begin(), cf.variants.end(), [&](const Variant& x) { return x.id == v; }))
         fail(*t->get("variants"), path, "claim.variants", "no [[variant]] with id " + quoted_text(v));
+    read_basis(*t, path, c);
     c.section = get_str(*t, path, "claim", "section", false);
     if (!c.section.empty() &&
         std::none_of(cf.sections.begin(), cf.sections.end(), [&](const ClaimSection& x) { return x.id == c.section; }))

@@ -183,6 +183,7 @@ PaperSummary run_paper(const PaperOptions& opt) {
 
   // 2. Run.
   PaperSummary sum;
+  for (ClaimBasis b : kClaimBases) sum.basis_tally[b] = {0, 0};
   std::int64_t total_steps = 0;
   for (const Scenario& sc : scenarios) total_steps += step_count(sc) * static_cast<std::int64_t>(sc.controllers.size());
   std::int64_t done = 0;
@@ -227,6 +228,7 @@ PaperSummary run_paper(const PaperOptions& opt) {
       row.unit = c.unit;
       row.paper = c.paper;
       row.has_paper = c.has_paper;
+      row.basis = c.basis_by_row.at(reading.empty() ? s : s + "@" + reading);  // every row's key (load_claims)
       const ControllerRun* r = find_run(run, c.controller);
       const ControllerRun* b = c.baseline.empty() ? nullptr : find_run(run, c.baseline);
       if (r == nullptr || (!c.baseline.empty() && b == nullptr))
@@ -273,6 +275,9 @@ PaperSummary run_paper(const PaperOptions& opt) {
       if (reading.empty() && c.section.empty()) {
         ++sum.claims;
         if (row.held) ++sum.held;
+        std::pair<int, int>& by_basis = sum.basis_tally[row.basis];
+        ++by_basis.first;
+        if (row.held) ++by_basis.second;
       } else {
         std::pair<int, int>& tally = sum.tally[reading.empty() ? c.section : reading];
         ++tally.first;

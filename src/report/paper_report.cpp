@@ -38,6 +38,22 @@ const ControllerRun* find_run(const ScenarioRun& run, const std::string& control
 
 }  // namespace
 
+const char* basis_name(ClaimBasis b) noexcept {
+  switch (b) {
+    case ClaimBasis::kIndependent: return "independent";
+    case ClaimBasis::kCalibrated: return "calibrated";
+    case ClaimBasis::kDerived: return "derived";
+    case ClaimBasis::kOwnThreshold: return "own-threshold";
+  }
+  return "independent";
+}
+
+std::optional<ClaimBasis> parse_basis(std::string_view text) noexcept {
+  for (ClaimBasis b : kClaimBases)
+    if (text == basis_name(b)) return b;
+  return std::nullopt;
+}
+
 nlohmann::json paper_provenance(const std::string& scenario_dir, const std::vector<std::string>& overrides) {
   ProvenanceInput in;
   in.scenario_source = scenario_dir;
@@ -50,6 +66,24 @@ std::string paper_number(double v) {
   if (v != 0.0 && (std::fabs(v) < 1e-2 || std::fabs(v) >= 1e5)) std::snprintf(buf, sizeof buf, "%.3e", v);
   else std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;
+}
+
+std::string basis_tally_line(const PaperSummary& s) {
+  const auto of = [&](ClaimBasis b) {
+    const auto it = s.basis_tally.find(b);
+    return it == s.basis_tally.end() ? std::pair<int, int>{0, 0} : it->second;
+  };
+  const auto rows = [](int n, const char* one, const char* many) { return std::to_string(n) + (n == 1 ? one : many); };
+  const auto held = [](int n) { return std::to_string(n) + (n == 1 ? " holds" : " hold"); };
+  const auto [independent, confirmed] = of(ClaimBasis::kIndependent);
+  const auto [calibrated, calibrated_held] = of(ClaimBasis::kCalibrated);
+  const auto [derived, derived_held] = of(ClaimBasis::kDerived);
+  const auto [own, own_held] = of(ClaimBasis::kOwnThreshold);
+  return std::to_string(confirmed) + " of " + std::to_string(s.claims) + " rows confirm the paper independently; " +
+         rows(calibrated, " is", " are") + " calibrated to it (" + held(calibrated_held) + "); " +
+         rows(derived, " is", " are") + " derived from other rows (" + held(derived_held) + "); " +
+         rows(own, " is", " are") + " checked against a threshold of our own (" + held(own_held) + "); " +
+         rows(independent - confirmed, " independent row does", " independent rows do") + " not hold.";
 }
 
 std::string section_label(const std::string& section, int k) {
@@ -70,15 +104,18 @@ std::string paper_markdown(const PaperReport& R) {
   }
   md += "## The paper's numbers\n\n";
   md += "Rows marked N′ are row N under another reading of an open choice (a variant, explained below); they "
-        "do not count in the tally.\n\n";
+        "do not count in the tally. The basis says how a row's number arose: *independent* (nothing we chose was "
+        "chosen to produce it: a row that holds confirms the paper), *calibrated* (an open value was chosen so that "
+        "it comes out: it holds by construction), *derived* (computed from other rows' runs, not itself a target), "
+        "*own-threshold* (the paper gives no number; the bound is ours).\n\n";
   const std::string table_head =
-      "| # | claim | section | scenario | paper | ours | difference | holds | reason / how the number arose |\n"
-      "|---|---|---|---|---|---|---|---|---|\n";
+      "| # | claim | section | scenario | paper | ours | difference | holds | basis | reason / how the number arose |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n";
   const auto table_row = [&](const std::string& label, const ClaimRow& r) {
     return "| " + label + " | " + cell(r.text) + " | " + cell(r.source) + " | `" + r.scenario + "` | " +
            (r.has_paper ? paper_number(r.paper) + " " + r.unit : std::string("-")) + " | " +
            (r.has_ours ? paper_number(r.ours) + " " + r.unit : std::string("-")) + " | " + r.difference + " | " +
-           (r.held ? "yes" : "**no**") + " | " + cell(r.reason) + " |\n";
+           (r.held ? "yes" : "**no**") + " | " + basis_name(r.basis) + " | " + cell(r.reason) + " |\n";
   };
   md += table_head;
   int idx = 0;
@@ -92,7 +129,7 @@ std::string paper_markdown(const PaperReport& R) {
     if (sum.tally.count(v.id))
       md += "; " + std::to_string(sum.tally.at(v.id).second) + " of " + std::to_string(sum.tally.at(v.id).first) +
             " of the N′ rows hold under " + v.title;
-  md += ".\n\n";
+  md += ".\n\n" + basis_tally_line(sum) + "\n\n";
   if (!cf.chosen.empty()) {
     md += "## Values the paper does not give\n\n";
     md += "Each value below is ours, not the paper's; \"calibration\" means it was chosen so that a number of the "
@@ -201,9 +238,14 @@ void add_paper_outputs(const PaperReport& R, io::OutputTransaction& tx) {
                            {"unit", r.unit},
                            {"holds", r.held},
                            {"reason", r.reason},
+                           {"basis", basis_name(r.basis)},
                            {"variant", r.variant.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.variant)},
                            {"section", r.section.empty() ? nlohmann::json(nullptr) : nlohmann::json(r.section)}});
   all["claims"] = claims_json;
+  // The paper's rows under the shipped reading, by basis (report.md's tally line).
+  nlohmann::json by_basis = nlohmann::json::object();
+  for (const auto& [b, t] : sum.basis_tally) by_basis[basis_name(b)] = {{"rows", t.first}, {"hold", t.second}};
+  all["basis_tally"] = by_basis;
   tx.write_file("metrics.json", all.dump(2) + "\n");
   if (R.figures) {
     for (const FigureSpec& f : cf.figures) {
@@ -259,14 +301,14 @@ std::string claims_text_table(const PaperSummary& s) {
                                                   : std::to_string(i) + "'";
     rows.push_back({label, io::truncate_to_width(r.text, 62), io::truncate_to_width(r.scenario, 16),
                     r.has_paper ? paper_number(r.paper) + " " + r.unit : "-", r.has_ours ? paper_number(r.ours) + " " + r.unit : "-",
-                    r.held ? "yes" : "no"});
+                    r.held ? "yes" : "no", basis_name(r.basis)});
   }
-  const std::vector<io::Align> align{io::Align::kRight, io::Align::kLeft, io::Align::kLeft,
+  const std::vector<io::Align> align{io::Align::kRight, io::Align::kLeft, io::Align::kLeft, io::Align::kLeft,
                                      io::Align::kLeft,  io::Align::kLeft, io::Align::kLeft};
-  std::string out = io::render_table({"#", "claim", "scenario", "paper", "ours", "holds"}, rows, align) +
+  std::string out = io::render_table({"#", "claim", "scenario", "paper", "ours", "holds", "basis"}, rows, align) +
                     std::to_string(s.held) + " of " + std::to_string(s.claims) + " rows hold";
   for (const auto& [id, t] : s.tally) out += "; " + id + ": " + std::to_string(t.second) + " of " + std::to_string(t.first);
-  return out + "\n";
+  return out + "\n" + basis_tally_line(s) + "\n";
 }
 
 }  // namespace eostab

@@ -5,8 +5,11 @@
 // (eostab/paper/paper.hpp) fills a PaperSummary and hands it over.
 #pragma once
 
+#include <array>
 #include <map>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -20,6 +23,21 @@ struct FigureSpec {
   std::string id, title, scenario, signal;
 };
 
+/// How a row's number arose (paper.toml's `basis`): only an independent row
+/// that holds confirms the paper; a calibrated one holds by construction.
+enum class ClaimBasis : int {
+  kIndependent = 0,   ///< "independent": nothing chosen to produce this number
+  kCalibrated = 1,    ///< "calibrated": an open value was chosen so that it comes out
+  kDerived = 2,       ///< "derived": computed from other rows' runs, not a calibration target
+  kOwnThreshold = 3,  ///< "own-threshold": the paper gives no number; the bound is ours
+};
+inline constexpr std::array<ClaimBasis, 4> kClaimBases{ClaimBasis::kIndependent, ClaimBasis::kCalibrated,
+                                                       ClaimBasis::kDerived, ClaimBasis::kOwnThreshold};
+/// The file's and metrics.json's spelling: "independent", "calibrated", "derived", "own-threshold".
+[[nodiscard]] const char* basis_name(ClaimBasis b) noexcept;
+/// The basis spelled `text`, or nullopt.
+[[nodiscard]] std::optional<ClaimBasis> parse_basis(std::string_view text) noexcept;
+
 /// One number of the paper and how it is checked (a [[claim]] of paper.toml).
 struct Claim {
   std::string text, source, kind, controller, baseline, metric, unit;
@@ -31,6 +49,9 @@ struct Claim {
   double tolerance_abs{0.0};
   std::string reason_all;
   std::map<std::string, std::string> reason_by_scenario;  ///< key "SCENARIO" or "SCENARIO@VARIANT"
+  /// The basis of each row, by "SCENARIO" and "SCENARIO@VARIANT" (every
+  /// row's key is present: load_claims() fills a variant's from its scenario's).
+  std::map<std::string, ClaimBasis> basis_by_row;
   std::vector<std::string> variants;  ///< ids of [[variant]]s evaluated beside each row
   std::string section;                ///< id of a [[section]]: reported apart, not in the paper's tally
 };
@@ -75,6 +96,7 @@ struct ClaimRow {
   std::string difference;
   bool held{false};
   std::string reason;
+  ClaimBasis basis{ClaimBasis::kIndependent};
   std::string variant;  ///< the [[variant]] id of a row run under another reading, empty = shipped
   std::string section;  ///< the [[section]] id of a row beyond the paper's comparison, empty = the paper's
 };
@@ -87,6 +109,9 @@ struct PaperSummary {
   int held{0};
   /// Rows and held rows per variant id and per section id.
   std::map<std::string, std::pair<int, int>> tally;
+  /// The paper's rows under the shipped reading by basis: rows and held rows
+  /// (every basis present, 0 when none).
+  std::map<ClaimBasis, std::pair<int, int>> basis_tally;
   bool any_diverged{false};
 };
 
@@ -116,6 +141,10 @@ struct PaperReport {
 /// metrics.json, the shipped runs' traces (<scenario>/<controller>.csv), the
 /// figures (figures/<id>.{png,svg}, when report.figures) and report.md, into `tx`.
 void add_paper_outputs(const PaperReport& report, io::OutputTransaction& tx);
+
+/// The tally by basis, one sentence: "6 of 19 rows confirm the paper
+/// independently; 6 are calibrated to it (6 hold); ...".
+[[nodiscard]] std::string basis_tally_line(const PaperSummary& summary);
 
 /// The claims table as aligned plain text (for the terminal).
 [[nodiscard]] std::string claims_text_table(const PaperSummary& summary);
