@@ -1,6 +1,7 @@
 // eostab margins SCENARIO [--out DIR] [--format table|json]: each controller's
-// gain margin (factor on b) and delay margin, bisected with the simulator, and
-// the classical GM/PM of the loop broken at the command (eostab/freq/margins.hpp).
+// gain margin (factor on b) and delay at the limit cycle, bisected with the
+// simulator, and the classical GM/PM and PM/ω_c of the loop broken at the
+// command (eostab/freq/margins.hpp).
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -53,6 +54,7 @@ constexpr std::initializer_list<FlagOf> kMarginsFlags{
     {"points", "--loop-points"},
     {"loop_frequencies_hz", "--loop-from-hz"},
     {"injection_V", "--injection-V"},
+    {"amplitude_delays_s", "--amplitude-delays-s"},
 };
 
 int margins_command(const MarginsOptions& o) {
@@ -105,7 +107,9 @@ int margins_command(const MarginsOptions& o) {
 Command add_margins_command(CLI::App& root) {
   auto o = std::make_shared<MarginsOptions>();
   CLI::App* app = root.add_subcommand(
-      "margins", "gain and delay margins of every controller, bisected with the simulator, and the loop's GM/PM");
+      "margins",
+      "gain margin and delay at the limit cycle of every controller, bisected with the simulator, and the loop's "
+      "GM/PM and PM/wc");
   app->add_option("SCENARIO", o->scenario, "scenario file (TOML)")->required()->type_name("FILE");
   app->add_option("-o,--out", o->out, "also write DIR/margins.json, <controller>.loop.csv and bode_loop.{png,svg}")
       ->type_name("DIR");
@@ -140,14 +144,20 @@ Command add_margins_command(CLI::App& root) {
   app->add_option("--coherence-threshold", o->rq.coherence_threshold,
                   "a crossover's margin is given only where the loop's coherence is at least this")
       ->capture_default_str();
+  app->add_option("--amplitude-delays-s", o->rq.amplitude_delays_s,
+                  "also record the limit cycle's amplitude (the probe's RMS over its last third) at these added "
+                  "delays [s] (comma-separated, each in [0, --max-delay-s], at most 64): a switching law has no "
+                  "sharp delay boundary")
+      ->delimiter(',')
+      ->type_name("D1,D2,...");
   app->add_flag("--no-figures", o->no_figures, "skip bode_loop (no gnuplot needed)");
   add_set_option(*app, o->sets);
   add_jobs_option(*app, o->jobs);
   app->footer(
       "Gain margin: the factor on the true plant gain b at which a probe run (a small reference step) diverges\n"
-      "or stops decaying (limit cycle), bisected. Delay margin: the added command delay (multiples of dt_s)\n"
-      "at which it does. GM/PM: from L = -u_c/u_p measured by injecting a sine at the plant input, where the\n"
-      "loop is linear enough. docs/freq.md has the definitions.\n"
+      "or stops decaying (limit cycle), bisected. Delay at limit cycle: the added command delay (multiples of\n"
+      "dt_s) at which it does (RMS above floor-fraction x step, 1e-5 rad). GM/PM and PM/wc: from L = -u_c/u_p\n"
+      "measured by injecting a sine at the plant input, where the loop is linear enough. docs/freq.md.\n"
       "Examples:\n"
       "  eostab margins scenarios/freq-paper.toml\n"
       "  eostab margins scenarios/freq-paper.toml --controller pid --format json\n"

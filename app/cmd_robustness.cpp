@@ -80,7 +80,8 @@ int robustness_command(const RobustnessOptions& o) {
       j["delay"].push_back({{"controller", d.controller},
                             {"diverges_at_zero", d.diverges_at_zero},
                             {"found", d.found},
-                            {"delay_s", d.found ? nlohmann::json(d.delay_s) : nlohmann::json(nullptr)},
+                            {"delay_at_divergence_s",
+                             d.found ? nlohmann::json(d.delay_at_divergence_s) : nlohmann::json(nullptr)},
                             {"last_stable_s", d.last_stable_s},
                             {"resolution_s", d.resolution_s},
                             {"runs", d.runs},
@@ -94,23 +95,29 @@ int robustness_command(const RobustnessOptions& o) {
                                      {"peak_rad_s2", std::isfinite(r.peak_rad_s2) ? nlohmann::json(r.peak_rad_s2)
                                                                                    : nlohmann::json(nullptr)},
                                      {"ok", r.ok}});
+    j["divergence"] = {{"error_bound_rad", o.error_bound_rad},
+                       {"after_s", sc.metrics.transient_s},
+                       {"definition", "the smallest added delay at which the run diverges or max |e| after after_s "
+                                      "exceeds error_bound_rad (not a linear delay margin)"}};
     j["noise"] = {{"gyro_noise_density_rad_s_rtHz", o.gyro_noise}, {"control_period_s", o.noise_control_s}};
     io::write_stdout(j.dump(2) + "\n");
     return 0;
   }
   std::string out = "scenario " + sc.name + "\n\n";
-  out += "Added computation delay at which the loop diverges (run diverged, or max |e| after t = " +
+  out += "delay at divergence: the added computation delay at which the loop diverges (run diverged, or max |e| "
+         "after t = " +
          g4(sc.metrics.transient_s) + " s above " + g4(o.error_bound_rad) + " rad), bisected to dt = " +
          g4(sc.simulation.dt_s) + " s, on top of computation_delay_samples = " +
          std::to_string(sc.simulation.computation_delay_samples) + ":\n\n";
   char line[512];
-  std::snprintf(line, sizeof line, "%-16s %14s %14s %5s  %s\n", "controller", "diverges at", "holds up to", "runs",
-                "what failed");
+  std::snprintf(line, sizeof line, "%-16s %22s %14s %5s  %s\n", "controller", "delay at divergence", "holds up to",
+                "runs", "what failed");
   out += line;
   for (const DelaySearchResult& d : delays) {
-    const std::string at = d.diverges_at_zero ? "0 (no delay)" : d.found ? g4(d.delay_s * 1e3) + " ms" : "-";
+    const std::string at =
+        d.diverges_at_zero ? "0 (no delay)" : d.found ? g4(d.delay_at_divergence_s * 1e3) + " ms" : "-";
     const std::string held = d.diverges_at_zero ? "-" : g4(d.last_stable_s * 1e3) + " ms";
-    std::snprintf(line, sizeof line, "%-16s %14s %14s %5d  %s\n", d.controller.c_str(), at.c_str(), held.c_str(),
+    std::snprintf(line, sizeof line, "%-16s %22s %14s %5d  %s\n", d.controller.c_str(), at.c_str(), held.c_str(),
                   d.runs, d.found ? d.why.c_str() : ("held up to --delay-max " + g4(o.delay_max_s) + " s").c_str());
     out += line;
   }

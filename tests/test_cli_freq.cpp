@@ -133,14 +133,32 @@ TEST(CliMargins, JsonHasEveryMarginAndTheirDefinitions) {
   const TempDir dir;
   write_text(dir / "pid.toml", kPid);
   const auto r = run_cli(dir.path(), {"margins", "pid.toml", "--controller", "pid", "--format", "json", "--loop-points",
-                                      "12", "--loop-from-hz", "1", "--probe-duration-s", "3", "--jobs", "2"});
+                                      "12", "--loop-from-hz", "1", "--probe-duration-s", "3", "--jobs", "2",
+                                      "--amplitude-delays-s", "0,0.00123"});
   ASSERT_EQ(r.status, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   const nlohmann::json& c = j["controllers"]["pid"];
   EXPECT_EQ(c["gain_margin"]["status"], "found");
   EXPECT_GT(c["gain_margin"]["factor"].get<double>(), 1.0);
-  EXPECT_EQ(c["delay_margin"]["status"], "found");
-  EXPECT_DOUBLE_EQ(c["delay_margin"]["resolution_s"].get<double>(), 1e-4);
+  EXPECT_EQ(c["delay_at_limit_cycle_search"]["status"], "found");
+  EXPECT_DOUBLE_EQ(c["delay_at_limit_cycle_search"]["resolution_s"].get<double>(), 1e-4);
+  // The threshold it names: RMS of the probe's error above floor_fraction x |step| (1e-3 x 0.01 rad).
+  EXPECT_DOUBLE_EQ(c["delay_at_limit_cycle_search"]["rms_threshold_rad"].get<double>(), 1e-5);
+  const double at = c["delay_at_limit_cycle_s"].get<double>();
+  EXPECT_GT(at, c["delay_at_limit_cycle_search"]["stable_at_s"].get<double>());
+  EXPECT_LT(at, c["delay_at_limit_cycle_search"]["unstable_at_s"].get<double>());
+  EXPECT_TRUE(c["classical"]["pm_over_wc_s"].is_number());
+  // One name per quantity: the old keys are gone.
+  EXPECT_FALSE(c.contains("delay_margin"));
+  EXPECT_FALSE(c["classical"].contains("delay_margin_s"));
+  EXPECT_EQ(j["provenance"]["format_version"], 2);
+  // The limit cycle's amplitude at the requested delays (rounded to dt = 1e-4 s).
+  const nlohmann::json& amp = c["limit_cycle_amplitude"];
+  ASSERT_EQ(amp.size(), 2u);
+  EXPECT_EQ(amp[0]["added_delay_s"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(amp[1]["added_delay_s"].get<double>(), 12 * 1e-4);
+  EXPECT_EQ(amp[0]["verdict"], "stable");
+  EXPECT_TRUE(amp[1]["rms_rad"].is_number());
   EXPECT_TRUE(c["classical"]["phase_margin_deg"].is_number());
   EXPECT_FALSE(j["controllers"].contains("soft"));
   EXPECT_NE(j["probe"]["definition"].get<std::string>().find("sustain_ratio"), std::string::npos);

@@ -147,23 +147,23 @@ TEST(FreqLinear, ClosedFormMarginsAreConsistent) {
   const LinearPidLoop lin(sc, sc.controllers[0]);
   EXPECT_LT(lin.spectral_radius(), 1.0);
   const auto gm = lin.gain_margin();
-  const auto dm = lin.delay_margin_s();
+  const auto dm = lin.delay_at_instability_s();
   ASSERT_TRUE(gm && dm);
   // At the margin a pole is on the unit circle: the spectral radius crosses 1 there.
   EXPECT_LT(lin.spectral_radius(*gm * (1.0 - 1e-6)), 1.0);
   EXPECT_GT(lin.spectral_radius(*gm * (1.0 + 1e-6)), 1.0);
   // The same margins from L(e^(jωT)) by the Nyquist criterion: GM = 1/|L| at
-  // the phase crossover; DM = PM/ω_c (exact for whole-sample delays, so it
+  // the phase crossover; PM/ω_c (exact for whole-sample delays, so it
   // differs from the continuous-τ eigenvalue result only within the last sample).
   const LinearPidLoop::Classical k = lin.classical_margins();
-  ASSERT_TRUE(k.gain_margin_factor && k.delay_margin_s && k.phase_margin_deg);
+  ASSERT_TRUE(k.gain_margin_factor && k.pm_over_wc_s && k.phase_margin_deg);
   EXPECT_NEAR(*k.gain_margin_factor / *gm, 1.0, 1e-6);
-  EXPECT_NEAR(*dm, *k.delay_margin_s, lin.control_period_s());
+  EXPECT_NEAR(*dm, *k.pm_over_wc_s, lin.control_period_s());
   std::printf(
-      "[linear theory] closed form: GM %.6g (%.4g dB) at %.5g Hz, PM %.4g deg at %.5g Hz, DM %.6g ms "
-      "(eigenvalues), %.6g ms (PM/wc)\n",
+      "[linear theory] closed form: GM %.6g (%.4g dB) at %.5g Hz, PM %.4g deg at %.5g Hz, delay at instability "
+      "%.6g ms (eigenvalues), PM/wc %.6g ms\n",
       *gm, 20 * std::log10(*gm), *k.phase_crossover_hz, *k.phase_margin_deg, *k.gain_crossover_hz, 1e3 * *dm,
-      1e3 * *k.delay_margin_s);
+      1e3 * *k.pm_over_wc_s);
 }
 
 TEST(FreqLinear, BisectedMarginsMatchTheClosedForm) {
@@ -176,22 +176,23 @@ TEST(FreqLinear, BisectedMarginsMatchTheClosedForm) {
   const std::vector<ControllerMargins> m = margins(sc, rq);
   ASSERT_EQ(m.size(), 1u);
   ASSERT_EQ(m[0].gain.status, SearchStatus::kFound);
-  ASSERT_EQ(m[0].delay.status, SearchStatus::kFound);
-  const double gm = *lin.gain_margin(), dm = *lin.delay_margin_s();
-  std::printf("[linear theory] bisected GM %.6g vs closed form %.6g (%.3g %%); DM %.6g ms vs %.6g ms (%.3g %%)\n",
-              m[0].gain.factor, gm, 100 * (m[0].gain.factor / gm - 1), 1e3 * m[0].delay.seconds, 1e3 * dm,
-              100 * (m[0].delay.seconds / dm - 1));
+  ASSERT_EQ(m[0].delay_at_limit_cycle.status, SearchStatus::kFound);
+  const double gm = *lin.gain_margin(), dm = *lin.delay_at_instability_s();
+  std::printf("[linear theory] bisected GM %.6g vs closed form %.6g (%.3g %%); delay at limit cycle %.6g ms vs at "
+              "instability %.6g ms (%.3g %%)\n",
+              m[0].gain.factor, gm, 100 * (m[0].gain.factor / gm - 1), 1e3 * m[0].delay_at_limit_cycle.seconds, 1e3 * dm,
+              100 * (m[0].delay_at_limit_cycle.seconds / dm - 1));
   EXPECT_NEAR(m[0].gain.factor / gm, 1.0, 0.02);
-  EXPECT_NEAR(m[0].delay.seconds / dm, 1.0, 0.02);
+  EXPECT_NEAR(m[0].delay_at_limit_cycle.seconds / dm, 1.0, 0.02);
   // The margin lies inside the bracket the bisection reports.
   EXPECT_LE(m[0].gain.lower, gm * 1.001);
   EXPECT_GE(m[0].gain.upper, gm * 0.999);
-  EXPECT_LE(m[0].delay.lower_s, dm + 1e-12);
-  EXPECT_GE(m[0].delay.upper_s, dm - 1e-12);
+  EXPECT_LE(m[0].delay_at_limit_cycle.lower_s, dm + 1e-12);
+  EXPECT_GE(m[0].delay_at_limit_cycle.upper_s, dm - 1e-12);
   // The classical margins of the measured broken loop (refined at the crossovers).
   const ClassicalMargins& k = m[0].classical;
   const LinearPidLoop::Classical kk = lin.classical_margins();
-  ASSERT_TRUE(k.gain_margin_db && k.phase_margin_deg && k.delay_margin_s);
+  ASSERT_TRUE(k.gain_margin_db && k.phase_margin_deg && k.pm_over_wc_s);
   EXPECT_NEAR(*k.gain_margin_db, 20.0 * std::log10(*kk.gain_margin_factor), 0.1);
   EXPECT_NEAR(*k.phase_margin_deg, *kk.phase_margin_deg, 1.0);
   EXPECT_NEAR(*k.gain_crossover_hz / *kk.gain_crossover_hz, 1.0, 0.01);

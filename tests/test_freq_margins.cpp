@@ -65,6 +65,40 @@ TEST(Margins, ProbeVerdictsAroundTheClosedFormMargin) {
   EXPECT_TRUE(unstable(probe_stability(sc, sc.controllers[0], pr, 1.03 * gm).verdict));
 }
 
+// The limit cycle's amplitude against the added delay, on a linear loop whose
+// delay at instability is known in closed form: below it the probe decays (at
+// rest), above it the error grows; each point is the probe at its delay.
+TEST(Margins, LimitCycleAmplitudeAroundTheClosedFormDelay) {
+  const Scenario sc = load_scenario_string(kPid, "<test>");
+  const double dm = *LinearPidLoop(sc, sc.controllers[0]).delay_at_instability_s();
+  MarginsRequest rq;
+  rq.amplitude_delays_s = {0.0, 0.8 * dm, 1.2 * dm};
+  validate(sc, rq);
+  const std::vector<LimitCyclePoint> a = limit_cycle_amplitude(sc, sc.controllers[0], rq);
+  ASSERT_EQ(a.size(), 3u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_DOUBLE_EQ(a[i].added_delay_s, std::round(rq.amplitude_delays_s[i] / 1e-4) * 1e-4);
+    const ProbeResult p = probe_stability(sc, sc.controllers[0], rq.probe, 1.0,
+                                          static_cast<std::int64_t>(std::llround(a[i].added_delay_s / 1e-4)));
+    EXPECT_EQ(a[i].rms_rad, p.rms_window2_rad);
+    EXPECT_EQ(a[i].verdict, p.verdict);
+  }
+  EXPECT_EQ(a[0].verdict, Verdict::kStable);
+  EXPECT_EQ(a[1].verdict, Verdict::kStable);
+  // Beyond the delay at instability the linear loop's error grows until the
+  // simulator stops it: diverged, with no window to measure (RMS 0, null in JSON).
+  EXPECT_EQ(a[2].verdict, Verdict::kDiverged);
+  EXPECT_LT(a[1].rms_rad, rq.probe.floor_fraction * rq.probe.step_rad);
+  // Refused: beyond max_delay_s, negative, or more than kMaxAmplitudeDelays.
+  MarginsRequest bad;
+  bad.amplitude_delays_s = {2.0};
+  EXPECT_THROW(validate(sc, bad), OptionError);
+  bad.amplitude_delays_s = {-1e-3};
+  EXPECT_THROW(validate(sc, bad), OptionError);
+  bad.amplitude_delays_s.assign(kMaxAmplitudeDelays + 1, 0.0);
+  EXPECT_THROW(validate(sc, bad), OptionError);
+}
+
 TEST(Margins, ClassicalMarginsOfAKnownLoop) {
   // L = K e^(-sτ)/(s(1 + s/p)), K = 20, p = 50 rad/s, τ = 5 ms. Crossovers found
   // here independently by bisection on the formula.
@@ -84,13 +118,13 @@ TEST(Margins, ClassicalMarginsOfAKnownLoop) {
   const double pm = 180.0 + std::arg(L(wc)) * 180 / std::numbers::pi;
   const double gm_db = -20 * std::log10(std::abs(L(wp)));
   const ClassicalMargins m = classical_margins(synthetic_loop(K, p, tau, 1.0), 0.95, 0, {});
-  ASSERT_TRUE(m.phase_margin_deg && m.gain_margin_db && m.delay_margin_s);
+  ASSERT_TRUE(m.phase_margin_deg && m.gain_margin_db && m.pm_over_wc_s);
   // Log-linear interpolation between points 2 % apart in frequency.
   EXPECT_NEAR(*m.phase_margin_deg, pm, 0.05);
   EXPECT_NEAR(*m.gain_crossover_hz, wc / (2 * std::numbers::pi), 1e-3 * wc);
   EXPECT_NEAR(*m.gain_margin_db, gm_db, 0.01);
   EXPECT_NEAR(*m.phase_crossover_hz, wp / (2 * std::numbers::pi), 1e-3 * wp);
-  EXPECT_NEAR(*m.delay_margin_s, pm * std::numbers::pi / 180 / wc, 1e-3 * pm / wc);
+  EXPECT_NEAR(*m.pm_over_wc_s, pm * std::numbers::pi / 180 / wc, 1e-3 * pm / wc);
   // The same loop measured with a low coherence: no margins, and the reason.
   const ClassicalMargins n = classical_margins(synthetic_loop(K, p, tau, 0.5), 0.95, 0, {});
   EXPECT_FALSE(n.phase_margin_deg.has_value());

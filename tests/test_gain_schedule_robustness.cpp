@@ -179,7 +179,7 @@ TEST(DelayBisection, SimulatorDelayIsTheFirstDivergingOne) {
   ASSERT_EQ(res.size(), 1u);
   const eostab::DelaySearchResult& r = res[0];
   ASSERT_TRUE(r.found && !r.diverges_at_zero) << r.why;
-  EXPECT_EQ(r.delay_s, static_cast<double>(r.steps) * 1e-4);
+  EXPECT_EQ(r.delay_at_divergence_s, static_cast<double>(r.steps) * 1e-4);
   EXPECT_LE(r.runs, 2 + 9);  // 0, max, then ceil(log2 500) = 9 bisection runs
   const auto fails = [&](std::int64_t steps) {
     eostab::SimOptions so;

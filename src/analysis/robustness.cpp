@@ -81,7 +81,7 @@ std::vector<DelaySearchResult> divergence_delays(const Scenario& sc, const Delay
     res.runs += iterations;
     res.found = true;
     res.steps = first;
-    res.delay_s = static_cast<double>(first) * dt;
+    res.delay_at_divergence_s = static_cast<double>(first) * dt;
     res.last_stable_s = static_cast<double>(first - 1) * dt;
     res.why = why;
     out.push_back(res);

@@ -29,4 +29,10 @@ inline constexpr double kTwoPi = 2.0 * std::numbers::pi;
   return buf;
 }
 
+/// PM/ω_c [s]: the added delay that closes a phase margin pm_deg [°] at the
+/// gain crossover crossover_hz [Hz] of a linear loop (a delay τ adds −ω τ of phase).
+[[nodiscard]] inline double pm_over_wc_s(double pm_deg, double crossover_hz) {
+  return pm_deg * std::numbers::pi / 180.0 / (2.0 * std::numbers::pi * crossover_hz);
+}
+
 }  // namespace eostab::freq::detail

@@ -287,7 +287,7 @@ std::optional<double> LinearPidLoop::gain_margin(double max_factor) const {
   return std::nullopt;
 }
 
-std::optional<double> LinearPidLoop::delay_margin_s(double max_delay_s) const {
+std::optional<double> LinearPidLoop::delay_at_instability_s(double max_delay_s) const {
   if (spectral_radius(1.0, 0.0) >= 1.0) return std::nullopt;
   double lo = 0.0;
   const double step = 0.5 * T_;
@@ -341,8 +341,8 @@ LinearPidLoop::Classical LinearPidLoop::classical_margins() const {
         out.phase_margin_deg = pm;
         out.gain_crossover_hz = fc;
       }
-      const double dm = pm * std::numbers::pi / 180.0 / (kTwoPi * fc);
-      if (pm > 0 && (!out.delay_margin_s || dm < *out.delay_margin_s)) out.delay_margin_s = dm;
+      const double dm = detail::pm_over_wc_s(pm, fc);
+      if (pm > 0 && (!out.pm_over_wc_s || dm < *out.pm_over_wc_s)) out.pm_over_wc_s = dm;
     }
     // Phase crossover: Im L changes sign with Re L < 0.
     if ((l[i - 1].imag() > 0) != (l[i].imag() > 0) && l[i - 1].real() < 0 && l[i].real() < 0) {

@@ -180,8 +180,8 @@ GainMargin search_gain(const Scenario& sc, const ControllerSpec& c, const Margin
   return g;
 }
 
-DelayMargin search_delay(const Scenario& sc, const ControllerSpec& c, const MarginsRequest& rq) {
-  DelayMargin d;
+DelayAtLimitCycle search_delay(const Scenario& sc, const ControllerSpec& c, const MarginsRequest& rq) {
+  DelayAtLimitCycle d;
   const double dt = sc.simulation.dt_s;
   d.resolution_s = dt;
   const auto max_steps = static_cast<std::int64_t>(std::floor(rq.max_delay_s / dt + 1e-9));
@@ -235,6 +235,18 @@ DelayMargin search_delay(const Scenario& sc, const ControllerSpec& c, const Marg
 
 }  // namespace
 
+std::vector<LimitCyclePoint> limit_cycle_amplitude(const Scenario& sc, const ControllerSpec& c,
+                                                   const MarginsRequest& rq) {
+  std::vector<LimitCyclePoint> out;
+  const double dt = sc.simulation.dt_s;
+  for (const double d : rq.amplitude_delays_s) {
+    const auto steps = static_cast<std::int64_t>(std::llround(d / dt));
+    const ProbeResult p = probe_stability(sc, c, rq.probe, 1.0, steps);
+    out.push_back({static_cast<double>(steps) * dt, p.rms_window2_rad, p.verdict});
+  }
+  return out;
+}
+
 ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr, int refinements,
                                    const std::function<FrequencyPoint(double)>& refine) {
   ClassicalMargins m;
@@ -283,8 +295,8 @@ ClassicalMargins classical_margins(std::vector<FrequencyPoint> loop, double thr,
           m.phase_margin_deg = pm;
           m.gain_crossover_hz = fc;
         }
-        const double dm = pm * std::numbers::pi / 180.0 / (2.0 * std::numbers::pi * fc);
-        if (pm > 0.0 && (!m.delay_margin_s || dm < *m.delay_margin_s)) m.delay_margin_s = dm;
+        const double dm = detail::pm_over_wc_s(pm, fc);
+        if (pm > 0.0 && (!m.pm_over_wc_s || dm < *m.pm_over_wc_s)) m.pm_over_wc_s = dm;
       }
     }
     // Phase crossover: the unwrapped phase passes -180° + k 360°.
@@ -359,6 +371,12 @@ void validate(const Scenario& sc, const MarginsRequest& rq) {
   check(rq.coherence_threshold >= 0.0 && rq.coherence_threshold <= 1.0, "coherence_threshold", "in [0, 1]",
         rq.coherence_threshold);
   check(rq.refinements >= 0 && rq.refinements <= 10, "refinements", "0..10", rq.refinements);
+  check(rq.amplitude_delays_s.size() <= kMaxAmplitudeDelays, "amplitude_delays_s",
+        "at most " + num4(static_cast<double>(kMaxAmplitudeDelays)) + " delays",
+        static_cast<double>(rq.amplitude_delays_s.size()));
+  for (const double d : rq.amplitude_delays_s)
+    check(std::isfinite(d) && d >= 0.0 && d <= rq.max_delay_s, "amplitude_delays_s",
+          "delays in [0, max_delay_s = " + num4(rq.max_delay_s) + "] s", d);
   for (const std::string& c : rq.controllers)
     if (std::none_of(sc.controllers.begin(), sc.controllers.end(), [&](const ControllerSpec& s) { return s.name == c; }))
       throw OptionError("controllers", "no controller \"" + c + "\" in " + sc.source);
@@ -404,10 +422,12 @@ io::Estimate estimate(const Scenario& sc, const MarginsRequest& rq) {
     }
   }
   io::Estimate e;
-  const double steps = static_cast<double>(n) * ((gain_runs + delay_runs) * probe_steps + loop_steps);
+  const double amplitude_runs = static_cast<double>(rq.amplitude_delays_s.size());
+  const double steps =
+      static_cast<double>(n) * ((gain_runs + delay_runs + amplitude_runs) * probe_steps + loop_steps);
   e.steps = steps >= 1.8e19 ? std::numeric_limits<std::uint64_t>::max() : static_cast<std::uint64_t>(steps);
   e.steps_what = std::to_string(n) + (n == 1 ? " controller" : " controllers") + " x (up to " +
-                 std::to_string(static_cast<long long>(gain_runs + delay_runs)) + " probe runs of " +
+                 std::to_string(static_cast<long long>(gain_runs + delay_runs + amplitude_runs)) + " probe runs of " +
                  io::count_text(static_cast<std::uint64_t>(probe_steps)) + " steps" +
                  (rq.loop_sweep ? ", and the loop sweep)" : ")");
   e.steps_remedy = "shorten --probe-duration-s, loosen --gain-tolerance, lower --max-gain or --max-delay-s";
@@ -438,13 +458,14 @@ std::vector<ControllerMargins> margins(const Scenario& sc, const MarginsRequest&
     s.jobs = rq.jobs;
     loops = stepped_sine(sc, s);
   }
-  // Bisections (gain and delay of each controller) and the loop refinements: one task each.
-  detail::parallel_for(3 * ctrls.size(), rq.jobs, [&](std::size_t t) {
-    const std::size_t i = t / 3;
+  // Bisections (gain and delay of each controller), the loop refinements and
+  // the limit cycle's amplitude against delay: one task each.
+  detail::parallel_for(4 * ctrls.size(), rq.jobs, [&](std::size_t t) {
+    const std::size_t i = t / 4;
     const ControllerSpec& c = *ctrls[i];
-    switch (t % 3) {
+    switch (t % 4) {
       case 0: out[i].gain = search_gain(sc, c, rq); break;
-      case 1: out[i].delay = search_delay(sc, c, rq); break;
+      case 1: out[i].delay_at_limit_cycle = search_delay(sc, c, rq); break;
       case 2:
         if (rq.loop_sweep) {
           out[i].loop_measured = true;
@@ -453,6 +474,7 @@ std::vector<ControllerMargins> margins(const Scenario& sc, const MarginsRequest&
           });
         }
         break;
+      case 3: out[i].limit_cycle = limit_cycle_amplitude(sc, c, rq); break;
     }
   });
   return out;

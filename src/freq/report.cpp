@@ -190,7 +190,7 @@ void write_frf_outputs(io::OutputTransaction& tx, const Scenario& sc, const Step
 
 json margins_json(const Scenario& sc, const MarginsRequest& rq, const std::vector<ControllerMargins>& rs) {
   json j;
-  j["provenance"] = provenance("eostab.margins", 1, &sc);
+  j["provenance"] = provenance("eostab.margins", 2, &sc);  // 2: delay_margin -> delay_at_limit_cycle_s, pm_over_wc_s
   j["scenario"] = sc.name;
   j["source"] = sc.source;
   j["probe"] = {{"step_rad", rq.probe.step_rad},
@@ -219,14 +219,25 @@ json margins_json(const Scenario& sc, const MarginsRequest& rq, const std::vecto
         {"unstable_at", m.gain.status == SearchStatus::kBeyondMax ? json(nullptr) : json(m.gain.upper)},
         {"verdict_at_unstable", name(m.gain.verdict)},
         {"runs", m.gain.runs}};
-    c["delay_margin"] = {
-        {"status", name(m.delay.status)},
-        {"seconds", m.delay.status == SearchStatus::kFound ? json(m.delay.seconds) : json(nullptr)},
-        {"stable_at_s", m.delay.lower_s},
-        {"unstable_at_s", m.delay.status == SearchStatus::kBeyondMax ? json(nullptr) : json(m.delay.upper_s)},
-        {"resolution_s", m.delay.resolution_s},
-        {"verdict_at_unstable", name(m.delay.verdict)},
-        {"runs", m.delay.runs}};
+    // The added delay at which the probe stops decaying (a limit cycle above the
+    // floor, growth or divergence): not a linear delay margin (that is PM/ω_c below).
+    const DelayAtLimitCycle& d = m.delay_at_limit_cycle;
+    c["delay_at_limit_cycle_s"] = d.status == SearchStatus::kFound ? json(d.seconds) : json(nullptr);
+    c["delay_at_limit_cycle_search"] = {
+        {"status", name(d.status)},
+        {"stable_at_s", d.lower_s},
+        {"unstable_at_s", d.status == SearchStatus::kBeyondMax ? json(nullptr) : json(d.upper_s)},
+        {"resolution_s", d.resolution_s},
+        {"rms_threshold_rad", rq.probe.floor_fraction * std::fabs(rq.probe.step_rad)},
+        {"sustain_ratio", rq.probe.sustain_ratio},
+        {"verdict_at_unstable", name(d.verdict)},
+        {"runs", d.runs}};
+    json amp = json::array();
+    for (const LimitCyclePoint& p : m.limit_cycle)
+      amp.push_back({{"added_delay_s", p.added_delay_s},
+                     {"rms_rad", p.verdict == Verdict::kDiverged ? json(nullptr) : json(p.rms_rad)},
+                     {"verdict", name(p.verdict)}});
+    c["limit_cycle_amplitude"] = amp;
     if (m.loop_measured) {
       const ClassicalMargins& k = m.classical;
       json pts = json::array();
@@ -238,7 +249,7 @@ json margins_json(const Scenario& sc, const MarginsRequest& rq, const std::vecto
                         {"lower_phase_crossover_hz", opt(k.lower_phase_crossover_hz)},
                         {"phase_margin_deg", opt(k.phase_margin_deg)},
                         {"gain_crossover_hz", opt(k.gain_crossover_hz)},
-                        {"delay_margin_s", opt(k.delay_margin_s)},
+                        {"pm_over_wc_s", opt(k.pm_over_wc_s)},
                         {"notes", k.notes},
                         {"loop", pts}};
     }
@@ -250,9 +261,9 @@ json margins_json(const Scenario& sc, const MarginsRequest& rq, const std::vecto
 
 std::string margins_table(const Scenario& sc, const MarginsRequest& rq, const std::vector<ControllerMargins>& rs) {
   std::vector<std::vector<std::string>> rows;
-  const std::vector<std::string> head{"controller",        "gain margin [x b]", "[dB]",
-                                      "delay margin [ms]", "GM (loop) [dB]",    "at [Hz]",
-                                      "PM (loop) [deg]",   "at [Hz]",           "DM=PM/wc [ms]"};
+  const std::vector<std::string> head{"controller",      "gain margin [x b]",         "[dB]",
+                                      "delay at limit cycle [ms]", "GM (loop) [dB]", "at [Hz]",
+                                      "PM (loop) [deg]", "at [Hz]",                   "PM/wc [ms]"};
   const auto o = [](const std::optional<double>& v, int d) { return v ? g(*v, d) : std::string("-"); };
   for (const ControllerMargins& m : rs) {
     std::string gm, gmdb, dm;
@@ -270,15 +281,15 @@ std::string margins_table(const Scenario& sc, const MarginsRequest& rq, const st
         gmdb = "-";
         break;
     }
-    switch (m.delay.status) {
-      case SearchStatus::kFound: dm = g(1e3 * m.delay.seconds, 5); break;
-      case SearchStatus::kBeyondMax: dm = "> " + g(1e3 * m.delay.lower_s, 4); break;
+    switch (m.delay_at_limit_cycle.status) {
+      case SearchStatus::kFound: dm = g(1e3 * m.delay_at_limit_cycle.seconds, 5); break;
+      case SearchStatus::kBeyondMax: dm = "> " + g(1e3 * m.delay_at_limit_cycle.lower_s, 4); break;
       case SearchStatus::kUnstableNominal: dm = "unstable"; break;
     }
     const ClassicalMargins& k = m.classical;
     const auto ms = [](const std::optional<double>& v) { return v ? std::optional<double>(1e3 * *v) : std::nullopt; };
     rows.push_back({m.controller, gm, gmdb, dm, o(k.gain_margin_db, 4), o(k.phase_crossover_hz, 4),
-                    o(k.phase_margin_deg, 4), o(k.gain_crossover_hz, 4), o(ms(k.delay_margin_s), 4)});
+                    o(k.phase_margin_deg, 4), o(k.gain_crossover_hz, 4), o(ms(k.pm_over_wc_s), 4)});
   }
   std::vector<std::size_t> w(head.size());
   for (std::size_t c = 0; c < head.size(); ++c) {
@@ -299,11 +310,13 @@ std::string margins_table(const Scenario& sc, const MarginsRequest& rq, const st
          " rad step probe diverges or does not decay (RMS of e over the last third >= " + g(rq.probe.sustain_ratio, 3) +
          " x the middle third, above " + g(rq.probe.floor_fraction, 3) + " x the step), bisected to " +
          g(100.0 * rq.gain_tolerance, 3) + " %\n";
-  out += "delay margin: added command delay at which it does, bisected to dt = " + g(1e3 * sc.simulation.dt_s, 4) +
-         " ms (midpoint of the bracket)\n";
+  out += "delay at limit cycle: added command delay at which it does (for a switching law: its chattering's limit "
+         "cycle above RMS " + g(rq.probe.floor_fraction * std::fabs(rq.probe.step_rad), 3) + " rad), bisected to dt = " +
+         g(1e3 * sc.simulation.dt_s, 4) + " ms (midpoint of the bracket); not a linear delay margin\n";
   if (rq.loop_sweep)
     out += "GM/PM (loop): from the stepped sine of L = -u_c/u_p (" + g(rq.injection_V, 3) +
-           " V injected at the plant input) where the coherence is >= " + g(rq.coherence_threshold, 3) + "\n";
+           " V injected at the plant input) where the coherence is >= " + g(rq.coherence_threshold, 3) +
+           "; PM/wc: the delay that would close that phase margin if the loop were linear\n";
   out += "\n" + line(head);
   std::size_t total = 0;
   for (std::size_t c = 0; c < w.size(); ++c) total += w[c] + (c ? 2 : 0);
@@ -311,6 +324,35 @@ std::string margins_table(const Scenario& sc, const MarginsRequest& rq, const st
   for (const auto& r : rows) out += line(r);
   for (const ControllerMargins& m : rs)
     for (const std::string& n : m.classical.notes) out += m.controller + ": " + n + "\n";
+  if (!rq.amplitude_delays_s.empty() && !rs.empty()) {
+    // A switching law has no sharp boundary: its limit cycle grows with the delay.
+    out += "\nlimit-cycle amplitude: RMS of e - mean(e) over the probe's last third [rad] against the added delay "
+           "(threshold " + g(rq.probe.floor_fraction * std::fabs(rq.probe.step_rad), 3) + " rad; * = not stable)\n";
+    std::vector<std::string> h{"controller"};
+    for (const LimitCyclePoint& p : rs.front().limit_cycle) h.push_back(g(1e3 * p.added_delay_s, 4) + " ms");
+    std::vector<std::vector<std::string>> body;
+    for (const ControllerMargins& m : rs) {
+      std::vector<std::string> r{m.controller};
+      for (const LimitCyclePoint& p : m.limit_cycle)
+        r.push_back(p.verdict == Verdict::kDiverged ? std::string("diverged")
+                                                    : g(p.rms_rad, 3) + (unstable(p.verdict) ? "*" : ""));
+      body.push_back(r);
+    }
+    std::vector<std::size_t> wa(h.size());
+    for (std::size_t c = 0; c < h.size(); ++c) {
+      wa[c] = h[c].size();
+      for (const auto& r : body) wa[c] = std::max(wa[c], r[c].size());
+    }
+    const auto row = [&](const std::vector<std::string>& cells) {
+      std::string s;
+      for (std::size_t c = 0; c < cells.size(); ++c)
+        s += (c ? "  " : "") + (c == 0 ? cells[c] + std::string(wa[c] - cells[c].size(), ' ')
+                                      : std::string(wa[c] - cells[c].size(), ' ') + cells[c]);
+      return s + "\n";
+    };
+    out += row(h);
+    for (const auto& r : body) out += row(r);
+  }
   return out;
 }
 

@@ -1,7 +1,10 @@
 // eostab: noise and delay robustness of a scenario's controllers (beyond the
 // paper, docs/reproduction.md "Noise and delay"):
-//  * the computation delay at which each controller's loop diverges, found by
-//    bisection with the simulator;
+//  * the computation delay at which each controller's loop diverges (max |e|
+//    after the transient above error_bound_rad, 0.1 rad by default, or the run
+//    stopped), found by bisection with the simulator: delay_at_divergence_s,
+//    not a linear delay margin (eostab margins gives PM/ω_c and the delay at
+//    the limit cycle);
 //  * the NDOB error D - D̂ under gyro noise, with and without the observer's
 //    Q-filter (observer_rate_filter_hz).
 #pragma once
@@ -44,14 +47,14 @@ struct DelaySearchOptions {
 /// resolution (the tolerance of the bisection) is one dt.
 struct DelaySearchResult {
   std::string controller;
-  bool diverges_at_zero{false};  ///< the loop fails without added delay (delay_s = 0)
+  bool diverges_at_zero{false};  ///< the loop fails without added delay (delay_at_divergence_s = 0)
   bool found{false};             ///< a diverging delay within max_delay_s (else the loop held up to it)
   std::int64_t steps{0};         ///< the smallest diverging added delay, in dt (found)
-  double delay_s{0};             ///< steps dt: the smallest diverging added delay [s]
+  double delay_at_divergence_s{0};  ///< steps dt: the smallest diverging added delay [s]
   double last_stable_s{0};       ///< (steps - 1) dt: the largest added delay that held [s]
   double resolution_s{0};        ///< dt, the bisection's tolerance [s]
   int runs{0};                   ///< simulations made
-  std::string why;               ///< what failed at delay_s: the run's message or "max |e| after ... = ..."
+  std::string why;               ///< what failed at delay_at_divergence_s: the run's message or "max |e| after ... = ..."
 };
 
 /// Bisects every controller of `sc` (validated Scenario). Deterministic; the

@@ -48,18 +48,18 @@ class LinearPidLoop {
   /// closed-loop pole reaches the unit circle), scanning up from 1 in steps of
   /// 1 % then bisecting; nullopt if stable up to max_factor or unstable at 1.
   [[nodiscard]] std::optional<double> gain_margin(double max_factor = 1e4) const;
-  /// The added delay [s] at which the closed loop first becomes unstable,
-  /// scanning in steps of T/2 then bisecting (continuous τ); nullopt if stable
-  /// up to max_delay_s or unstable at 0.
-  [[nodiscard]] std::optional<double> delay_margin_s(double max_delay_s = 1.0) const;
+  /// The added delay [s] at which the closed loop first becomes unstable (a
+  /// pole reaches the unit circle), scanning in steps of T/2 then bisecting
+  /// (continuous τ); nullopt if stable up to max_delay_s or unstable at 0.
+  [[nodiscard]] std::optional<double> delay_at_instability_s(double max_delay_s = 1.0) const;
 
   /// Classical margins from L(e^(jωT)) on a dense grid refined by bisection:
   /// gain margin 1/|L| at the phase crossovers (arg L = ±180°) with |L| < 1,
-  /// phase margin 180° + arg L at the gain crossovers (|L| = 1), and the
-  /// delay margin PM/ω_c (exact for whole-sample delays).
+  /// phase margin 180° + arg L at the gain crossovers (|L| = 1), and
+  /// PM/ω_c, the delay that closes it (exact for whole-sample delays).
   struct Classical {
     std::optional<double> gain_margin_factor, phase_crossover_hz;
-    std::optional<double> phase_margin_deg, gain_crossover_hz, delay_margin_s;
+    std::optional<double> phase_margin_deg, gain_crossover_hz, pm_over_wc_s;
   };
   [[nodiscard]] Classical classical_margins() const;
 

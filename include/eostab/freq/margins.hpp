@@ -2,17 +2,21 @@
 //
 //  * Gain margin: the factor on the true plant gain b at which the loop
 //    diverges or goes into a limit cycle, bisected with the simulator.
-//  * Delay margin: the added computation delay (a multiple of the integration
-//    step dt) at which it does, bisected the same way.
+//  * Delay at the limit cycle: the added computation delay (a multiple of the
+//    integration step dt) at which it does, bisected the same way (for a
+//    switching law the chattering's limit cycle rising above the probe's
+//    floor, 1e-5 rad by default; for a linear loop its instability).
 //  * Classical gain and phase margins from a stepped sine of the loop broken
 //    at the command, L = -u_c/u_p (the injection at the plant input), where
-//    the loop is linear enough (coherence at the crossover above a threshold).
+//    the loop is linear enough (coherence at the crossover above a threshold),
+//    and PM/ω_c, the delay that would close the phase margin of that linear loop.
 //
 // "Diverges or goes into a limit cycle" is measured by a probe run (a small
 // reference step, docs/freq.md): the AC RMS of the error e - ē in the last
 // third of the run against the middle third. docs/freq.md gives the method.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -72,9 +76,13 @@ struct GainMargin {
   int runs{0};
 };
 
-struct DelayMargin {
+/// The smallest added delay at which the probe is not stable (diverged,
+/// growing, or a sustained limit cycle: RMS₂ >= sustain_ratio RMS₁ and RMS₂ >=
+/// floor_fraction |step|). Not a linear delay margin: for a switching law it is
+/// where the chattering's amplitude crosses the floor.
+struct DelayAtLimitCycle {
   SearchStatus status{SearchStatus::kFound};
-  double seconds{0};              ///< (lower + upper)/2 when found [s]
+  double seconds{0};              ///< delay_at_limit_cycle_s: (lower + upper)/2 when found [s]
   double lower_s{0}, upper_s{0};  ///< stable with lower_s added, `verdict` with upper_s
   std::int64_t lower_steps{0}, upper_steps{0};
   double resolution_s{0};  ///< dt
@@ -82,11 +90,21 @@ struct DelayMargin {
   int runs{0};
 };
 
+/// The probe at one added delay: how large the limit cycle is. A switching law
+/// has no sharp delay boundary: its chattering grows with the delay, and
+/// delay_at_limit_cycle_s is only where it crosses the floor.
+struct LimitCyclePoint {
+  double added_delay_s{0};  ///< a whole number of dt [s]
+  double rms_rad{0};        ///< RMS₂: AC RMS of e over the probe's last third [rad] (0 when diverged: not measured)
+  Verdict verdict{Verdict::kStable};
+};
+
 /// Classical margins from the measured L = -u_c/u_p.
 struct ClassicalMargins {
   std::optional<double> gain_margin_db, gain_margin_factor, phase_crossover_hz;  ///< upper (|L| < 1 at -180°)
   std::optional<double> lower_gain_margin_factor, lower_phase_crossover_hz;      ///< |L| > 1 at -180° (gain reduction)
-  std::optional<double> phase_margin_deg, gain_crossover_hz, delay_margin_s;     ///< PM/ω_c
+  std::optional<double> phase_margin_deg, gain_crossover_hz;
+  std::optional<double> pm_over_wc_s;  ///< PM/ω_c [s]: the delay that closes the phase margin of the linear loop
   std::vector<std::string> notes;    ///< why a margin is not given (nonlinear, no crossover in range)
   std::vector<FrequencyPoint> loop;  ///< the measured L, coarse grid and refinements, by frequency
 };
@@ -95,6 +113,7 @@ struct ClassicalMargins {
 inline constexpr double kMinGainTolerance = 1e-9;  ///< gain bisection: upper/lower - 1 below this is not asked for
 inline constexpr double kMaxGainFactor = 1e6;      ///< the gain search's ceiling
 inline constexpr double kMaxProbeStepRad = 3.141592653589793;  ///< |probe.step_rad|: a probe, not a slew
+inline constexpr std::size_t kMaxAmplitudeDelays = 64;          ///< amplitude_delays_s: probe runs per controller
 // probe.duration_s: at most kMaxPointSimulated_s (eostab/freq/stepped_sine.hpp), like one point of a sweep.
 
 struct MarginsRequest {
@@ -109,15 +128,19 @@ struct MarginsRequest {
   int refinements{2};                       ///< measurements at the interpolated crossing, per crossing
   SweepSettings sweep{};
   std::vector<std::string> controllers;  ///< names; empty = every controller
+  /// Added delays [s] at which to record the limit cycle's amplitude (each a
+  /// probe run, rounded to dt; at most kMaxAmplitudeDelays, each in [0, max_delay_s]); empty = none.
+  std::vector<double> amplitude_delays_s;
   unsigned jobs{0};
 };
 
 struct ControllerMargins {
   std::string controller;
   GainMargin gain;
-  DelayMargin delay;
+  DelayAtLimitCycle delay_at_limit_cycle;
   ClassicalMargins classical;
   bool loop_measured{false};
+  std::vector<LimitCyclePoint> limit_cycle;  ///< one per request.amplitude_delays_s, in its order
 };
 
 /// Throws OptionError for bad settings (its key is the field: "probe.step_rad", "gain_tolerance", ...).
@@ -127,6 +150,12 @@ void validate(const Scenario& sc, const MarginsRequest& request);
 /// every bracket doubling and bisection step, the loop sweep's longest points),
 /// for io::check_estimate() before any work.
 [[nodiscard]] io::Estimate estimate(const Scenario& sc, const MarginsRequest& request);
+
+/// The probe at each of request.amplitude_delays_s (rounded to dt) for one
+/// controller: the limit cycle's RMS against the added delay. margins() fills
+/// ControllerMargins::limit_cycle with it.
+[[nodiscard]] std::vector<LimitCyclePoint> limit_cycle_amplitude(const Scenario& sc, const ControllerSpec& c,
+                                                                 const MarginsRequest& request);
 
 /// Every requested controller's margins, in the scenario's order; independent of jobs.
 [[nodiscard]] std::vector<ControllerMargins> margins(const Scenario& sc, const MarginsRequest& request);
