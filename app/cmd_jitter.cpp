@@ -49,7 +49,10 @@ int jitter_command(const JitterOptions& o) {
   }
   std::unique_ptr<io::OutputTransaction> tx;  // locked and staged before the work, published at the end
   if (!o.out.empty()) tx = std::make_unique<io::OutputTransaction>(o.out);
-  const freq::JitterReport rep = with_flags({{"window_s", "--window-s"}, {"segment", "--segment"}, {"controllers", "--controller"}},
+  const freq::JitterReport rep = with_flags({{"window_s", "--window-s"},
+                                             {"segment", "--segment"},
+                                             {"segment_s", "--segment-s"},
+                                             {"controllers", "--controller"}},
                                               [&] { return freq::analyze_jitter(sc, st); });
   if (tx) {
     freq::write_jitter_outputs(*tx, sc, rep, !o.no_figures);
@@ -94,6 +97,9 @@ Command add_jitter_command(CLI::App& root) {
                   "window at the end of the run [s] (default [metrics] los_window_s, else duration_s - transient_s)");
   app->add_option("--segment", o->settings.segment,
                   "Welch segment length in trace samples (a power of two; default ~n/4)");
+  app->add_option("--segment-s", o->settings.segment_s,
+                  "Welch segment length in seconds instead: the longest power of two of trace samples not longer "
+                  "(up to the window; a longer segment resolves lower frequencies) [s]");
   app->add_option("--controller", o->settings.controllers, "only this controller (repeatable; default all)")
       ->type_name("NAME");
   app->add_flag("--no-figures", o->no_figures, "skip the figures (no gnuplot needed)");
@@ -102,7 +108,7 @@ Command add_jitter_command(CLI::App& root) {
   app->footer(
       "LOS error e = theta - theta_d, the inertial pointing error of the pitch axis; jitter = e - mean(e) over\n"
       "the window (the mean is the pointing bias). PSD by Welch (Hann, 50 % overlap), cumulative RMS\n"
-      "sqrt(int_0^f S df). docs/freq.md.\n"
+      "sqrt(int_0^f S df); below bin 1: the share of the variance in the segment means (eq. J1). docs/jitter.md.\n"
       "Examples:\n"
       "  eostab jitter scenarios/jitter.toml\n"
       "  eostab jitter scenarios/jitter.toml --out results/jitter --jobs 2\n"

@@ -184,6 +184,54 @@ TEST(LosMetrics, RmsPeakAndMeanOverTheLastWindow) {
   EXPECT_NEAR(*m.los_mean_urad, 1e6 * c, 1e-3 * 1e6 * A);
 }
 
+// Eq. (J1) against closed forms. A ramp x_i = i over n = M L samples: Welch's
+// segments start L/2 apart (J = 2M − 1 of them), so their means are
+// m_j − x̄ = (L/2)(j − (M − 1)), whose mean square is (L/2)² (J² − 1)/12, and
+// σ² = (n² − 1)/12: share = L² M (M − 1)/(M² L² − 1).
+TEST(VarianceBelowFirstBin, RampMatchesTheClosedForm) {
+  for (const std::size_t L : {16u, 256u, 1024u})
+    for (const std::size_t M : {1u, 2u, 4u, 7u}) {
+      const std::size_t n = M * L;
+      std::vector<double> x(n);
+      for (std::size_t i = 0; i < n; ++i) x[i] = 5.0 + static_cast<double>(i);  // a DC offset changes nothing
+      const double l = static_cast<double>(L), m = static_cast<double>(M);
+      const double exact = l * l * m * (m - 1.0) / (m * m * l * l - 1.0);
+      EXPECT_NEAR(signal::variance_share_below_first_bin(x, L), exact, 1e-12) << L << " " << M;
+    }
+  // M = 4, L = 1024: 1024² · 12 / (16 · 1024² − 1) = 0.7500000447
+  std::vector<double> x(4096);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = static_cast<double>(i);
+  EXPECT_NEAR(signal::variance_share_below_first_bin(x, 1024), 12.0 * 1048576.0 / (16.0 * 1048576.0 - 1.0), 1e-14);
+}
+
+// A sine of one period over the window (far below the first bin 1/(L T)):
+// the means are the Dirichlet kernel, m_j = sin(2π(jL/2 + (L−1)/2)/n) ·
+// sin(πL/n)/(L sin(π/n)), and σ² = 1/2 exactly for a whole period. A sine of
+// a whole number of periods per segment is resolved: its share is 0.
+TEST(VarianceBelowFirstBin, VeryLowAndResolvedSinesMatchTheirClosedForms) {
+  const std::size_t n = 8192, L = 512;
+  std::vector<double> slow(n), fast(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    slow[i] = std::sin(2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n));
+    fast[i] = std::sin(2.0 * std::numbers::pi * 3.0 * static_cast<double>(i) / static_cast<double>(L) + 0.7);
+  }
+  const double dn = static_cast<double>(n), dl = static_cast<double>(L);
+  const double kernel = std::sin(std::numbers::pi * dl / dn) / (dl * std::sin(std::numbers::pi / dn));
+  const std::size_t J = 2 * n / L - 1;
+  double ms = 0.0;
+  for (std::size_t j = 0; j < J; ++j) {
+    const double m = std::sin(2.0 * std::numbers::pi * (static_cast<double>(j) * dl / 2.0 + (dl - 1.0) / 2.0) / dn) * kernel;
+    ms += m * m;
+  }
+  const double exact = ms / static_cast<double>(J) / 0.5;
+  EXPECT_GT(exact, 0.9);  // nearly all of it: one period is far below the first bin at n/L = 16 periods
+  EXPECT_NEAR(signal::variance_share_below_first_bin(slow, L), exact, 1e-12);
+  EXPECT_LT(signal::variance_share_below_first_bin(fast, L), 1e-28);
+  // Constant: no variance, no share; a bad segment is refused as welch() refuses it.
+  EXPECT_EQ(signal::variance_share_below_first_bin(std::vector<double>(64, 3.0), 16), 0.0);
+  EXPECT_THROW((void)signal::variance_share_below_first_bin(slow, 100), OptionError);
+}
+
 TEST(Jitter, EngineAgreesWithTheMetricsAndItsOwnPsd) {
   const Scenario sc = load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/jitter.toml",
                                          {"duration_s=6", "metrics.transient_s=1", "metrics.los_window_s=5"});
@@ -209,7 +257,39 @@ TEST(Jitter, EngineAgreesWithTheMetricsAndItsOwnPsd) {
     // estimate's scatter.
     EXPECT_GT(j.cumulative_rms_urad.back() / j.rms_urad, 0.8) << j.controller;
     EXPECT_LT(j.cumulative_rms_urad.back() / j.rms_urad, 1.05) << j.controller;
+    // The share below the first bin is eq. (J1) on the same window and segment.
+    EXPECT_GE(j.variance_share_below_first_bin, 0.0);
+    EXPECT_LT(j.variance_share_below_first_bin, 1.0);
+    // What the PSD accounts for and what lies below its first bin make up the variance, to the estimate's scatter.
+    const double psd_share = std::pow(j.cumulative_rms_urad.back() / j.rms_urad, 2);
+    EXPECT_NEAR(psd_share + j.variance_share_below_first_bin, 1.0, 0.1) << j.controller;
   }
+  // --segment-s: the longest power of two of trace samples not longer than it.
+  freq::JitterSettings longer = st;
+  longer.controllers = {"pid"};
+  longer.segment_s = 2.5;
+  const freq::JitterReport lr = freq::analyze_jitter(sc, longer);
+  const double T = sc.simulation.log_period_s;
+  std::size_t want = 16;
+  while (static_cast<double>(2 * want) * T <= 2.5 + 1e-12) want *= 2;
+  EXPECT_EQ(lr.controllers.at(0).psd.segment, want);
+  EXPECT_NEAR(lr.controllers.at(0).psd.frequency_hz.at(1), 1.0 / (static_cast<double>(want) * T), 1e-12);
+  const auto refused = [&](double seconds, std::size_t samples) -> std::string {
+    freq::JitterSettings b;
+    b.segment_s = seconds;
+    b.segment = samples;
+    try {
+      (void)freq::analyze_jitter(sc, b);
+    } catch (const OptionError& e) {
+      return e.key() + ": " + e.message();
+    }
+    return "";
+  };
+  EXPECT_EQ(refused(10.0, 0).rfind("segment_s: expected from 16 trace samples", 0), 0u) << refused(10.0, 0);
+  EXPECT_NE(refused(10.0, 0).find("(got 10)"), std::string::npos);
+  EXPECT_EQ(refused(15.5 * T, 0).rfind("segment_s: expected from 16 trace samples", 0), 0u);
+  EXPECT_EQ(refused(std::nan(""), 0).rfind("segment_s: expected a duration > 0 [s]", 0), 0u);
+  EXPECT_EQ(refused(1.0, 256).rfind("segment_s: give the segment in samples or in seconds, not both", 0), 0u);
   freq::JitterSettings bad;
   bad.window_s = 10.0;  // longer than the 6 s run
   EXPECT_THROW((void)freq::analyze_jitter(sc, bad), OptionError);

@@ -102,6 +102,23 @@ JitterReport analyze_jitter(const Scenario& sc, const JitterSettings& st) {
     throw OptionError("segment", "expected a power of two between 16 and the window's " +
                                      num6(static_cast<double>(samples)) + " samples (got " +
                                      num6(static_cast<double>(st.segment)) + ")");
+  std::size_t segment = st.segment;  // 0: the default for the window's samples
+  if (!(st.segment_s >= 0.0) || !std::isfinite(st.segment_s))
+    throw OptionError("segment_s", "expected a duration > 0 [s], or 0 for the default (got " + num6(st.segment_s) + ")");
+  if (st.segment_s > 0.0) {
+    if (st.segment != 0)
+      throw OptionError("segment_s", "give the segment in samples or in seconds, not both (got segment = " +
+                                         num6(static_cast<double>(st.segment)) + ")");
+    // The longest power of two of trace samples not longer than segment_s.
+    const double fit = std::floor(st.segment_s / rep.sample_period_s + 1e-9);
+    if (fit < 16.0 || st.segment_s > rep.window_s * (1.0 + 1e-12))
+      throw OptionError("segment_s", "expected from 16 trace samples (" + num6(16.0 * rep.sample_period_s) +
+                                         " s) to the window (" + num6(rep.window_s) + " s) (got " + num6(st.segment_s) +
+                                         ")");
+    std::size_t seg = 16;
+    while (static_cast<double>(2 * seg) <= fit && 2 * seg <= samples) seg *= 2;
+    segment = seg;
+  }
   std::vector<const ControllerSpec*> ctrls;
   for (const ControllerSpec& c : sc.controllers)
     if (st.controllers.empty() ||
@@ -138,9 +155,10 @@ JitterReport analyze_jitter(const Scenario& sc, const JitterSettings& st) {
     j.rms_urad = std::sqrt(sq / static_cast<double>(e.size()));
     j.peak_urad = peak;
     j.mean_urad = 1e6 * mean;
-    const std::size_t seg = st.segment == 0 ? signal::default_welch_segment(e.size()) : st.segment;
+    const std::size_t seg = segment == 0 ? signal::default_welch_segment(e.size()) : segment;
     j.psd = signal::welch(e, 1.0 / rep.sample_period_s, seg);
     j.cumulative_rms_urad = signal::cumulative_rms(j.psd);
+    j.variance_share_below_first_bin = signal::variance_share_below_first_bin(e, seg);
   });
   rep.base = check_base_motion(sc, 0);
   return rep;

@@ -400,7 +400,9 @@ json jitter_json(const Scenario& sc, const JitterReport& r) {
   j["definition"] =
       "LOS error e = theta - theta_d (inertial pitch pointing error) over the last window_s; rms and peak of e - "
       "mean(e), "
-      "mean = pointing bias; PSD by Welch (Hann, 50 % overlap, one-sided density)";
+      "mean = pointing bias; PSD by Welch (Hann, 50 % overlap, one-sided density); "
+      "variance_share_below_first_bin = mean square of the Welch segments' means about mean(e) / variance of e "
+      "(docs/jitter.md eq. J1): the part the PSD's lowest bin, welch_first_bin_hz = 1/(segment T), cannot resolve";
   json c = json::object();
   for (const ControllerJitter& x : r.controllers) {
     json e;
@@ -412,6 +414,8 @@ json jitter_json(const Scenario& sc, const JitterReport& r) {
       e["los_mean_urad"] = x.mean_urad;
       e["welch_segment"] = x.psd.segment;
       e["welch_segments"] = x.psd.segments;
+      e["welch_first_bin_hz"] = x.psd.frequency_hz.size() > 1 ? x.psd.frequency_hz[1] : 0.0;
+      e["variance_share_below_first_bin"] = x.variance_share_below_first_bin;
       e["psd_rms_urad"] = x.cumulative_rms_urad.empty() ? 0.0 : x.cumulative_rms_urad.back();
       e["file"] = x.controller + ".los_psd.csv";
     }
@@ -441,15 +445,26 @@ std::string jitter_table(const Scenario& sc, const JitterReport& r) {
   if (r.base.available)
     out += "base rate: profile RMS " + g(r.base.profile_rms_rad_s, 4) + " rad/s, synthesised " +
            g(r.base.synthesized_rms_rad_s, 4) + " rad/s over the run\n";
-  out += "\ncontroller      LOS RMS [urad]  LOS peak [urad]  bias [urad]  PSD RMS [urad]\n";
-  out += "----------------------------------------------------------------------------\n";
+  for (const ControllerJitter& x : r.controllers)
+    if (!x.diverged && x.psd.frequency_hz.size() > 1) {
+      out += "Welch segment " + std::to_string(x.psd.segment) + " samples (" +
+             g(static_cast<double>(x.psd.segment) * r.sample_period_s, 4) + " s, first bin " +
+             g(x.psd.frequency_hz[1], 4) + " Hz, " + std::to_string(x.psd.segments) +
+             " segments); below bin 1: the share of the variance in the segments' means (eq. J1), which the PSD "
+             "cannot resolve (longer: --segment-s)\n";
+      break;
+    }
+  out += "\ncontroller      LOS RMS [urad]  LOS peak [urad]  bias [urad]  PSD RMS [urad]  below bin 1 [%]\n";
+  out += "---------------------------------------------------------------------------------------------\n";
   for (const ControllerJitter& x : r.controllers) {
     char line[256];
     if (x.diverged) {
       std::snprintf(line, sizeof line, "%-14s  DIVERGED: %s\n", x.controller.c_str(), x.message.c_str());
     } else {
-      std::snprintf(line, sizeof line, "%-14s  %14.4g  %15.4g  %11.4g  %14.4g\n", x.controller.c_str(), x.rms_urad,
-                    x.peak_urad, x.mean_urad, x.cumulative_rms_urad.empty() ? 0.0 : x.cumulative_rms_urad.back());
+      std::snprintf(line, sizeof line, "%-14s  %14.4g  %15.4g  %11.4g  %14.4g  %15.3g\n", x.controller.c_str(),
+                    x.rms_urad, x.peak_urad, x.mean_urad,
+                    x.cumulative_rms_urad.empty() ? 0.0 : x.cumulative_rms_urad.back(),
+                    100.0 * x.variance_share_below_first_bin);
     }
     out += line;
   }

@@ -86,6 +86,31 @@ Spectrum welch(const std::vector<double>& x, double fs, std::size_t segment) {
   return out;
 }
 
+double variance_share_below_first_bin(const std::vector<double>& x, std::size_t segment) {
+  if (!is_power_of_two(segment) || segment < 2 || segment > x.size())
+    throw OptionError("segment", "expected a power of two between 2 and the signal length (got " + std::to_string(segment) + ")");
+  const double n = static_cast<double>(x.size());
+  double mean = 0.0;
+  for (double v : x) mean += v;
+  mean /= n;
+  double var = 0.0;
+  for (double v : x) var += (v - mean) * (v - mean);
+  var /= n;
+  if (!(var > 0.0)) return 0.0;
+  // share = (1/J) Σ_j (m_j − x̄)² / σ²   (eq. J1), over the segments welch() averages
+  const std::size_t hop = segment / 2;
+  double sum = 0.0;
+  std::size_t segments = 0;
+  for (std::size_t start = 0; start + segment <= x.size(); start += hop) {
+    double m = 0.0;
+    for (std::size_t i = 0; i < segment; ++i) m += x[start + i] - mean;  // about x̄: no cancellation
+    m /= static_cast<double>(segment);
+    sum += m * m;
+    ++segments;
+  }
+  return sum / static_cast<double>(segments) / var;
+}
+
 std::vector<double> cumulative_rms(const Spectrum& s) {
   std::vector<double> out(s.density.size(), 0.0);
   double acc = 0.0;

@@ -103,7 +103,7 @@ struct Metrics {
   std::optional<double> u_tv_V_per_s;          ///< total variation of u per second [V/s]
   std::optional<double> u_sign_changes_per_s;  ///< sign changes of u per second [1/s]
   std::optional<double> u_hf_rms_V;            ///< RMS of u above [metrics] hf_cutoff_hz [V]
-  // Line-of-sight jitter (docs/freq.md), when MetricsOptions::los_window_s > 0:
+  // Line-of-sight jitter (docs/jitter.md), when MetricsOptions::los_window_s > 0:
   // the LOS error e = θ - θ_d over the trace's last los_window_s, its mean
   // removed (the mean is the pointing bias), in µrad.
   std::optional<double> los_rms_urad;   ///< RMS of e - ē

@@ -1,5 +1,5 @@
 // eostab: line-of-sight (LOS) jitter of each controller under the scenario's
-// base motion (docs/freq.md, "Line of sight"). For this single-axis model the
+// base motion (docs/jitter.md). For this single-axis model the
 // LOS error is the inertial pointing error of the pitch axis, e = θ - θ_d (θ
 // is the payload's inertial angle: the carrier's rate reaches it only through
 // the bearing friction on ω - ω_base). Over a window at the end of the run:
@@ -21,7 +21,11 @@ namespace eostab::freq {
 
 struct JitterSettings {
   double window_s{0};      ///< 0: [metrics] los_window_s if set, else duration_s - transient_s [s]
-  std::size_t segment{0};  ///< Welch segment in samples (a power of two); 0 = signal::default_welch_segment
+  std::size_t segment{0};  ///< Welch segment in samples (a power of two); 0 = segment_s, else signal::default_welch_segment
+  /// Welch segment as a duration [s] (0 = not given): the longest power of two
+  /// of trace samples not longer than it; not with `segment`. A longer segment
+  /// resolves lower frequencies (first bin 1/segment_s).
+  double segment_s{0};
   std::vector<std::string> controllers;  ///< names; empty = every controller
   unsigned jobs{0};
 };
@@ -32,6 +36,9 @@ struct ControllerJitter {
   std::string message;
   double rms_urad{0}, peak_urad{0}, mean_urad{0};  ///< of e - ē (RMS, peak) and ē, over the window
   signal::Spectrum psd;                            ///< Welch PSD of e - ē [µrad²/Hz]
+  /// The share of the jitter's variance below the PSD's first bin (its segment
+  /// means, eq. J1: signal::variance_share_below_first_bin), in [0, 1].
+  double variance_share_below_first_bin{0};
   std::vector<double> cumulative_rms_urad;         ///< sqrt(∫_0^f S df') [µrad]
 };
 
@@ -71,7 +78,7 @@ struct JitterReport {
 
 /// Simulates every requested controller and measures its LOS jitter. Throws
 /// OptionError (key: the settings' field) for a window longer than the run or shorter than 16
-/// trace samples, or a bad segment.
+/// trace samples, or a bad segment or segment_s (or both given).
 [[nodiscard]] JitterReport analyze_jitter(const Scenario& sc, const JitterSettings& settings);
 
 }  // namespace eostab::freq

@@ -43,6 +43,17 @@ struct Spectrum {
 /// at most min(n, 65536). n must be >= 16.
 [[nodiscard]] std::size_t default_welch_segment(std::size_t n) noexcept;
 
+/// The share of x's variance below the first bin of welch(x, fs, segment),
+/// which the estimate cannot resolve because each segment's mean is removed
+/// (docs/jitter.md, eq. J1):
+///   share = (1/J) Σ_j (m_j − x̄)² / σ²,
+/// m_j the mean of Welch's segment j (start j·segment/2, j = 0 .. J−1), x̄ and
+/// σ² = (1/n) Σ (x_i − x̄)² the mean and variance of all of x. For segments
+/// that tile x without overlap it is exactly σ² minus the segments' mean
+/// within-segment variance, over σ² (the law of total variance). 0 when σ² = 0.
+/// Throws OptionError for a bad segment length, as welch().
+[[nodiscard]] double variance_share_below_first_bin(const std::vector<double>& x, std::size_t segment);
+
 /// Cumulative RMS sqrt(∫_0^f S df') of a one-sided PSD on an even grid, by the
 /// trapezoid rule; the last value is the RMS the spectrum accounts for.
 [[nodiscard]] std::vector<double> cumulative_rms(const Spectrum& s);
