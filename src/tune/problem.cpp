@@ -389,6 +389,20 @@ Prepared prepare(const TuneProblem& pb, const TuneOptions& opt) {
 
   if (!pb.robust) P.runs.push_back(P.base);
 
+  // Starting points
+  if (pb.starting_points.size() > 64)
+    throw TuneError("starting_points: at most 64 (got " + std::to_string(pb.starting_points.size()) + ")");
+  for (std::size_t j = 0; j < pb.starting_points.size(); ++j) {
+    const std::vector<double>& x = pb.starting_points[j];
+    if (x.size() != P.params.size())
+      throw TuneError("starting_points[" + std::to_string(j) + "]: expected " + std::to_string(P.params.size()) +
+                      " values, one per tuned key (got " + std::to_string(x.size()) + ")");
+    for (std::size_t i = 0; i < x.size(); ++i)
+      if (!std::isfinite(x[i]))
+        throw TuneError("starting_points[" + std::to_string(j) + "]: " + P.params[i].parameter.key +
+                        " must be a finite number (got " + num(x[i]) + ")");
+  }
+
   // Options
   if (opt.starts < 1 || opt.starts > 256)
     throw TuneError("--starts: expected 1 to 256 (got " + std::to_string(opt.starts) + ")");

@@ -27,6 +27,7 @@ const char* stage_name(Stage s) noexcept {
     case Stage::kGlobal: return "global";
     case Stage::kLocal: return "local";
     case Stage::kFinal: return "final";
+    case Stage::kStart: return "start";
   }
   return "?";
 }
@@ -152,7 +153,9 @@ class StartRun {
     nlopt::srand(static_cast<unsigned long>(report.seed));  // NLopt's generator is thread-local
     const TuneOptions& O = S_.O;
     std::vector<double> u0(n_);
-    if (report.start == 0) {
+    if (best_ < history.size()) {
+      u0 = unit_[best_];  // the best of the start's first candidates (the original, starting points)
+    } else if (report.start == 0) {
       for (std::size_t i = 0; i < n_; ++i) u0[i] = P_.to_unit(i, P_.params[i].original);
     } else {
       Rng rng(derive_seed(report.seed, 7));
@@ -191,15 +194,15 @@ class StartRun {
     report.local_result = optimize(l, local_budget, start);
   }
 
-  /// Takes `e` (the scenario's own parameters, already scored) as this
-  /// start's first candidate, in place of one of its budget.
+  /// Takes `e` (the scenario's own parameters or a starting point, already
+  /// scored) as one of this start's first candidates, in place of one of its budget.
   void seed(Evaluation e) {
     std::vector<double> u(n_);
     for (std::size_t i = 0; i < n_; ++i) u[i] = P_.to_unit(i, e.values[i]);
     cache_.emplace(e.values, history.size());
     history.push_back(std::move(e));
     unit_.push_back(std::move(u));
-    best_ = history.size() - 1;
+    if (best_ >= history.size() - 1 || better(history.back(), history[best_])) best_ = history.size() - 1;
     ++report.evaluations;
     if (budget_ > 0) --budget_;
     S_.report(history.back());
@@ -396,6 +399,24 @@ TuneResult tune(const TuneProblem& problem, const TuneOptions& options) {
       first.stage = Stage::kOriginal;
       first.run_objectives.clear();
       starts.front()->seed(std::move(first));
+    }
+  }
+  // The caller's starting points, scored here in order (before any thread
+  // starts, so the result does not depend on `jobs`), each the first
+  // candidate of its start after the original.
+  {
+    Evaluator ev(P);
+    const std::size_t shift = starts.front()->history.empty() ? 0 : 1;
+    for (std::size_t j = 0; j < problem.starting_points.size(); ++j) {
+      std::vector<double> v(P.params.size());
+      for (std::size_t i = 0; i < v.size(); ++i) v[i] = P.admissible(i, problem.starting_points[j][i]);
+      std::size_t sims = 0;
+      Evaluation e = ev.score(v, false, sims);
+      S.simulations += sims;
+      const std::size_t s = (j + shift) % n_starts;
+      e.stage = Stage::kStart;
+      e.start = static_cast<unsigned>(s);
+      starts[s]->seed(std::move(e));
     }
   }
   unsigned threads = options.jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : options.jobs;

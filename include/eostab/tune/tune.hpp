@@ -94,6 +94,13 @@ struct TuneProblem {
   std::vector<std::string> constraints;  ///< "EXPR<=X" / "EXPR>=X"
   std::optional<RobustSet> robust;       ///< score each candidate over these runs
   Statistic statistic{Statistic::kP95};  ///< with `robust`
+  /// Candidates scored before the search (values in the order of
+  /// `parameters`, clamped and rounded to admissible ones), each counted in
+  /// the budget: point j is the first candidate of start (j + 1) mod starts
+  /// when the original parameters are start 0's, else of start j mod starts,
+  /// and a start's global stage begins from its best first candidate. What
+  /// `eostab pareto` warm-starts a law with (the optimum of a law it contains).
+  std::vector<std::vector<double>> starting_points;
 };
 
 enum class GlobalMethod : int { kIsres = 0, kCrs2 = 1, kNone = 2 };
@@ -127,7 +134,7 @@ struct TuneOptions {
   std::function<void(const Progress&)> progress;
 };
 
-enum class Stage : int { kOriginal = 0, kGlobal = 1, kLocal = 2, kFinal = 3 };
+enum class Stage : int { kOriginal = 0, kGlobal = 1, kLocal = 2, kFinal = 3, kStart = 4 };  ///< kStart: a starting point
 [[nodiscard]] const char* stage_name(Stage s) noexcept;
 
 /// One scored candidate.
