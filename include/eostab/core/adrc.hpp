@@ -54,7 +54,7 @@ constexpr void describe(V& v, AdrcParams<T>& p) {
   v.number(EOSTAB_FIELD(p, b0_scale),
            Key{.key = "b0_scale", .symbol = "b0/b", .label = "b0 relative to the model's b",
                .description = "b0 = b0_scale · b of the nominal model, eq. (2)", .min = 0, .min_bound = Bound::kOpen,
-               .scale = Scale::kLog, .tune_low = 0.25, .tune_high = 4});
+               .scale = Scale::kLog, .tune_low = 0.25, .tune_high = 4, .tuned = true});
   v.flag(EOSTAB_FIELD(p, reference_feedforward),
          Key{.key = "reference_feedforward", .label = "reference feed-forward",
              .description = "add θ_d' and θ_d'' to the PD of (A1)"});

@@ -64,7 +64,8 @@ constexpr void describe_switching(V& v, SwitchingFunction& switching, T& boundar
                .applies_when = "switching=saturation,tanh",
                .scale = Scale::kLog,
                .tune_low = 1e-3,
-               .tune_high = 1.0});
+               .tune_high = 1.0,
+               .tuned = true});  // where it applies (eostab pareto drops it for sign switching)
 }
 
 /// sgn(s), sat(s/φ) or tanh(s/φ); φ = boundary_layer (> 0 for the smooth ones).

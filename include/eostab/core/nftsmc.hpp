@@ -58,7 +58,8 @@ template <class V, class T>
 constexpr void describe(V& v, NftsmcParams<T>& p, bool time_varying = true) {
   v.number(EOSTAB_FIELD(p, alpha),
            Key{.key = "alpha", .symbol = "α", .label = "surface gain α", .description = "α of the surface, eq. (7)",
-               .min = 0, .min_bound = Bound::kOpen, .scale = Scale::kLog, .tune_low = 0.5, .tune_high = 20});
+               .min = 0, .min_bound = Bound::kOpen, .scale = Scale::kLog, .tune_low = 0.5, .tune_high = 20,
+               .tuned = true});
   v.number(EOSTAB_FIELD(p, beta),
            Key{.key = "beta", .symbol = "β", .label = "surface gain β", .description = "β of the surface, eq. (7)",
                .min = 0, .min_bound = Bound::kOpen, .scale = Scale::kLog, .tune_low = 1, .tune_high = 50,
@@ -87,7 +88,7 @@ constexpr void describe(V& v, NftsmcParams<T>& p, bool time_varying = true) {
     v.number(EOSTAB_FIELD(p, n_rad_s3),
              Key{.key = "N", .unit = "rad/s³", .symbol = "N", .label = "gain input N",
                  .description = "input N of γ' = -kγ + N, eq. (9)", .min = 0, .min_bound = Bound::kClosed,
-                 .tune_low = 0, .tune_high = 20});
+                 .tune_low = 0, .tune_high = 20, .tuned = true});
     v.number(EOSTAB_FIELD(p, f_rad_s2),
              Key{.key = "F", .unit = "rad/s²", .symbol = "F", .label = "initial switching gain F",
                  .description = "initial gain γ(0) = F, eq. (9)", .min = 0, .min_bound = Bound::kClosed,

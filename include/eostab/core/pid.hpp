@@ -40,7 +40,7 @@ constexpr void describe(V& v, PidParams<T>& p) {
   v.number(EOSTAB_FIELD(p, angle_ki),
            Key{.key = "angle_ki", .unit = "1/s²", .symbol = "ki_θ", .label = "angle-loop integral gain",
                .description = "angle-loop integral gain", .min = 0, .min_bound = Bound::kClosed, .tune_low = 0,
-               .tune_high = 100});
+               .tune_high = 100, .tuned = true});
   v.number(EOSTAB_FIELD(p, rate_kp),
            Key{.key = "rate_kp", .unit = "V·s/rad", .symbol = "kp_ω", .label = "rate-loop proportional gain",
                .description = "rate-loop proportional gain", .min = 0, .min_bound = Bound::kOpen,
@@ -52,7 +52,7 @@ constexpr void describe(V& v, PidParams<T>& p) {
   v.number(EOSTAB_FIELD(p, rate_kd),
            Key{.key = "rate_kd", .unit = "V·s²/rad", .symbol = "kd_ω", .label = "rate-loop derivative gain",
                .description = "rate-loop derivative gain", .min = 0, .min_bound = Bound::kClosed, .tune_low = 0,
-               .tune_high = 1});
+               .tune_high = 1, .tuned = true});
   v.number(EOSTAB_FIELD(p, rate_limit_rad_s),
            Key{.key = "rate_limit_rad_s", .unit = "rad/s", .symbol = "ω_max", .label = "rate command limit",
                .description = "|rate command| limit, 0 = none", .min = 0, .min_bound = Bound::kClosed});

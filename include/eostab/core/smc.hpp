@@ -37,7 +37,7 @@ constexpr void describe(V& v, SmcParams<T>& p) {
   v.number(EOSTAB_FIELD(p, reaching_rate_per_s),
            Key{.key = "reaching_rate", .unit = "1/s", .symbol = "λ", .label = "reaching rate λ",
                .description = "λ of the exponential reaching term -λ s", .min = 0, .min_bound = Bound::kClosed,
-               .tune_low = 0, .tune_high = 50});
+               .tune_low = 0, .tune_high = 50, .tuned = true});
   describe_switching(v, p.switching, p.boundary_layer);
 }
 
