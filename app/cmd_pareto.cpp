@@ -26,9 +26,10 @@ struct ParetoCliOptions {
   std::optional<std::string> peak, rms, chattering;  ///< a given flag, even empty, selects its series
   std::vector<std::string> controllers;
   std::vector<std::string> params;
-  std::uint64_t seed{1};
-  std::size_t evaluations{40};
-  unsigned starts{2};
+  std::optional<std::string> add_laws;  ///< --add-law LIST; default pareto::kDefaultAddedLaws
+  std::uint64_t seed{pareto::ParetoOptions{}.seed};
+  std::size_t evaluations{pareto::ParetoOptions{}.evaluations};
+  unsigned starts{pareto::ParetoOptions{}.starts};
   unsigned jobs{0};
   std::vector<std::string> sets;
   bool no_figures{false};
@@ -42,6 +43,23 @@ int pareto_command(const ParetoCliOptions& o) {
   pb.overrides = o.sets;
   pb.objective = o.objective;
   pb.controllers = o.controllers;
+  if (!o.add_laws) {
+    for (const char* t : pareto::kDefaultAddedLaws) pb.add_laws.emplace_back(t);
+  } else if (*o.add_laws != "none") {
+    std::size_t from = 0;
+    while (from <= o.add_laws->size()) {
+      const std::size_t comma = o.add_laws->find(',', from);
+      std::string t = o.add_laws->substr(from, comma == std::string::npos ? std::string::npos : comma - from);
+      t.erase(0, t.find_first_not_of(" \t"));
+      t.erase(t.find_last_not_of(" \t") + 1);
+      if (t.empty())
+        throw pareto::ParetoError("--add-law \"" + *o.add_laws +
+                                  "\": expected controller types separated by commas, e.g. adrc,pid, or none");
+      pb.add_laws.push_back(t);
+      if (comma == std::string::npos) break;
+      from = comma + 1;
+    }
+  }
   const std::optional<std::string>* lists[] = {&o.peak, &o.rms, &o.chattering};
   const bool any = o.peak || o.rms || o.chattering;
   for (pareto::EffortKind k : pareto::kEffortKinds) {
@@ -75,7 +93,7 @@ int pareto_command(const ParetoCliOptions& o) {
   const pareto::ParetoResult r = pareto::pareto(pb, opt);
   pareto::write_pareto_outputs(pb, opt, r, o.out, !o.no_figures);
   io::write_stdout(pareto::pareto_markdown(r));
-  std::fprintf(stderr, "eostab: wrote %s/pareto.json, pareto.csv, pareto.md%s\n", o.out.c_str(),
+  std::fprintf(stderr, "eostab: wrote %s/pareto.json, pareto.csv, pareto.md, scenario.toml%s\n", o.out.c_str(),
                o.no_figures ? "" : ", figures/");
   return kExitOk;
 }
@@ -106,8 +124,17 @@ Command add_pareto_command(CLI::App& root) {
       ->type_name("NAME.KEY=LOW:HIGH[:log]")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app->add_option("--evaluations", o->evaluations, "candidates per front point (default 40)")->type_name("N");
-  app->add_option("--starts", o->starts, "tune starts per front point (default 2)")->type_name("N");
+  app->add_option("--add-law", o->add_laws,
+                  "controller types added with their default parameters when the scenario has none of that type "
+                  "(default adrc,pid; none: add nothing)")
+      ->type_name("LIST");
+  app->add_option("--evaluations", o->evaluations,
+                  "candidates per front point, two searches of half each (default " +
+                      std::to_string(pareto::ParetoOptions{}.evaluations) + ")")
+      ->type_name("N");
+  app->add_option("--starts", o->starts,
+                  "tune starts per search (default " + std::to_string(pareto::ParetoOptions{}.starts) + ")")
+      ->type_name("N");
   app->add_option("--seed", o->seed, "seed (default 1); same seed, same fronts")->type_name("N");
   add_jobs_option(*app, o->jobs);
   add_set_option(*app, o->sets);

@@ -86,12 +86,25 @@ TEST(Pareto, ShippedAndFrontPointsAreReproducedByAPlainRun) {
       }
     EXPECT_TRUE(found) << s.controller;
   }
-  // SMC's shipped values c = 4.5, switching_gain = 1.3 (scenarios/step-disturbed.toml)
+  // SMC's shipped values c = 4.5, switching_gain = 1.3, λ = 0 (scenarios/step-disturbed.toml)
   ASSERT_EQ(r.shipped.size(), 2u);  // in the scenario's order: nftsmc-fixed, smc
   EXPECT_EQ(r.shipped[0].controller, "nftsmc-fixed");
-  EXPECT_EQ(r.shipped[0].values, (std::vector<double>{5.0, 1.5}));  // beta, epsilon
+  EXPECT_EQ(r.shipped[0].values, (std::vector<double>{3.0, 5.0, 1.5}));  // alpha, beta, epsilon
   EXPECT_EQ(r.shipped[1].controller, "smc");
-  EXPECT_EQ(r.shipped[1].values, (std::vector<double>{4.5, 1.3}));  // c, switching_gain
+  EXPECT_EQ(r.shipped[1].values, (std::vector<double>{4.5, 1.3, 0.0}));  // c, switching_gain, reaching_rate
+  // every law on its full set of gains (the keys' declarations mark them); the
+  // boundary layer only where the switching function uses one (here: sign)
+  ASSERT_FALSE(r.fronts.empty());
+  for (const pareto::Front& f : r.fronts) {
+    std::vector<std::string> keys;
+    for (const tune::Parameter& p : f.parameters) keys.push_back(p.key);
+    if (f.type == "smc") {
+      EXPECT_EQ(keys, (std::vector<std::string>{"c", "switching_gain", "reaching_rate"}));
+    }
+    if (f.type == "nftsmc-fixed") {
+      EXPECT_EQ(keys, (std::vector<std::string>{"alpha", "beta", "epsilon"}));
+    }
+  }
   // a front point, run as a scenario with its overrides, gives its metrics
   for (const pareto::Front& f : r.fronts)
     for (const pareto::Point& p : f.points) {
@@ -107,6 +120,93 @@ TEST(Pareto, ShippedAndFrontPointsAreReproducedByAPlainRun) {
           EXPECT_EQ(metrics_json(cr), p.metrics) << f.controller << " at " << p.bound;
         }
     }
+}
+
+TEST(Pareto, ConvergedIsTheDocumentedRule) {
+  // converged: half - full < 1 % of |half| (docs/pareto.md)
+  EXPECT_TRUE(pareto::converged(2.0, 2.0));     // the second half found nothing better
+  EXPECT_TRUE(pareto::converged(2.0, 1.985));   // moved by 0.015 < 0.02
+  EXPECT_FALSE(pareto::converged(2.0, 1.97));   // moved by 0.03 >= 0.02
+  EXPECT_FALSE(pareto::converged(1.0, 0.99));   // moved by exactly 1 %: not less than it
+  EXPECT_FALSE(pareto::converged(std::nullopt, 1.0));  // nothing feasible at half the budget
+  EXPECT_FALSE(pareto::converged(2.0, std::nullopt));
+  EXPECT_TRUE(pareto::containment_holds(1.5, 1.6));
+  EXPECT_TRUE(pareto::containment_holds(1.6, 1.6));
+  EXPECT_FALSE(pareto::containment_holds(1.7, 1.6));
+  EXPECT_FALSE(pareto::containment_holds(std::nullopt, 1.6));  // the contained law feasible, the law not
+  EXPECT_TRUE(pareto::containment_holds(std::nullopt, std::nullopt));
+}
+
+TEST(Pareto, EveryPointRecordsItsHalfBudgetObjective) {
+  const pareto::ParetoResult& r = small_result();
+  std::size_t feasible = 0;
+  for (const pareto::Front& f : r.fronts)
+    for (const pareto::Point& p : f.points) {
+      SCOPED_TRACE(f.controller + " " + pareto::effort_name(f.kind) + " " + std::to_string(p.bound));
+      EXPECT_GE(p.half_evaluations, 1u);
+      EXPECT_LE(p.half_evaluations, 4u);  // half of 8
+      EXPECT_LE(p.half_evaluations, p.evaluations);
+      EXPECT_EQ(p.converged, pareto::converged(p.half_objective, p.feasible ? std::optional(p.objective) : std::nullopt));
+      if (!p.half_objective) continue;
+      ASSERT_TRUE(p.feasible) << "feasible at half the budget, then not";
+      EXPECT_GE(*p.half_objective, p.objective);  // the second search starts from the first's optimum
+      ++feasible;
+    }
+  EXPECT_GT(feasible, 0u);
+}
+
+TEST(Pareto, NoLawIsBeatenByALawItContains) {
+  // A short run: the paper's step, two bounds, 8 candidates a point.
+  pareto::ParetoProblem pb;
+  pb.scenario_source = scenario_path("step.toml");
+  pb.scenario_text = io::read_input(pb.scenario_source, io::kScenarioFile);
+  pb.controllers = {"i-nftsmc", "nftsmc-fixed"};
+  pb.bounds[pareto::EffortKind::kPeak] = {0.4, 0.6};
+  pareto::ParetoOptions o = small_options();
+  const pareto::ParetoResult r = pareto::pareto(pb, o);
+  ASSERT_EQ(r.containment.size(), 2u);  // one check per bound
+  const pareto::Front* fixed = nullptr;
+  for (const pareto::Front& f : r.fronts)
+    if (f.controller == "nftsmc-fixed") fixed = &f;
+  ASSERT_NE(fixed, nullptr);
+  for (std::size_t i = 0; i < r.containment.size(); ++i) {
+    const pareto::ContainmentCheck& k = r.containment[i];
+    SCOPED_TRACE(k.bound);
+    EXPECT_EQ(k.law, "i-nftsmc");
+    EXPECT_EQ(k.contained, "nftsmc-fixed");
+    EXPECT_TRUE(k.exact) << k.note;
+    ASSERT_TRUE(k.contained_objective.has_value()) << "the fixed gain found nothing feasible";
+    EXPECT_EQ(*k.contained_objective, fixed->points[i].objective);
+    // The I-NFTSMC with F = 0, N = 0 and the fixed law's gains runs the same
+    // commands: its score at that start is the fixed law's optimum, bit for bit.
+    ASSERT_TRUE(k.mapped_objective.has_value());
+    EXPECT_EQ(*k.mapped_objective, *k.contained_objective);
+    ASSERT_TRUE(k.law_objective.has_value());
+    EXPECT_LE(*k.law_objective, *k.contained_objective);
+    EXPECT_TRUE(k.holds);
+  }
+  // the same containment from a plain run: the I-NFTSMC at (F, N) = (0, 0)
+  // with the fixed optimum's gains gives the fixed optimum's metrics
+  std::vector<std::string> o2 = pb.overrides;
+  for (const std::string& ov : fixed->points[0].overrides) {
+    const std::string key = ov.substr(std::string("controller.nftsmc-fixed.").size());
+    o2.push_back("controller.i-nftsmc." + key);
+  }
+  o2.insert(o2.end(), {"controller.i-nftsmc.F=0", "controller.i-nftsmc.N=0"});
+  const Scenario sc = load_scenario_string(pb.scenario_text, pb.scenario_source, o2);
+  for (const ControllerSpec& c : sc.controllers)
+    if (c.name == "i-nftsmc") {
+      const SimResult res = simulate(sc, c);
+      const Metrics m = compute_metrics(res, metrics_options(sc));
+      ASSERT_TRUE(m.settling_time_s.has_value());
+      EXPECT_EQ(*m.settling_time_s, fixed->points[0].objective);
+    }
+  const nlohmann::json j = pareto::pareto_json(pb, o, r);
+  EXPECT_EQ(j["containment"]["holds"], true);
+  EXPECT_EQ(j["containment"]["checks"].size(), 2u);
+  EXPECT_EQ(j["containment"]["inclusions"][0]["fixed"]["F"], 0.0);
+  const std::string md = pareto::pareto_markdown(r);
+  EXPECT_NE(md.find("Containment holds at 2 of 2 checks"), std::string::npos) << md;
 }
 
 TEST(Pareto, SameSeedSameFrontsAtAnyJobs) {
@@ -153,7 +253,9 @@ TEST(ParetoCli, BadInputIsLocatedExitsTwoAndWritesNothing) {
       {{"--peak", "0.2,abc"}, "--peak \"0.2,abc\": item 2 is not a finite number (got \"abc\")"},
       {{"--rms", "0.1,,0.2"}, "--rms \"0.1,,0.2\": item 2 is empty"},
       {{"--peak", "-0.1"}, "--peak \"-0.1\": item 1 must lie in"},
-      {{"--controller", "lqr"}, "--controller lqr: the scenario has no such controller (it has i-nftsmc, nftsmc-fixed, smc)"},
+      {{"--controller", "lqr"},
+       "--controller lqr: the scenario has no such controller (it has i-nftsmc, nftsmc-fixed, smc, adrc, pid)"},
+      {{"--add-law", "lqr"}, "--add-law lqr: not a controller type with gains"},
       {{"--param", "smc.c=1:0"}, "--param"},
       {{"--param", "smc.zeta=1:2"}, "zeta"},
       {{"--evaluations", "5000"}, "above the limit of 50000"},
@@ -174,12 +276,27 @@ TEST(ParetoCli, WritesTheFrontsThroughTheTransaction) {
   const auto r = run_cli(ws.path(), {"pareto", scenario_path("step-disturbed.toml"), "--out", "o", "--controller", "smc",
                                      "--peak", "0.2,0.3", "--evaluations", "6", "--starts", "1", "--jobs", "1"});
   ASSERT_EQ(r.status, 0) << r.err;
-  for (const char* f : {"pareto.json", "pareto.csv", "pareto.md", "figures/pareto-peak.png", "figures/pareto-peak.svg"})
+  for (const char* f : {"pareto.json", "pareto.csv", "pareto.md", "scenario.toml", "figures/pareto-peak.png",
+                        "figures/pareto-peak.svg"})
     EXPECT_TRUE(fs::exists(ws / "o" / f)) << f;
   const auto j = nlohmann::json::parse(eostab::testing::read_text(ws / "o" / "pareto.json"));
   ASSERT_EQ(j["fronts"].size(), 1u);
   EXPECT_EQ(j["fronts"][0]["points"].size(), 2u);
   EXPECT_EQ(j["options"]["evaluations_per_point"], 6);
+  EXPECT_EQ(j["options"]["half_budget"], 3);
+  EXPECT_EQ(j["added_laws"], (nlohmann::json{"adrc", "pid"}));  // the default --add-law
+  for (const auto& p : j["fronts"][0]["points"]) {
+    ASSERT_TRUE(p.contains("converged"));
+    if (p["half_objective"].is_number() && p["objective"].is_number()) {
+      EXPECT_EQ(p["converged"].get<bool>(),
+                pareto::converged(p["half_objective"].get<double>(), p["objective"].get<double>()));
+    }
+  }
+  // the added laws are in the scenario as tuned: it loads, with them
+  const Scenario tuned = load_scenario_string(eostab::testing::read_text(ws / "o" / "scenario.toml"), "scenario.toml");
+  ASSERT_EQ(tuned.controllers.size(), 5u);
+  EXPECT_EQ(tuned.controllers[3].type, "adrc");
+  EXPECT_EQ(tuned.controllers[4].type, "pid");
   // the CSV has a header and one row per point
   EXPECT_EQ(eostab::testing::lines_of(eostab::testing::read_text(ws / "o" / "pareto.csv")).size(), 3u);
 }

@@ -6,8 +6,11 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <map>
 
+#include "eostab/core/controller.hpp"
 #include "eostab/io/output.hpp"
+#include "eostab/io/schema.hpp"
 #include "eostab/sim/random.hpp"
 #include "eostab/sim/scenario.hpp"
 #include "eostab/io/text.hpp"
@@ -76,6 +79,8 @@ std::vector<tune::Parameter> default_parameters(const std::string& type) {
 namespace {
 
 struct Plan {
+  std::string text;  ///< the scenario text with the added laws' blocks
+  std::vector<std::string> added;
   Scenario base;
   std::string objective;
   std::vector<std::size_t> controllers;  ///< indices into base.controllers
@@ -83,17 +88,69 @@ struct Plan {
   std::vector<std::pair<EffortKind, std::vector<double>>> series;
 };
 
+/// The current name of a choice key of a controller ("switching" -> "sign"), or "".
+std::string choice_of(const ControllerSpec& c, const char* key) {
+  core::ControllerParams<double> p = c.params;
+  unsigned n = 0;
+  while (key[n] != '\0') ++n;
+  core::detail::ChoiceLookup<double> look{key, n};
+  core::describe(look, p, p.kind);
+  return look.found != nullptr ? look.found : "";
+}
+
+/// default_parameters() of the controller's type, without the keys that do
+/// not apply to it (the boundary layer of a law switching with sign).
+std::vector<tune::Parameter> parameters_of(const ControllerSpec& c) {
+  std::vector<tune::Parameter> out;
+  const schema::Section& sec = schema::section("controller." + c.type);
+  for (const tune::Parameter& p : default_parameters(c.type)) {
+    const schema::Param* sp = schema::find(sec, p.key);
+    if (sp != nullptr && !schema::applies(*sp, [&](const std::string& k) { return choice_of(c, k.c_str()); }))
+      continue;
+    out.push_back(p);
+  }
+  return out;
+}
+
+/// The scenario text with a `[[controller]] type = "T"` block per added law
+/// the scenario does not have (by type or by name).
+std::string with_added_laws(const ParetoProblem& P, std::vector<std::string>& added) {
+  const Scenario sc = load_scenario_string(P.scenario_text, P.scenario_source, P.overrides);
+  const std::vector<std::string> types = schema::types_of("controller");
+  std::string text = P.scenario_text;
+  for (const std::string& law : P.add_laws) {
+    if (std::find(types.begin(), types.end(), law) == types.end() || law == "replay") {
+      std::string have;
+      for (const std::string& t : types)
+        if (t != "replay") have += (have.empty() ? "" : ", ") + t;
+      throw ParetoError("--add-law " + law + ": not a controller type with gains (have: " + have + ")");
+    }
+    bool present = std::find(added.begin(), added.end(), law) != added.end();
+    for (const ControllerSpec& c : sc.controllers) present = present || c.type == law || c.name == law;
+    if (present) continue;
+    text += "\n\n# added by eostab pareto (--add-law): the law with its default parameters\n[[controller]]\ntype = \"" +
+            law + "\"\n";
+    added.push_back(law);
+  }
+  return text;
+}
+
+std::size_t half_budget(const ParetoOptions& O) { return O.evaluations / 2; }
+
 Plan make_plan(const ParetoProblem& P, const ParetoOptions& O) {
   Plan plan;
-  plan.base = load_scenario_string(P.scenario_text, P.scenario_source, P.overrides);
+  plan.text = with_added_laws(P, plan.added);
+  plan.base = load_scenario_string(plan.text, P.scenario_source, P.overrides);
   plan.objective = !P.objective.empty() ? P.objective
                    : plan.base.reference.kind == ReferenceKind::kStep ? "settling_time_s"
                                                                       : "convergence_time_s";
   if (O.evaluations < 4 || O.evaluations > 5000)
     throw ParetoError("--evaluations: expected 4 to 5000 candidates per front point (got " +
                       std::to_string(O.evaluations) + ")");
-  if (O.starts < 1 || O.starts > 16 || O.starts > O.evaluations)
-    throw ParetoError("--starts: expected 1 to 16 and at most --evaluations (got " + std::to_string(O.starts) + ")");
+  if (O.starts < 1 || O.starts > 16 || O.starts > half_budget(O))
+    throw ParetoError("--starts: expected 1 to 16 and at most half of --evaluations (each point is two searches "
+                      "of half its budget) (got " +
+                      std::to_string(O.starts) + ")");
   if (P.bounds.empty()) throw ParetoError("--peak/--rms/--chattering: no effort series to run");
   for (const auto& [kind, list] : P.bounds) {
     if (list.empty() || list.size() > 32)
@@ -128,7 +185,7 @@ Plan make_plan(const ParetoProblem& P, const ParetoOptions& O) {
     if (!P.controllers.empty() && std::find(P.controllers.begin(), P.controllers.end(), c.name) == P.controllers.end())
       continue;
     const auto it = P.parameters.find(c.name);
-    std::vector<tune::Parameter> params = it != P.parameters.end() ? it->second : default_parameters(c.type);
+    std::vector<tune::Parameter> params = it != P.parameters.end() ? it->second : parameters_of(c);
     if (params.empty()) {
       if (!P.controllers.empty())
         throw ParetoError("--controller " + c.name + ": a " + c.type + " controller has no gains to tune");
@@ -144,7 +201,7 @@ Plan make_plan(const ParetoProblem& P, const ParetoOptions& O) {
 tune::TuneProblem point_problem(const ParetoProblem& P, const Plan& plan, std::size_t c, EffortKind kind, double bound,
                                 const std::vector<std::string>& carry) {
   tune::TuneProblem tp;
-  tp.scenario_text = P.scenario_text;
+  tp.scenario_text = plan.text;
   tp.scenario_source = P.scenario_source;
   tp.overrides = P.overrides;
   tp.overrides.insert(tp.overrides.end(), carry.begin(), carry.end());
@@ -155,15 +212,55 @@ tune::TuneProblem point_problem(const ParetoProblem& P, const Plan& plan, std::s
   return tp;
 }
 
-tune::TuneOptions point_options(const ParetoOptions& O, std::uint64_t stream) {
+tune::TuneOptions point_options(const ParetoOptions& O, std::uint64_t stream, std::size_t evaluations) {
   tune::TuneOptions t;
   t.seed = derive_seed(O.seed, stream);
-  t.evaluations = O.evaluations;
+  t.evaluations = evaluations;
   t.starts = O.starts;
   t.jobs = O.jobs;
   t.cancel = O.cancel;
   return t;
 }
+
+/// The order the plan's controllers are tuned in: a law after every law it
+/// contains (kInclusions), otherwise the scenario's order.
+std::vector<std::size_t> tuning_order(const Plan& plan) {
+  const auto depth = [&](std::size_t c) {
+    int d = 0;
+    std::string type = plan.base.controllers[plan.controllers[c]].type;
+    for (int guard = 0; guard < 8; ++guard) {  // the table is acyclic and short
+      bool deeper = false;
+      for (const Inclusion& inc : kInclusions)
+        if (type == inc.law) {
+          for (std::size_t o = 0; o < plan.controllers.size(); ++o)
+            if (plan.base.controllers[plan.controllers[o]].type == inc.contained) deeper = true;
+          if (deeper) {
+            type = inc.contained;
+            break;
+          }
+        }
+      if (!deeper) break;
+      ++d;
+    }
+    return d;
+  };
+  std::vector<std::size_t> order(plan.controllers.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return depth(a) < depth(b); });
+  return order;
+}
+
+std::optional<double> feasible_objective(const Point& p) {
+  return p.feasible ? std::optional<double>(p.objective) : std::nullopt;
+}
+
+/// A contained law's starting point for a law at one bound, and its check.
+struct Warm {
+  const Inclusion* inclusion{nullptr};
+  std::size_t contained{0};  ///< plan index
+  Mapping mapping;
+  bool valid{false};  ///< the contained law has a scored optimum here (else no start, only the check)
+};
 
 }  // namespace
 
@@ -178,7 +275,8 @@ void validate(const ParetoProblem& problem, const ParetoOptions& options) {
   const Plan plan = make_plan(problem, options);
   for (std::size_t c = 0; c < plan.controllers.size(); ++c)
     for (const auto& [kind, list] : plan.series) {
-      tune::validate(point_problem(problem, plan, c, kind, list.front(), {}), point_options(options, 0));
+      tune::validate(point_problem(problem, plan, c, kind, list.front(), {}),
+                     point_options(options, 0, half_budget(options)));
       break;  // the effort metric and parameters are the same for every bound
     }
   const std::size_t n = plan_evaluations(problem, options);
@@ -194,6 +292,8 @@ ParetoResult pareto(const ParetoProblem& P, const ParetoOptions& O) {
   const Plan plan = make_plan(P, O);
   ParetoResult R;
   R.scenario = plan.base.name;
+  R.scenario_text = plan.text;
+  R.added_laws = plan.added;
   R.objective = plan.objective;
   const tune::Expression objective = tune::Expression::parse(plan.objective);
   // The shipped points: a plain run of each controller, as `eostab run` does it.
@@ -216,57 +316,124 @@ ParetoResult pareto(const ParetoProblem& P, const ParetoOptions& O) {
   std::uint64_t stream = 0;
   std::string first_reason;  // why nothing could be scored, while nothing anywhere could
   bool any_scored = false;
-  for (std::size_t c = 0; c < plan.controllers.size(); ++c) {
+  std::map<std::pair<std::size_t, int>, Front> fronts;  // (plan index, kind)
+  const auto spec_at = [&](std::size_t c, const std::vector<std::string>& overrides) {
+    std::vector<std::string> o = P.overrides;
+    o.insert(o.end(), overrides.begin(), overrides.end());
+    return load_scenario_string(plan.text, P.scenario_source, o).controllers[plan.controllers[c]];
+  };
+  for (std::size_t c : tuning_order(plan)) {
+    const ControllerSpec& spec = plan.base.controllers[plan.controllers[c]];
     for (const auto& [kind, list] : plan.series) {
       Front F;
-      F.controller = plan.base.controllers[plan.controllers[c]].name;
-      F.type = plan.base.controllers[plan.controllers[c]].type;
+      F.controller = spec.name;
+      F.type = spec.type;
       F.kind = kind;
       F.parameters = plan.params[c];
       std::vector<std::string> carry;
       std::optional<double> carried_objective;
-      for (double bound : list) {
-        const tune::TuneProblem tp = point_problem(P, plan, c, kind, bound, carry);
-        const tune::TuneResult T = tune::tune(tp, point_options(O, ++stream));
+      for (std::size_t b = 0; b < list.size(); ++b) {
+        const double bound = list[b];
+        // Warm starts: the optimum here of every law this one contains.
+        std::vector<Warm> warm;
+        for (const Inclusion& inc : kInclusions) {
+          if (spec.type != inc.law) continue;
+          for (std::size_t o = 0; o < plan.controllers.size(); ++o) {
+            const auto it = fronts.find({o, static_cast<int>(kind)});
+            if (it == fronts.end() || plan.base.controllers[plan.controllers[o]].type != inc.contained) continue;
+            if (b >= it->second.points.size()) continue;
+            const Point& q = it->second.points[b];
+            Warm w;
+            w.inclusion = &inc;
+            w.contained = o;
+            w.valid = q.status != tune::Status::kNoValid;  // no optimum to start from: the check alone
+            if (w.valid) w.mapping = map_contained(inc, spec_at(c, carry), plan.params[c], spec_at(o, q.overrides));
+            warm.push_back(std::move(w));
+          }
+        }
+        // The first half of the budget, from the previous bound's optimum and the warm starts.
+        tune::TuneProblem tp = point_problem(P, plan, c, kind, bound, carry);
+        for (const Warm& w : warm)
+          if (w.valid) tp.starting_points.push_back(w.mapping.values);
+        const tune::TuneResult H = tune::tune(tp, point_options(O, ++stream, half_budget(O)));
+        R.evaluations += H.evaluations;
+        R.simulations += H.simulations;
+        if (R.shipped[c].values.empty() && carry.empty())
+          for (const tune::TunedParameter& tpar : H.parameters) R.shipped[c].values.push_back(tpar.original);
+        // The second half, from the first half's optimum: never worse than it.
+        const bool cancelled_half = H.stop == tune::Stop::kCancelled;
+        tune::TuneResult T;
+        if (!cancelled_half) {
+          const tune::TuneProblem tp2 =
+              point_problem(P, plan, c, kind, bound, H.status != tune::Status::kNoValid ? H.best_overrides : carry);
+          T = tune::tune(tp2, point_options(O, ++stream, O.evaluations - half_budget(O)));
+          R.evaluations += T.evaluations;
+          R.simulations += T.simulations;
+        }
+        const tune::TuneResult& full = cancelled_half ? H : T;
         Point pt;
         pt.bound = bound;
-        pt.status = T.status;
-        pt.evaluations = T.evaluations;
-        R.evaluations += T.evaluations;
-        R.simulations += T.simulations;
-        if (c < R.shipped.size() && R.shipped[c].values.empty() && carry.empty())
-          for (const tune::TunedParameter& tpar : T.parameters) R.shipped[c].values.push_back(tpar.original);
-        if (T.status != tune::Status::kNoValid) {
+        pt.status = full.status;
+        pt.evaluations = H.evaluations + (cancelled_half ? 0 : T.evaluations);
+        pt.half_evaluations = H.evaluations;
+        if (H.status == tune::Status::kFeasible) pt.half_objective = H.best.objective;
+        if (full.status != tune::Status::kNoValid) {
           any_scored = true;
           first_reason.clear();
         } else if (!any_scored && first_reason.empty()) {
           first_reason = F.controller + " at " + effort_name(kind) + " <= " + shortest_text(bound) + ": " +
-                         (T.best.reason.empty() ? std::string("every candidate diverged") : T.best.reason);
+                         (full.best.reason.empty() ? std::string("every candidate diverged") : full.best.reason);
         }
-        pt.feasible = T.status == tune::Status::kFeasible;
-        for (const tune::TunedParameter& tpar : T.parameters) pt.values.push_back(tpar.best);
-        pt.overrides = T.best_overrides;
-        if (T.best.valid) {
-          pt.objective = T.best.objective;
-          pt.effort = T.best.constraints.empty() ? 0.0 : T.best.constraints.front();
+        pt.feasible = full.status == tune::Status::kFeasible;
+        for (const tune::TunedParameter& tpar : full.parameters) pt.values.push_back(tpar.best);
+        pt.overrides = full.best_overrides;
+        if (full.best.valid) {
+          pt.objective = full.best.objective;
+          pt.effort = full.best.constraints.empty() ? 0.0 : full.best.constraints.front();
         }
-        if (T.comparison.runs.size() == 2) pt.metrics = metrics_json(T.comparison.runs[1]);
+        if (full.comparison.runs.size() == 2) pt.metrics = metrics_json(full.comparison.runs[1]);
+        pt.converged = !cancelled_half && converged(pt.half_objective, feasible_objective(pt));
         if (pt.feasible) {
           pt.carried = carried_objective && pt.objective == *carried_objective;
-          carry = T.best_overrides;
+          carry = full.best_overrides;
           carried_objective = pt.objective;
         }
+        // The containment checks of this point.
+        for (const Warm& w : warm) {
+          const Point& q = fronts.at({w.contained, static_cast<int>(kind)}).points[b];
+          ContainmentCheck k;
+          k.law = F.controller;
+          k.law_type = F.type;
+          k.contained = plan.base.controllers[plan.controllers[w.contained]].name;
+          k.contained_type = w.inclusion->contained;
+          k.kind = kind;
+          k.bound = bound;
+          k.exact = w.valid && w.mapping.exact;
+          k.note = w.valid ? w.mapping.note : "the contained law has no scored candidate here";
+          k.law_objective = feasible_objective(pt);
+          k.contained_objective = feasible_objective(q);
+          for (const tune::Evaluation& e : H.history)
+            if (w.valid && e.stage == tune::Stage::kStart && e.values == w.mapping.values && e.feasible)
+              k.mapped_objective = e.objective;
+          k.holds = containment_holds(k.law_objective, k.contained_objective);
+          R.containment.push_back(std::move(k));
+        }
         F.points.push_back(std::move(pt));
-        if (T.stop == tune::Stop::kCancelled) {
+        if (full.stop == tune::Stop::kCancelled) {
           R.cancelled = true;
           break;
         }
       }
-      R.fronts.push_back(std::move(F));
+      fronts[{c, static_cast<int>(kind)}] = std::move(F);
       if (R.cancelled) break;
     }
     if (R.cancelled) break;
   }
+  for (std::size_t c = 0; c < plan.controllers.size(); ++c)  // controller-major in the scenario's order
+    for (const auto& s : plan.series) {
+      const auto it = fronts.find({c, static_cast<int>(s.first)});
+      if (it != fronts.end()) R.fronts.push_back(std::move(it->second));
+    }
   // A front without a feasible point is a result; a run in which not one
   // candidate anywhere could be scored (an objective undefined everywhere,
   // "1/0") is not: it fails as `eostab tune` does.
