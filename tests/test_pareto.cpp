@@ -69,6 +69,22 @@ TEST(Pareto, FrontIsMonotoneAndEveryPointMeetsItsBound) {
     }
     EXPECT_TRUE(prev.has_value()) << "no feasible point at all";
   }
+  // Every point records its objective at half its budget (in this same run,
+  // so that no other test process pays for the fronts again).
+  std::size_t feasible = 0;
+  for (const pareto::Front& f : r.fronts)
+    for (const pareto::Point& p : f.points) {
+      SCOPED_TRACE(f.controller + " " + pareto::effort_name(f.kind) + " " + std::to_string(p.bound));
+      EXPECT_GE(p.half_evaluations, 1u);
+      EXPECT_LE(p.half_evaluations, 4u);  // half of 8
+      EXPECT_LE(p.half_evaluations, p.evaluations);
+      EXPECT_EQ(p.converged, pareto::converged(p.half_objective, p.feasible ? std::optional(p.objective) : std::nullopt));
+      if (!p.half_objective) continue;
+      ASSERT_TRUE(p.feasible) << "feasible at half the budget, then not";
+      EXPECT_GE(*p.half_objective, p.objective);  // the second search starts from the first's optimum
+      ++feasible;
+    }
+  EXPECT_GT(feasible, 0u);
 }
 
 TEST(Pareto, ShippedAndFrontPointsAreReproducedByAPlainRun) {
@@ -135,24 +151,6 @@ TEST(Pareto, ConvergedIsTheDocumentedRule) {
   EXPECT_FALSE(pareto::containment_holds(1.7, 1.6));
   EXPECT_FALSE(pareto::containment_holds(std::nullopt, 1.6));  // the contained law feasible, the law not
   EXPECT_TRUE(pareto::containment_holds(std::nullopt, std::nullopt));
-}
-
-TEST(Pareto, EveryPointRecordsItsHalfBudgetObjective) {
-  const pareto::ParetoResult& r = small_result();
-  std::size_t feasible = 0;
-  for (const pareto::Front& f : r.fronts)
-    for (const pareto::Point& p : f.points) {
-      SCOPED_TRACE(f.controller + " " + pareto::effort_name(f.kind) + " " + std::to_string(p.bound));
-      EXPECT_GE(p.half_evaluations, 1u);
-      EXPECT_LE(p.half_evaluations, 4u);  // half of 8
-      EXPECT_LE(p.half_evaluations, p.evaluations);
-      EXPECT_EQ(p.converged, pareto::converged(p.half_objective, p.feasible ? std::optional(p.objective) : std::nullopt));
-      if (!p.half_objective) continue;
-      ASSERT_TRUE(p.feasible) << "feasible at half the budget, then not";
-      EXPECT_GE(*p.half_objective, p.objective);  // the second search starts from the first's optimum
-      ++feasible;
-    }
-  EXPECT_GT(feasible, 0u);
 }
 
 TEST(Pareto, NoLawIsBeatenByALawItContains) {
