@@ -86,7 +86,8 @@ BaseMotionCheck check_base_motion(const Scenario& sc, std::size_t segment) {
 
 JitterReport analyze_jitter(const Scenario& sc, const JitterSettings& st) {
   JitterReport rep;
-  if (!(st.window_s >= 0.0) || !std::isfinite(st.window_s))  // NaN is not "the default"
+  // NaN is not "the default"; std::isfinite first, so that a NaN raises no FE_INVALID (trapped in the sanitizer build)
+  if (!std::isfinite(st.window_s) || st.window_s < 0.0)
     throw OptionError("window_s", "expected a window in (0, duration_s = " + num6(sc.duration_s) +
                                       "] s, or 0 for the default (got " + num6(st.window_s) + ")");
   rep.window_s = window_of(sc, st);
@@ -103,7 +104,7 @@ JitterReport analyze_jitter(const Scenario& sc, const JitterSettings& st) {
                                      num6(static_cast<double>(samples)) + " samples (got " +
                                      num6(static_cast<double>(st.segment)) + ")");
   std::size_t segment = st.segment;  // 0: the default for the window's samples
-  if (!(st.segment_s >= 0.0) || !std::isfinite(st.segment_s))
+  if (!std::isfinite(st.segment_s) || st.segment_s < 0.0)
     throw OptionError("segment_s", "expected a duration > 0 [s], or 0 for the default (got " + num6(st.segment_s) + ")");
   if (st.segment_s > 0.0) {
     if (st.segment != 0)
