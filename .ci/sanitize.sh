@@ -60,7 +60,7 @@ nonfinite_tests+=":NonFinite.*"
 nonfinite_tests+=":NoAlloc.FloatCoreStepAllocatesNothing:NoAlloc.CApiInitAndStepAllocateNothing"
 export EOSTAB_TRAP_FPE="${EOSTAB_TRAP_FPE-*-$nonfinite_tests}"
 echo "sanitize.sh: ASan+UBSan, FP traps in: ${EOSTAB_TRAP_FPE:-<none>}"
-# Eight tests are left to the Release stage, where they run as they are:
+# Nine tests are left to the Release stage, where they run as they are:
 # - the 100-trial statistics of the identification: 95 of 100 within two
 #   standard errors, and the coverage of the white and the Newey-West errors
 #   with white noise, coloured noise and a drift (IdentifyErrors.*), 6-10 s
@@ -75,13 +75,18 @@ echo "sanitize.sh: ASan+UBSan, FP traps in: ${EOSTAB_TRAP_FPE:-<none>}"
 #   2 s in Release, 195 and 56 s instrumented (the Jets of the output-error fit
 #   through every delay of the profile, several fits each): their code is the
 #   one DelayProfile.ALogWithoutDelayProfilesToZeroAndSaysSo, the other
-#   Identify.* tests and the CLI's --saturation-V cases run here.
+#   Identify.* tests and the CLI's --saturation-V cases run here;
+# - `eostab paper --pareto` end to end (PaperReproduction.ParetoSectionRunsParetosDefaults,
+#   3 scenarios x 5 laws x 14 bounds, 13 s of CPU in Release): the paper runs
+#   instrumented in PaperReproduction.WritesEveryOutput and the fronts' engine
+#   in Pareto.*; this one checks which defaults the section passes.
 release_only='^(Identify\.RecoversThePlantWithinTwoStandardErrorsIn95Of100Trials'
 release_only+='|IdentifyErrors\.WhiteNoiseBothStandardErrorsAreHonest'
 release_only+='|IdentifyErrors\.ColouredNoiseTheWhiteStandardErrorsAreOptimisticNeweyWestsAreNot'
 release_only+='|IdentifyErrors\.ModelErrorDriftNeweyWestIsNearlyHonestTheWhiteErrorsAreNot'
 release_only+='|FreqLinear\.ClosedFormMarginsAreConsistent|FreqLinear\.BisectedMarginsMatchTheClosedForm'
 release_only+='|DelayProfile\.NeverEndsWorseThanTheDelayFreeFitWhereTheLocalSearchDoes'
-release_only+='|Saturation\.GivenOrFoundTheSaturatedSamplesAreMaskedAndBIsRight)$'
+release_only+='|Saturation\.GivenOrFoundTheSaturatedSamplesAreMaskedAndBIsRight'
+release_only+='|PaperReproduction\.ParetoSectionRunsParetosDefaults)$'
 echo "sanitize.sh: left to the Release stage: $release_only"
 ctest --test-dir "$build" --output-on-failure --no-tests=error -j "$jobs" -E "$release_only"

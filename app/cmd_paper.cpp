@@ -37,7 +37,7 @@ struct PaperCliOptions {
   std::vector<std::string> sets;
   unsigned jobs{0};
   bool pareto{false};
-  std::size_t pareto_evaluations{30};
+  std::size_t pareto_evaluations{PaperOptions{}.pareto_evaluations};
 };
 
 /// The scenario folder must exist before anything is created; run_paper
@@ -101,8 +101,11 @@ Command add_paper_command(CLI::App& root) {
   add_set_option(*app, o->sets);
   add_jobs_option(*app, o->jobs);
   app->add_flag("--pareto", o->pareto,
-                "add the equal-effort fronts (eostab pareto on each scenario) to report.md; takes minutes");
-  app->add_option("--pareto-evaluations", o->pareto_evaluations, "candidates per front point with --pareto (30)")
+                "add the bounded-effort fronts (eostab pareto on each scenario, its defaults) to report.md; takes "
+                "minutes");
+  app->add_option("--pareto-evaluations", o->pareto_evaluations,
+                  "candidates per front point with --pareto (default " +
+                      std::to_string(PaperOptions{}.pareto_evaluations) + ", as eostab pareto)")
       ->type_name("N");
   app->footer(
       "--set applies to every scenario of the paper.\n"

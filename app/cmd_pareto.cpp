@@ -1,5 +1,5 @@
-// eostab pareto SCENARIO --out DIR [--peak LIST] [--rms LIST] [--chattering LIST]:
-// equal-effort fronts of the scenario's controllers (docs/pareto.md). A shell
+// eostab pareto SCENARIO --out DIR [--peak LIST] [--rms LIST] [--chattering LIST] [--joint P:R:T]...:
+// bounded-effort fronts of the scenario's controllers (docs/pareto.md). A shell
 // over eostab::pareto::pareto() and write_pareto_outputs().
 #include <cstdio>
 #include <memory>
@@ -24,6 +24,7 @@ struct ParetoCliOptions {
   std::string out;
   std::string objective;
   std::optional<std::string> peak, rms, chattering;  ///< a given flag, even empty, selects its series
+  std::vector<std::string> joint;                    ///< --joint PEAK:RMS:TV, repeatable
   std::vector<std::string> controllers;
   std::vector<std::string> params;
   std::optional<std::string> add_laws;  ///< --add-law LIST; default pareto::kDefaultAddedLaws
@@ -61,7 +62,7 @@ int pareto_command(const ParetoCliOptions& o) {
     }
   }
   const std::optional<std::string>* lists[] = {&o.peak, &o.rms, &o.chattering};
-  const bool any = o.peak || o.rms || o.chattering;
+  const bool any = o.peak || o.rms || o.chattering || !o.joint.empty();
   for (pareto::EffortKind k : pareto::kEffortKinds) {
     const std::optional<std::string>& text = *lists[static_cast<int>(k)];
     if (any && !text) continue;
@@ -71,6 +72,8 @@ int pareto_command(const ParetoCliOptions& o) {
     pb.bounds[k] = !text ? pareto::default_bounds(k)
                          : io::parse_number_list(pareto::effort_flag(k), *text, 1e-12, 1e12, 32);
   }
+  if (!any) pb.joint = pareto::default_joint_bounds();
+  for (const std::string& j : o.joint) pb.joint.push_back(pareto::parse_joint(j));
   for (const std::string& p : o.params) {
     const std::size_t eq = p.find('=');
     const std::size_t dot = p.find('.');
@@ -103,8 +106,8 @@ int pareto_command(const ParetoCliOptions& o) {
 Command add_pareto_command(CLI::App& root) {
   auto o = std::make_shared<ParetoCliOptions>();
   CLI::App* app = root.add_subcommand(
-      "pareto", "equal-effort comparison: tune each controller for a time metric under a series of effort bounds "
-                "(peak |u|, RMS u, chattering) and draw the fronts");
+      "pareto", "bounded-effort comparison: tune each controller for a time metric under series of effort bounds "
+                "(peak |u|, RMS u, chattering, or all three together) and draw the fronts");
   app->add_option("SCENARIO", o->scenario, "scenario file (TOML)")->required()->type_name("FILE");
   app->add_option("-o,--out", o->out, "output directory: pareto.json, pareto.csv, pareto.md, figures/")
       ->required()
@@ -116,6 +119,12 @@ Command add_pareto_command(CLI::App& root) {
   app->add_option("--rms", o->rms, "bounds on control_rms_V [V], default 0.06,0.08,0.12")->type_name("LIST");
   app->add_option("--chattering", o->chattering, "bounds on the chattering metric of docs/pareto.md [V/s]")
       ->type_name("LIST");
+  app->add_option("--joint", o->joint,
+                  "a bound on all three efforts at once, peak |u| [V], RMS u [V] and chattering [V/s] (repeatable); "
+                  "default 0.3:0.08:1000, 0.4:0.12:1500, 0.6:0.12:3000")
+      ->type_name("PEAK:RMS:TV")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app->add_option("--controller", o->controllers, "only this controller (repeatable; default every tunable one)")
       ->type_name("NAME")
       ->expected(1)
@@ -140,7 +149,8 @@ Command add_pareto_command(CLI::App& root) {
   add_set_option(*app, o->sets);
   app->add_flag("--no-figures", o->no_figures, "skip the figures (no gnuplot needed)");
   app->footer(
-      "With none of --peak/--rms/--chattering, all three series run with their defaults; with some, only those.\n"
+      "With none of --peak/--rms/--chattering/--joint, all four series run with their defaults; with some, only "
+      "those.\n"
       "The plan (controllers x bounds x evaluations) is refused above 50000 candidates before any work.\n"
       "Examples:\n"
       "  eostab pareto scenarios/step-disturbed.toml --out results/pareto\n"

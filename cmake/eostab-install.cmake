@@ -8,6 +8,7 @@
 #                                                eostab::AREA, and eostab::eostab (all of them)
 #   lib/pkgconfig/eostab.pc, eostab-ctrl.pc      pkg-config: the C++ library, the C API
 #   share/eostab/scenarios/*.toml                the paper's scenarios (found by the program relative to itself)
+#   share/eostab/scenarios/fronts/*.json         the shipped fronts (eostab pareto's default run) the paper's E rows read
 #   share/eostab/log-formats/*.toml              the log formats of --log-format (eostab/io/log/format.hpp)
 #   share/doc/eostab/                            README, LICENSE, CITATION.cff, CHANGELOG, docs/, examples/
 include(CMakePackageConfigHelpers)
@@ -74,7 +75,7 @@ if(TARGET eostab_cli)
   install(TARGETS eostab_cli RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT eostab_runtime)
 endif()
 install(DIRECTORY scenarios/ DESTINATION "${EOSTAB_INSTALL_DATADIR}/scenarios" COMPONENT eostab_runtime
-        FILES_MATCHING PATTERN "*.toml")
+        FILES_MATCHING PATTERN "*.toml" PATTERN "*.json")  # fronts/*.json: the shipped fronts the E rows read
 install(DIRECTORY log-formats/ DESTINATION "${EOSTAB_INSTALL_DATADIR}/log-formats" COMPONENT eostab_runtime
         FILES_MATCHING PATTERN "*.toml")
 install(FILES README.md LICENSE CITATION.cff CHANGELOG.md DESTINATION "${CMAKE_INSTALL_DOCDIR}"

@@ -1,7 +1,9 @@
 // The shipped scenarios and the paper's reproduction, end to end.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <fstream>
 #include <regex>
@@ -13,6 +15,7 @@
 
 #include "eostab/analysis/run.hpp"
 #include "eostab/paper/paper.hpp"
+#include "eostab/pareto/pareto.hpp"
 
 using namespace eostab;
 namespace fs = std::filesystem;
@@ -117,6 +120,106 @@ TEST(PaperClaims, BasisIsValidatedWithItsKeyAndValue) {
   fs::remove_all(d);
 }
 
+// A row from a front: its table is validated where the claims file is read,
+// and its bound where the front is (before anything runs), with the bounds it has.
+TEST(PaperClaims, FrontRowsAreLocatedAndNameWhatTheFrontHas) {
+  const fs::path d = fs::temp_directory_path() / ("eostab-front-rows-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d / "fronts");
+  for (const char* f : {"step.toml", "step-disturbed.toml", "sine-disturbed.toml", "fronts/step-disturbed.json"})
+    fs::copy_file(dir() + "/" + f, d / f);
+  const std::string shipped = slurp(dir() + "/paper.toml");
+  const auto run_with = [&](const std::string& from, const std::string& to, bool run) -> std::string {
+    std::string text = shipped;
+    const std::size_t at = text.find(from);
+    if (at == std::string::npos) return "(not found: " + from + ")";
+    text.replace(at, from.size(), to);
+    std::ofstream((d / "paper.toml").string()) << text;
+    try {
+      if (!run) {
+        (void)load_claims((d / "paper.toml").string());
+      } else {
+        PaperOptions o;
+        o.scenario_dir = d.string();
+        o.out_dir = (d / "out").string();
+        (void)run_paper(o);
+      }
+    } catch (const ScenarioError& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  const std::string effort = run_with("effort = \"joint\", bound = \"0.3:0.08:1000\"",
+                                      "effort = \"speed\", bound = \"0.3:0.08:1000\"", false);
+  EXPECT_NE(effort.find(": claim.front.effort: expected one of: peak, rms, chattering, joint (got \"speed\")"),
+            std::string::npos)
+      << effort;
+  const std::string bound = run_with("bound = \"0.3:0.08:1000\"", "bound = \"0.3:0.08:999\"", true);
+  EXPECT_NE(bound.find("paper.toml:"), std::string::npos) << bound;
+  EXPECT_NE(bound.find(": claim.front.bound: no point at \"0.3:0.08:999\" on the joint front of i-nftsmc in "),
+            std::string::npos)
+      << bound;
+  EXPECT_NE(bound.find("(it has: 0.3:0.08:1000, 0.4:0.12:1500, 0.6:0.12:3000)"), std::string::npos) << bound;
+  EXPECT_FALSE(fs::exists(d / "out"));  // refused before anything ran or was written
+  fs::remove_all(d);
+}
+
+// `eostab paper --pareto` runs `eostab pareto` with its own defaults (the
+// four series, the added laws; one budget, declared once) on each scenario.
+// A small budget and short runs here: the numbers are the engine's, tested in
+// test_pareto.cpp; this checks what the section runs and reports.
+TEST(PaperReproduction, ParetoSectionRunsParetosDefaults) {
+  EXPECT_EQ(PaperOptions{}.pareto_evaluations, pareto::ParetoOptions{}.evaluations);
+  const fs::path out = fs::temp_directory_path() / ("eostab-paper-pareto-" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  PaperOptions o;
+  o.scenario_dir = dir();
+  o.out_dir = out.string();
+  o.overrides = {"duration_s=3"};
+  o.figures = false;
+  o.pareto = true;
+  o.pareto_evaluations = 4;
+  o.jobs = 1;
+  (void)run_paper(o);
+  const std::string md = slurp((out / "report.md").string());
+  EXPECT_NE(md.find("## Bounded-effort comparison"), std::string::npos);
+  for (const char* scenario : {"step", "step-disturbed", "sine-disturbed"}) {
+    SCOPED_TRACE(scenario);
+    const nlohmann::json j =
+        nlohmann::json::parse(slurp((out / "pareto" / scenario / "pareto.json").string()));
+    EXPECT_EQ(j["options"]["evaluations_per_point"], 4);
+    EXPECT_EQ(j["added_laws"], (nlohmann::json{"adrc", "pid"}));  // pareto::kDefaultAddedLaws
+    std::map<std::string, std::size_t> points;
+    for (const nlohmann::json& f : j["fronts"]) points[f["effort"].get<std::string>()] = f["points"].size();
+    EXPECT_EQ(points["peak"], pareto::default_bounds(pareto::EffortKind::kPeak).size());
+    EXPECT_EQ(points["rms"], pareto::default_bounds(pareto::EffortKind::kRms).size());
+    EXPECT_EQ(points["chattering"], pareto::default_bounds(pareto::EffortKind::kChattering).size());
+    EXPECT_EQ(points["joint"], pareto::default_joint_bounds().size());
+  }
+  // each scenario's tables, its joint series among them, and its containment check
+  std::size_t joint = 0, containment = 0;
+  for (std::size_t at = md.find("#### At equal effort (peak, RMS and chattering bounded together"); at != std::string::npos;
+       at = md.find("#### At equal effort (peak, RMS and chattering bounded together", at + 1))
+    ++joint;
+  for (std::size_t at = md.find("#### Containment: no law beaten"); at != std::string::npos;
+       at = md.find("#### Containment: no law beaten", at + 1))
+    ++containment;
+  EXPECT_EQ(joint, 3u);
+  EXPECT_EQ(containment, 3u);
+  fs::remove_all(out);
+}
+
+// The report's numbers: an undefined one (NaN, an after-transient metric of
+// a run shorter than the transient) reads "-", without raising FE_INVALID.
+TEST(PaperReport, NumbersUndefinedOrInfiniteAreWordsNotTraps) {
+  EXPECT_EQ(paper_number(std::numeric_limits<double>::quiet_NaN()), "-");
+  EXPECT_EQ(paper_number(std::numeric_limits<double>::infinity()), "inf");
+  EXPECT_EQ(paper_number(-std::numeric_limits<double>::infinity()), "-inf");
+  EXPECT_EQ(paper_number(2.0968), "2.097");
+  EXPECT_EQ(paper_number(1.8e-13), "1.800e-13");
+  EXPECT_EQ(paper_number(0.0), "0");
+}
+
 TEST(PaperReproduction, WritesEveryOutput) {
   const fs::path out = fs::temp_directory_path() / ("eostab-paper-" + std::to_string(::getpid()));
   fs::remove_all(out);
@@ -182,6 +285,35 @@ TEST(PaperReproduction, WritesEveryOutput) {
                       "from other rows (0 hold); 1 is\nchecked against a threshold of our own (1 holds); 4 independent "
                       "rows do not\nhold.\""),
             std::string::npos);
+  // The rows from the fronts: the settling times of the two laws' optima in
+  // the shipped file (which ParetoDocs pins to this build), as the reduction,
+  // holding only where both points are converged.
+  {
+    const nlohmann::json front = nlohmann::json::parse(slurp(dir() + "/fronts/step-disturbed.json"));
+    const auto joint_point = [&](const std::string& controller, const std::string& bound) {
+      for (const nlohmann::json& f : front["fronts"])
+        if (f["controller"] == controller && f["effort"] == "joint")
+          for (const nlohmann::json& p : f["points"])
+            if (p["bound"] == bound) return p;
+      return nlohmann::json();
+    };
+    int rows = 0;
+    for (const nlohmann::json& row : j["claims"]) {
+      const std::string sc = row["scenario"];
+      const std::size_t at = sc.find("(joint ");
+      if (sc.find("fronts/step-disturbed.json") == std::string::npos || at == std::string::npos) continue;
+      const std::string bound = sc.substr(at + 7, sc.size() - at - 8);
+      const nlohmann::json a = joint_point("i-nftsmc", bound), b = joint_point("smc", bound);
+      ASSERT_TRUE(a.is_object() && b.is_object()) << bound;
+      const double expected = 100.0 * (1.0 - a["objective"].get<double>() / b["objective"].get<double>());
+      EXPECT_DOUBLE_EQ(row["ours"].get<double>(), expected) << bound;
+      const bool both_converged = a["converged"].get<bool>() && b["converged"].get<bool>();
+      if (!both_converged) EXPECT_FALSE(row["holds"].get<bool>()) << bound;
+      else EXPECT_EQ(row["holds"].get<bool>(), std::fabs(expected - 42.0) <= 5.0) << bound;
+      ++rows;
+    }
+    EXPECT_EQ(rows, 3);
+  }
   // No leftover temporary files
   for (const auto& e : fs::recursive_directory_iterator(out))
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();

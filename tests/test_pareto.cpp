@@ -31,6 +31,7 @@ pareto::ParetoProblem small_problem() {
   pb.controllers = {"smc", "nftsmc-fixed"};
   pb.bounds[pareto::EffortKind::kPeak] = {0.3, 0.15, 0.2};  // sorted by the engine
   pb.bounds[pareto::EffortKind::kRms] = {0.07, 0.1};
+  pb.joint = {{0.3, 0.1, 2000}};  // peak, RMS and chattering together
   return pb;
 }
 
@@ -49,7 +50,7 @@ const pareto::ParetoResult& small_result() {
 
 TEST(Pareto, FrontIsMonotoneAndEveryPointMeetsItsBound) {
   const pareto::ParetoResult& r = small_result();
-  ASSERT_EQ(r.fronts.size(), 4u);  // 2 controllers x 2 effort kinds
+  ASSERT_EQ(r.fronts.size(), 6u);  // 2 controllers x (peak, RMS, joint)
   EXPECT_EQ(r.objective, "settling_time_s");
   for (const pareto::Front& f : r.fronts) {
     SCOPED_TRACE(f.controller + " " + pareto::effort_name(f.kind));
@@ -57,8 +58,25 @@ TEST(Pareto, FrontIsMonotoneAndEveryPointMeetsItsBound) {
     std::optional<double> prev;
     for (const pareto::Point& p : f.points) {
       EXPECT_LE(p.evaluations, 8u);
+      // the limits: the one bounded effort, or all three for the joint series
+      for (pareto::EffortKind k : pareto::kEffortKinds) {
+        const bool bounded = f.kind == pareto::EffortKind::kJoint || f.kind == k;
+        EXPECT_EQ(std::isfinite(p.limits[static_cast<std::size_t>(k)]), bounded) << pareto::effort_name(k);
+      }
+      if (f.kind == pareto::EffortKind::kJoint) {
+        EXPECT_EQ(p.limits, (pareto::Limits{0.3, 0.1, 2000}));
+        EXPECT_EQ(p.bound, 0.3);
+      } else {
+        EXPECT_EQ(p.limits[static_cast<std::size_t>(f.kind)], p.bound);
+      }
       if (!p.feasible) continue;
-      const char* metric = pareto::effort_metric(f.kind);
+      // every point reports all three efforts, those of its run, each within its limit
+      for (pareto::EffortKind k : pareto::kEffortKinds) {
+        const std::size_t i = static_cast<std::size_t>(k);
+        EXPECT_EQ(p.efforts[i], p.metrics[pareto::effort_metric(k)].get<double>()) << pareto::effort_name(k);
+        EXPECT_LE(p.efforts[i], p.limits[i]) << pareto::effort_name(k);
+      }
+      const char* metric = pareto::effort_metric(f.kind == pareto::EffortKind::kJoint ? pareto::EffortKind::kPeak : f.kind);
       EXPECT_LE(p.effort, p.bound);
       EXPECT_EQ(p.metrics[metric].get<double>(), p.effort);
       EXPECT_EQ(p.metrics["settling_time_s"].get<double>(), p.objective);
@@ -153,6 +171,47 @@ TEST(Pareto, ConvergedIsTheDocumentedRule) {
   EXPECT_TRUE(pareto::containment_holds(std::nullopt, std::nullopt));
 }
 
+TEST(Pareto, JsonReadsBackToTheSameReport) {
+  // pareto.json carries everything pareto.md says: read back, it renders the
+  // same page (docs/pareto.md's tables are checked this way against a shipped file)
+  const pareto::ParetoResult& r = small_result();
+  const nlohmann::json j = pareto::pareto_json(small_problem(), small_options(), r);
+  const pareto::ParetoResult back = pareto::result_from_json(nlohmann::json::parse(j.dump(2)));
+  EXPECT_EQ(pareto::pareto_markdown(back), pareto::pareto_markdown(r));
+  EXPECT_EQ(pareto::pareto_csv(back), pareto::pareto_csv(r));
+  const std::string md = pareto::pareto_markdown(r);
+  // "equal effort" only where all three efforts are bounded
+  EXPECT_NE(md.find("## At equal peak (`max_abs_u_V` <= bound; RMS and chattering free)"), std::string::npos) << md;
+  EXPECT_NE(md.find("## At equal effort (peak, RMS and chattering bounded together"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 0.3 V, 0.1 V, 2000 V/s |"), std::string::npos) << md;
+  EXPECT_THROW((void)pareto::result_from_json(nlohmann::json::parse(R"({"fronts": [{"controller": "smc"}]})")),
+               pareto::ParetoError);
+}
+
+TEST(Pareto, JointBoundsAreParsedAndChecked) {
+  EXPECT_EQ(pareto::parse_joint("0.4:0.12:1500"), (pareto::Limits{0.4, 0.12, 1500}));
+  EXPECT_EQ(pareto::parse_joint(" 0.4 : 0.12 : 1e3 "), (pareto::Limits{0.4, 0.12, 1000}));
+  EXPECT_EQ(pareto::bound_text(pareto::EffortKind::kJoint, {0.4, 0.12, 1500}), "0.4:0.12:1500");
+  const auto message = [](const std::string& text) {
+    try {
+      (void)pareto::parse_joint(text);
+    } catch (const pareto::ParetoError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(message("0.4:0.12"), "--joint \"0.4:0.12\": expected PEAK:RMS:TV, three bounds separated by colons, e.g. 0.4:0.12:1500");
+  EXPECT_EQ(message("0.4:0.12:1500:2"), "--joint \"0.4:0.12:1500:2\": expected PEAK:RMS:TV, three bounds separated by colons, e.g. 0.4:0.12:1500");
+  EXPECT_EQ(message("0.4:abc:1500"), "--joint \"0.4:abc:1500\": RMS must be a finite number > 0 (got \"abc\")");
+  EXPECT_EQ(message("0:0.1:1"), "--joint \"0:0.1:1\": PEAK must be a finite number > 0 (got \"0\")");
+  EXPECT_EQ(message("0.4:0.1:inf"), "--joint \"0.4:0.1:inf\": TV must be a finite number > 0 (got \"inf\")");
+  // the default joint series is a chain: no bound tighter than the one before in any effort
+  const std::vector<pareto::Limits> d = pareto::default_joint_bounds();
+  ASSERT_GE(d.size(), 2u);
+  for (std::size_t i = 1; i < d.size(); ++i)
+    for (std::size_t k = 0; k < 3; ++k) EXPECT_LE(d[i - 1][k], d[i][k]) << i << " " << k;
+}
+
 TEST(Pareto, NoLawIsBeatenByALawItContains) {
   // A short run: the paper's step, two bounds, 8 candidates a point.
   pareto::ParetoProblem pb;
@@ -225,6 +284,7 @@ TEST(Pareto, SameSeedSameFrontsAtAnyJobs) {
 
 TEST(Pareto, PlanBeyondTheLimitIsRefusedBeforeWork) {
   pareto::ParetoProblem pb = small_problem();
+  pb.joint.clear();
   pareto::ParetoOptions o = small_options();
   o.evaluations = 5000;
   // 2 controllers x 5 bounds x 5000 = 50000: at the limit, accepted
@@ -258,6 +318,8 @@ TEST(ParetoCli, BadInputIsLocatedExitsTwoAndWritesNothing) {
       {{"--param", "smc.zeta=1:2"}, "zeta"},
       {{"--evaluations", "5000"}, "above the limit of 50000"},
       {{"--objective", "setling_time_s"}, "did you mean \"settling_time_s\""},
+      {{"--joint", "0.4:abc:1500"}, "--joint \"0.4:abc:1500\": RMS must be a finite number > 0 (got \"abc\")"},
+      {{"--joint", "0.4:0.12"}, "--joint \"0.4:0.12\": expected PEAK:RMS:TV"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args{"pareto", sc, "--out", "o", "--no-figures"};

@@ -8,6 +8,7 @@
 #include "eostab/io/input.hpp"
 #include "eostab/io/parse.hpp"
 #include "eostab/paper/paper.hpp"
+#include "eostab/pareto/pareto.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace eostab {
@@ -188,7 +189,7 @@ ClaimsFile load_claims(const std::string& path) {
     if (t == nullptr) fail(cn, path, "claim", "expected [[claim]] tables");
     check_keys(*t, path, "claim",
                {"text", "source", "kind", "scenarios", "controller", "baseline", "metric", "paper", "unit",
-                "tolerance_pct", "tolerance_abs", "reason", "overrides", "variants", "section", "basis"});
+                "tolerance_pct", "tolerance_abs", "reason", "overrides", "variants", "section", "basis", "front"});
     Claim c;
     c.text = get_str(*t, path, "claim", "text", true);
     c.source = get_str(*t, path, "claim", "source", false);
@@ -226,6 +227,29 @@ ClaimsFile load_claims(const std::string& path) {
       } else {
         fail(*r, path, "claim.reason", "expected a string or a table of strings by scenario");
       }
+    }
+    if (const toml::node* fn = t->get("front")) {
+      const toml::table* ft = fn->as_table();
+      if (ft == nullptr) fail(*fn, path, "claim.front", "expected a table { file, effort, bound }");
+      check_keys(*ft, path, "claim.front", {"file", "effort", "bound"});
+      Claim::FrontRef f;
+      f.file = get_str(*ft, path, "claim.front", "file", true);
+      f.effort = get_str(*ft, path, "claim.front", "effort", true);
+      f.bound = get_str(*ft, path, "claim.front", "bound", true);
+      f.line = static_cast<int>(ft->source().begin.line);
+      f.column = static_cast<int>(ft->source().begin.column);
+      std::string names;
+      bool known = false;
+      for (pareto::EffortKind k : pareto::kSeriesKinds) {
+        names += std::string(names.empty() ? "" : ", ") + pareto::effort_name(k);
+        known = known || f.effort == pareto::effort_name(k);
+      }
+      if (!known) fail(*ft->get("effort"), path, "claim.front.effort", "expected one of: " + names + " (got " + quoted_text(f.effort) + ")");
+      if (c.scenarios.size() != 1)
+        fail(*fn, path, "claim.front", "a row from a front needs exactly one scenario, the front's");
+      if (!c.variants.empty()) fail(*fn, path, "claim.front", "a row from a front takes no variants");
+      if (c.baseline.empty()) fail(*fn, path, "claim.front", "a row from a front needs a baseline (its other point)");
+      c.front = std::move(f);
     }
     cf.claims.push_back(std::move(c));
   }

@@ -19,6 +19,7 @@
 #include "eostab/io/input.hpp"
 #include "eostab/io/limits.hpp"
 #include "eostab/io/parse.hpp"
+#include "eostab/pareto/report.hpp"
 #include "eostab/analysis/run_json.hpp"
 #include "eostab/sim/scenario.hpp"
 #include "sections.hpp"
@@ -86,6 +87,62 @@ const toml::node* scenario_node(const toml::table& root, const std::string& key)
   return n;
 }
 
+/// A claim row whose gains come from a shipped front (claim.front).
+struct FrontRow {
+  std::string label;                       ///< the row's scenario column
+  std::vector<std::string> not_converged;  ///< controllers whose point is not converged
+};
+
+/// Reads each claim's front, appends the two points' overrides to the claim's
+/// own, and says which points are not converged. Located errors at claim.front.
+std::map<const Claim*, FrontRow> resolve_fronts(ClaimsFile& cf, const std::string& claims_path,
+                                                const std::string& scenario_dir) {
+  std::map<const Claim*, FrontRow> out;
+  for (Claim& c : cf.claims) {
+    if (!c.front) continue;
+    const Claim::FrontRef& f = *c.front;
+    const auto fail = [&](const std::string& key, const std::string& msg) {
+      throw ScenarioError(claims_path, f.line, f.column, key, msg);
+    };
+    const std::string file = (fs::path(scenario_dir) / f.file).string();
+    pareto::ParetoResult pr;
+    try {
+      pr = pareto::result_from_json(nlohmann::json::parse(io::read_input(file, io::kParetoResult)));
+    } catch (const nlohmann::json::exception& e) {
+      fail("claim.front.file", file + ": not JSON (" + e.what() + ")");
+    } catch (const pareto::ParetoError& e) {
+      fail("claim.front.file", file + ": " + e.what());
+    }
+    if (pr.scenario != c.scenarios.front())
+      fail("claim.front.file", file + " holds fronts of scenario " + quoted_text(pr.scenario) + ", the claim's is " +
+                                   quoted_text(c.scenarios.front()));
+    FrontRow row;
+    for (const std::string& name : {c.controller, c.baseline}) {
+      const pareto::Front* front = nullptr;
+      for (const pareto::Front& x : pr.fronts)
+        if (x.controller == name && f.effort == pareto::effort_name(x.kind)) front = &x;
+      if (front == nullptr) fail("claim.front.effort", file + " has no " + f.effort + " front of " + quoted_text(name));
+      const pareto::Point* point = nullptr;
+      std::string have;
+      for (const pareto::Point& p : front->points) {
+        const std::string b = pareto::bound_text(front->kind, p.limits);
+        have += (have.empty() ? "" : ", ") + b;
+        if (b == f.bound) point = &p;
+      }
+      if (point == nullptr)
+        fail("claim.front.bound", "no point at " + quoted_text(f.bound) + " on the " + f.effort + " front of " + name +
+                                      " in " + file + " (it has: " + have + ")");
+      if (!point->feasible)
+        fail("claim.front.bound", name + " has no feasible point at " + f.effort + " " + f.bound + " in " + file);
+      c.overrides.insert(c.overrides.end(), point->overrides.begin(), point->overrides.end());
+      if (!point->converged) row.not_converged.push_back(name);
+    }
+    row.label = c.scenarios.front() + " at the optima of " + f.file + " (" + f.effort + " " + f.bound + ")";
+    out[&c] = std::move(row);
+  }
+  return out;
+}
+
 std::string node_text(const toml::node& n) {
   if (n.is_string()) return *n.value<std::string>();
   if (n.is_boolean()) return *n.value<bool>() ? "true" : "false";
@@ -97,7 +154,9 @@ std::string node_text(const toml::node& n) {
 
 PaperSummary run_paper(const PaperOptions& opt) {
   const std::string claims_path = (fs::path(opt.scenario_dir) / "paper.toml").string();
-  const ClaimsFile cf = load_claims(claims_path);
+  ClaimsFile cf = load_claims(claims_path);
+  // Rows from a shipped front: their gains are the front points' optima.
+  const std::map<const Claim*, FrontRow> front_rows = resolve_fronts(cf, claims_path, opt.scenario_dir);
 
   // 1. Load every scenario and variant (validation before anything runs or is written).
   std::vector<Scenario> scenarios;
@@ -229,6 +288,8 @@ PaperSummary run_paper(const PaperOptions& opt) {
       row.paper = c.paper;
       row.has_paper = c.has_paper;
       row.basis = c.basis_by_row.at(reading.empty() ? s : s + "@" + reading);  // every row's key (load_claims)
+      const auto front_row = front_rows.find(&c);
+      if (front_row != front_rows.end()) row.scenario = front_row->second.label;
       const ControllerRun* r = find_run(run, c.controller);
       const ControllerRun* b = c.baseline.empty() ? nullptr : find_run(run, c.baseline);
       if (r == nullptr || (!c.baseline.empty() && b == nullptr))
@@ -265,6 +326,13 @@ PaperSummary run_paper(const PaperOptions& opt) {
         row.held = *v < vbv;
       } else {
         row.difference = "metric undefined (did not settle/converge, or diverged)";
+      }
+      if (front_row != front_rows.end() && !front_row->second.not_converged.empty()) {
+        // an optimum that more search still moved is not a verdict (docs/pareto.md)
+        row.held = false;
+        std::string names;
+        for (const std::string& n : front_row->second.not_converged) names += (names.empty() ? "" : ", ") + n;
+        row.difference += " (not converged: " + names + ")";
       }
       // A row's own note (by scenario, or SCENARIO@VARIANT) is kept whether or
       // not it holds: it says how the row's number arose. The claim's general

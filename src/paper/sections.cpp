@@ -123,7 +123,7 @@ std::string theory_section(const std::vector<std::string>& paths, const PaperOpt
 
 std::string pareto_section(const std::vector<std::string>& paths, const PaperOptions& opt, io::OutputTransaction& tx) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::string md = "## Equal-effort comparison\n\n";
+  std::string md = "## Bounded-effort comparison\n\n";
   std::string body;
   std::size_t evaluations = 0;
   for (const std::string& path : paths) {
@@ -132,6 +132,8 @@ std::string pareto_section(const std::vector<std::string>& paths, const PaperOpt
     pb.scenario_source = path;
     pb.overrides = opt.overrides;
     for (pareto::EffortKind k : pareto::kEffortKinds) pb.bounds[k] = pareto::default_bounds(k);
+    pb.joint = pareto::default_joint_bounds();
+    for (const char* t : pareto::kDefaultAddedLaws) pb.add_laws.emplace_back(t);
     pareto::ParetoOptions po;
     po.seed = opt.pareto_seed;
     po.evaluations = opt.pareto_evaluations;
@@ -141,8 +143,9 @@ std::string pareto_section(const std::vector<std::string>& paths, const PaperOpt
     pareto::add_pareto_outputs(pb, po, r, tx, "pareto/" + r.scenario, opt.figures);
     body += "### `" + r.scenario + "` (" + r.objective + ")\n\n";
     body += pareto::verdict_markdown(r, 4);
+    body += pareto::containment_markdown(r, 4);
     if (opt.figures)
-      for (pareto::EffortKind k : pareto::kEffortKinds)
+      for (pareto::EffortKind k : pareto::kSeriesKinds)
         body += "![" + std::string(pareto::effort_name(k)) + "](pareto/" + r.scenario + "/figures/pareto-" +
                 pareto::effort_name(k) + ".svg)\n";
     body += "\n";
@@ -150,7 +153,8 @@ std::string pareto_section(const std::vector<std::string>& paths, const PaperOpt
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   md += "Each controller's gains tuned with `eostab tune`'s engine (" + std::to_string(opt.pareto_evaluations) +
         " candidates per point, seed " + std::to_string(opt.pareto_seed) +
-        ") to minimise the time metric under each effort bound; a cell is the optimum's time and (its effort). " +
+        ") to minimise the time metric under each effort bound; a cell is the optimum's time and (its three efforts: "
+        "peak V / RMS V / chattering V/s); only the joint series bounds all three, so only there is the effort equal. " +
         std::to_string(evaluations) + " candidates in " + g(s, "%.0f") +
         " s. `eostab pareto SCENARIO` draws the same fronts (docs/pareto.md).\n\n";
   return md + body;

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "eostab/core/controller.hpp"
@@ -29,6 +30,7 @@ const char* effort_metric(EffortKind k) noexcept {
     case EffortKind::kPeak: return "max_abs_u_V";
     case EffortKind::kRms: return "control_rms_V";
     case EffortKind::kChattering: return "u_tv_V_per_s";  // total variation of u at the control rate
+    case EffortKind::kJoint: return "max_abs_u_V & control_rms_V & u_tv_V_per_s";
   }
   return "?";
 }
@@ -38,6 +40,7 @@ const char* effort_name(EffortKind k) noexcept {
     case EffortKind::kPeak: return "peak";
     case EffortKind::kRms: return "rms";
     case EffortKind::kChattering: return "chattering";
+    case EffortKind::kJoint: return "joint";
   }
   return "?";
 }
@@ -47,6 +50,7 @@ const char* effort_flag(EffortKind k) noexcept {
     case EffortKind::kPeak: return "--peak";
     case EffortKind::kRms: return "--rms";
     case EffortKind::kChattering: return "--chattering";
+    case EffortKind::kJoint: return "--joint";
   }
   return "?";
 }
@@ -56,8 +60,19 @@ const char* effort_label(EffortKind k) noexcept {
     case EffortKind::kPeak: return "peak |u| [V]";
     case EffortKind::kRms: return "RMS u [V]";
     case EffortKind::kChattering: return "chattering of u [V/s]";
+    case EffortKind::kJoint: return "peak |u| [V] (RMS u and chattering bounded too)";
   }
   return "?";
+}
+
+const char* effort_unit(EffortKind k) noexcept {
+  switch (k) {
+    case EffortKind::kPeak:
+    case EffortKind::kRms: return "V";
+    case EffortKind::kChattering: return "V/s";
+    case EffortKind::kJoint: return "";
+  }
+  return "";
 }
 
 std::vector<double> default_bounds(EffortKind k) {
@@ -68,8 +83,63 @@ std::vector<double> default_bounds(EffortKind k) {
       // u_tv_V_per_s, from every control tick: the shipped sliding-mode laws
       // read about 1.2 to 1.5 kV/s on the paper's step (docs/pareto.md)
       return {500, 1000, 1500, 3000};
+    case EffortKind::kJoint: return {};
   }
   return {};
+}
+
+std::vector<Limits> default_joint_bounds() {
+  // A chain (each no tighter than the one before in any effort) around the
+  // shipped sliding-mode laws on the paper's step: 0.13-0.38 V peak,
+  // 0.08-0.11 V RMS, 1.2-1.5 kV/s (docs/pareto.md)
+  return {{0.3, 0.08, 1000}, {0.4, 0.12, 1500}, {0.6, 0.12, 3000}};
+}
+
+Limits single_limits(EffortKind k, double bound) noexcept {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  Limits l{inf, inf, inf};
+  if (k != EffortKind::kJoint) l[static_cast<std::size_t>(k)] = bound;
+  return l;
+}
+
+std::string bound_text(EffortKind k, const Limits& limits) {
+  if (k != EffortKind::kJoint) return io::shortest_text(limits[static_cast<std::size_t>(k)]);
+  return io::shortest_text(limits[0]) + ":" + io::shortest_text(limits[1]) + ":" + io::shortest_text(limits[2]);
+}
+
+Efforts efforts_of(const nlohmann::json& metrics) {
+  Efforts e{};
+  for (EffortKind k : kEffortKinds) {
+    const char* m = effort_metric(k);
+    const bool have = metrics.is_object() && metrics.contains(m) && metrics[m].is_number();
+    e[static_cast<std::size_t>(k)] = have ? metrics[m].get<double>() : std::numeric_limits<double>::quiet_NaN();
+  }
+  return e;
+}
+
+Limits parse_joint(const std::string& text) {
+  static constexpr const char* kField[] = {"PEAK", "RMS", "TV"};
+  Limits l{};
+  std::size_t from = 0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::size_t colon = text.find(':', from);
+    if ((i < 2) != (colon != std::string::npos))
+      throw ParetoError("--joint \"" + text + "\": expected PEAK:RMS:TV, three bounds separated by colons, e.g. "
+                        "0.4:0.12:1500");
+    std::string field = text.substr(from, colon == std::string::npos ? std::string::npos : colon - from);
+    field.erase(0, field.find_first_not_of(" \t"));
+    field.erase(field.find_last_not_of(" \t") + 1);
+    double v = 0;
+    const char* b = field.data();
+    const char* e = field.data() + field.size();
+    const auto [ptr, ec] = std::from_chars(b, e, v);
+    if (field.empty() || ec != std::errc() || ptr != e || !std::isfinite(v) || !(v > 0))
+      throw ParetoError("--joint \"" + text + "\": " + kField[i] + " must be a finite number > 0 (got \"" + field +
+                        "\")");
+    l[i] = v;
+    from = colon + 1;
+  }
+  return l;
 }
 
 std::vector<tune::Parameter> default_parameters(const std::string& type) {
@@ -85,7 +155,7 @@ struct Plan {
   std::string objective;
   std::vector<std::size_t> controllers;  ///< indices into base.controllers
   std::vector<std::vector<tune::Parameter>> params;
-  std::vector<std::pair<EffortKind, std::vector<double>>> series;
+  std::vector<std::pair<EffortKind, std::vector<Limits>>> series;
 };
 
 /// The current name of a choice key of a controller ("switching" -> "sign"), or "".
@@ -112,9 +182,9 @@ std::vector<tune::Parameter> parameters_of(const ControllerSpec& c) {
   return out;
 }
 
-/// The scenario text with a `[[controller]] type = "T"` block per added law
-/// the scenario does not have (by type or by name).
-std::string with_added_laws(const ParetoProblem& P, std::vector<std::string>& added) {
+}  // namespace
+
+std::string scenario_as_tuned(const ParetoProblem& P, std::vector<std::string>& added) {
   const Scenario sc = load_scenario_string(P.scenario_text, P.scenario_source, P.overrides);
   const std::vector<std::string> types = schema::types_of("controller");
   std::string text = P.scenario_text;
@@ -135,11 +205,13 @@ std::string with_added_laws(const ParetoProblem& P, std::vector<std::string>& ad
   return text;
 }
 
+namespace {
+
 std::size_t half_budget(const ParetoOptions& O) { return O.evaluations / 2; }
 
 Plan make_plan(const ParetoProblem& P, const ParetoOptions& O) {
   Plan plan;
-  plan.text = with_added_laws(P, plan.added);
+  plan.text = scenario_as_tuned(P, plan.added);
   plan.base = load_scenario_string(plan.text, P.scenario_source, P.overrides);
   plan.objective = !P.objective.empty() ? P.objective
                    : plan.base.reference.kind == ReferenceKind::kStep ? "settling_time_s"
@@ -151,8 +223,10 @@ Plan make_plan(const ParetoProblem& P, const ParetoOptions& O) {
     throw ParetoError("--starts: expected 1 to 16 and at most half of --evaluations (each point is two searches "
                       "of half its budget) (got " +
                       std::to_string(O.starts) + ")");
-  if (P.bounds.empty()) throw ParetoError("--peak/--rms/--chattering: no effort series to run");
+  if (P.bounds.empty() && P.joint.empty())
+    throw ParetoError("--peak/--rms/--chattering/--joint: no effort series to run");
   for (const auto& [kind, list] : P.bounds) {
+    if (kind == EffortKind::kJoint) throw ParetoError("--joint: give the joint series as PEAK:RMS:TV bounds (ParetoProblem::joint)");
     if (list.empty() || list.size() > 32)
       throw ParetoError(std::string(effort_flag(kind)) + ": expected 1 to 32 bounds (got " +
                         std::to_string(list.size()) + ")");
@@ -163,7 +237,22 @@ Plan make_plan(const ParetoProblem& P, const ParetoOptions& O) {
                           shortest_text(b) + ")");
     std::sort(sorted.begin(), sorted.end());
     sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
-    plan.series.emplace_back(kind, sorted);
+    std::vector<Limits> limits;
+    for (double b : sorted) limits.push_back(single_limits(kind, b));
+    plan.series.emplace_back(kind, limits);
+  }
+  if (!P.joint.empty()) {
+    if (P.joint.size() > 32)
+      throw ParetoError("--joint: expected 1 to 32 bounds (got " + std::to_string(P.joint.size()) + ")");
+    std::vector<Limits> sorted = P.joint;
+    for (const Limits& l : sorted)
+      for (double b : l)
+        if (!std::isfinite(b) || !(b > 0))
+          throw ParetoError("--joint: every bound must be a finite number > 0 (got " +
+                            bound_text(EffortKind::kJoint, l) + ")");
+    std::sort(sorted.begin(), sorted.end());  // by peak, then RMS, then chattering
+    sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+    plan.series.emplace_back(EffortKind::kJoint, sorted);
   }
   for (const std::string& name : P.controllers) {
     bool found = false;
@@ -198,7 +287,7 @@ Plan make_plan(const ParetoProblem& P, const ParetoOptions& O) {
   return plan;
 }
 
-tune::TuneProblem point_problem(const ParetoProblem& P, const Plan& plan, std::size_t c, EffortKind kind, double bound,
+tune::TuneProblem point_problem(const ParetoProblem& P, const Plan& plan, std::size_t c, const Limits& limits,
                                 const std::vector<std::string>& carry) {
   tune::TuneProblem tp;
   tp.scenario_text = plan.text;
@@ -208,7 +297,9 @@ tune::TuneProblem point_problem(const ParetoProblem& P, const Plan& plan, std::s
   tp.controller = plan.base.controllers[plan.controllers[c]].name;
   tp.parameters = plan.params[c];
   tp.objective = plan.objective;
-  tp.constraints = {std::string(effort_metric(kind)) + "<=" + shortest_text(bound)};
+  for (EffortKind k : kEffortKinds)  // one constraint per bounded effort, in the order of kEffortKinds
+    if (std::isfinite(limits[static_cast<std::size_t>(k)]))
+      tp.constraints.push_back(std::string(effort_metric(k)) + "<=" + shortest_text(limits[static_cast<std::size_t>(k)]));
   return tp;
 }
 
@@ -275,7 +366,8 @@ void validate(const ParetoProblem& problem, const ParetoOptions& options) {
   const Plan plan = make_plan(problem, options);
   for (std::size_t c = 0; c < plan.controllers.size(); ++c)
     for (const auto& [kind, list] : plan.series) {
-      tune::validate(point_problem(problem, plan, c, kind, list.front(), {}),
+      (void)kind;
+      tune::validate(point_problem(problem, plan, c, list.front(), {}),
                      point_options(options, 0, half_budget(options)));
       break;  // the effort metric and parameters are the same for every bound
     }
@@ -333,7 +425,8 @@ ParetoResult pareto(const ParetoProblem& P, const ParetoOptions& O) {
       std::vector<std::string> carry;
       std::optional<double> carried_objective;
       for (std::size_t b = 0; b < list.size(); ++b) {
-        const double bound = list[b];
+        const Limits& limits = list[b];
+        const double bound = kind == EffortKind::kJoint ? limits[0] : limits[static_cast<std::size_t>(kind)];
         // Warm starts: the optimum here of every law this one contains.
         std::vector<Warm> warm;
         for (const Inclusion& inc : kInclusions) {
@@ -352,7 +445,7 @@ ParetoResult pareto(const ParetoProblem& P, const ParetoOptions& O) {
           }
         }
         // The first half of the budget, from the previous bound's optimum and the warm starts.
-        tune::TuneProblem tp = point_problem(P, plan, c, kind, bound, carry);
+        tune::TuneProblem tp = point_problem(P, plan, c, limits, carry);
         for (const Warm& w : warm)
           if (w.valid) tp.starting_points.push_back(w.mapping.values);
         const tune::TuneResult H = tune::tune(tp, point_options(O, ++stream, half_budget(O)));
@@ -365,7 +458,7 @@ ParetoResult pareto(const ParetoProblem& P, const ParetoOptions& O) {
         tune::TuneResult T;
         if (!cancelled_half) {
           const tune::TuneProblem tp2 =
-              point_problem(P, plan, c, kind, bound, H.status != tune::Status::kNoValid ? H.best_overrides : carry);
+              point_problem(P, plan, c, limits, H.status != tune::Status::kNoValid ? H.best_overrides : carry);
           T = tune::tune(tp2, point_options(O, ++stream, O.evaluations - half_budget(O)));
           R.evaluations += T.evaluations;
           R.simulations += T.simulations;
@@ -373,6 +466,7 @@ ParetoResult pareto(const ParetoProblem& P, const ParetoOptions& O) {
         const tune::TuneResult& full = cancelled_half ? H : T;
         Point pt;
         pt.bound = bound;
+        pt.limits = limits;
         pt.status = full.status;
         pt.evaluations = H.evaluations + (cancelled_half ? 0 : T.evaluations);
         pt.half_evaluations = H.evaluations;
@@ -381,7 +475,7 @@ ParetoResult pareto(const ParetoProblem& P, const ParetoOptions& O) {
           any_scored = true;
           first_reason.clear();
         } else if (!any_scored && first_reason.empty()) {
-          first_reason = F.controller + " at " + effort_name(kind) + " <= " + shortest_text(bound) + ": " +
+          first_reason = F.controller + " at " + effort_name(kind) + " <= " + bound_text(kind, limits) + ": " +
                          (full.best.reason.empty() ? std::string("every candidate diverged") : full.best.reason);
         }
         pt.feasible = full.status == tune::Status::kFeasible;
@@ -392,6 +486,7 @@ ParetoResult pareto(const ParetoProblem& P, const ParetoOptions& O) {
           pt.effort = full.best.constraints.empty() ? 0.0 : full.best.constraints.front();
         }
         if (full.comparison.runs.size() == 2) pt.metrics = metrics_json(full.comparison.runs[1]);
+        pt.efforts = efforts_of(pt.metrics);
         pt.converged = !cancelled_half && converged(pt.half_objective, feasible_objective(pt));
         if (pt.feasible) {
           pt.carried = carried_objective && pt.objective == *carried_objective;
@@ -408,6 +503,7 @@ ParetoResult pareto(const ParetoProblem& P, const ParetoOptions& O) {
           k.contained_type = w.inclusion->contained;
           k.kind = kind;
           k.bound = bound;
+          k.limits = limits;
           k.exact = w.valid && w.mapping.exact;
           k.note = w.valid ? w.mapping.note : "the contained law has no scored candidate here";
           k.law_objective = feasible_objective(pt);

@@ -63,6 +63,9 @@ nlohmann::json paper_provenance(const std::string& scenario_dir, const std::vect
 
 std::string paper_number(double v) {
   char buf[64];
+  // undefined (NaN: e.g. an after-transient metric of a run shorter than the transient) reads "-", as the
+  // undefined optional metrics do; tested before any ordered comparison (FE_INVALID on NaN)
+  if (!std::isfinite(v)) return std::isnan(v) ? "-" : v > 0 ? "inf" : "-inf";
   if (v != 0.0 && (std::fabs(v) < 1e-2 || std::fabs(v) >= 1e5)) std::snprintf(buf, sizeof buf, "%.3e", v);
   else std::snprintf(buf, sizeof buf, "%.4g", v);
   return buf;

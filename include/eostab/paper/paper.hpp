@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "eostab/pareto/pareto.hpp"
 #include "eostab/report/paper_report.hpp"
 
 namespace eostab {
@@ -27,9 +28,10 @@ struct PaperOptions {
   /// the scenarios named in theory_grid_scenarios (the others: their own initial state only).
   std::vector<double> theory_grid_rad{-2.0, -0.5, 0.5, 2.0};
   std::vector<std::string> theory_grid_scenarios{"step"};
-  /// Equal-effort section (eostab pareto): off by default (it takes minutes).
+  /// Bounded-effort section (eostab pareto, with its defaults: the four
+  /// series, the added laws, the budget): off by default (it takes minutes).
   bool pareto{false};
-  std::size_t pareto_evaluations{30};  ///< candidates per front point
+  std::size_t pareto_evaluations{pareto::ParetoOptions{}.evaluations};  ///< candidates per front point
   std::uint64_t pareto_seed{1};
 };
 

@@ -21,6 +21,7 @@
 #pragma once
 
 #include "eostab/io/error.hpp"
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <map>
@@ -43,17 +44,43 @@ class ParetoError : public InputError {
   using InputError::InputError;
 };
 
-enum class EffortKind : int { kPeak = 0, kRms = 1, kChattering = 2 };
+/// The kinds of a series: one effort bounded (the others free), or the three
+/// bounded together (kJoint: "equal effort" in the full sense).
+enum class EffortKind : int { kPeak = 0, kRms = 1, kChattering = 2, kJoint = 3 };
+/// The three efforts, each one metric (the order of Limits).
 inline constexpr EffortKind kEffortKinds[] = {EffortKind::kPeak, EffortKind::kRms, EffortKind::kChattering};
+/// Every kind of series, in the order the report shows them.
+inline constexpr EffortKind kSeriesKinds[] = {EffortKind::kPeak, EffortKind::kRms, EffortKind::kChattering,
+                                              EffortKind::kJoint};
+
+/// Upper bounds on the three efforts, in the order of kEffortKinds (peak |u|
+/// [V], RMS u [V], chattering [V/s]); +inf where an effort is free.
+using Limits = std::array<double, 3>;
+/// The three efforts of a run (its metrics), in the same order; NaN where a metric is missing.
+using Efforts = std::array<double, 3>;
 
 /// The metric key of metrics.json an effort kind bounds (the one table:
-/// the control-rate chattering is switched here).
+/// the control-rate chattering is switched here). kJoint: the three keys joined by " & ".
 [[nodiscard]] const char* effort_metric(EffortKind k) noexcept;
-[[nodiscard]] const char* effort_name(EffortKind k) noexcept;   ///< "peak", "rms", "chattering"
-[[nodiscard]] const char* effort_flag(EffortKind k) noexcept;   ///< "--peak", "--rms", "--chattering"
+[[nodiscard]] const char* effort_name(EffortKind k) noexcept;   ///< "peak", "rms", "chattering", "joint"
+[[nodiscard]] const char* effort_flag(EffortKind k) noexcept;   ///< "--peak", "--rms", "--chattering", "--joint"
 [[nodiscard]] const char* effort_label(EffortKind k) noexcept;  ///< axis label with unit
-/// The default series of bounds of an effort kind (ascending).
+/// The unit of an effort ("V", "V", "V/s"); "" for kJoint.
+[[nodiscard]] const char* effort_unit(EffortKind k) noexcept;
+/// The default series of bounds of a single effort kind (ascending); empty for kJoint.
 [[nodiscard]] std::vector<double> default_bounds(EffortKind k);
+/// The default joint series (peak, RMS and chattering bounded together), a
+/// chain: each bound no tighter than the one before in any effort.
+[[nodiscard]] std::vector<Limits> default_joint_bounds();
+/// The limits of one bound of a single-kind series (the other efforts free).
+[[nodiscard]] Limits single_limits(EffortKind k, double bound) noexcept;
+/// "0.4" for a single kind, "0.4:0.12:1500" (PEAK:RMS:TV, as --joint takes it) for kJoint.
+[[nodiscard]] std::string bound_text(EffortKind k, const Limits& limits);
+/// The three efforts read from a run's metrics (metrics_json()).
+[[nodiscard]] Efforts efforts_of(const nlohmann::json& metrics);
+/// Parses one --joint item "PEAK:RMS:TV" (three finite numbers > 0); throws
+/// ParetoError naming the flag, the item and the bad field.
+[[nodiscard]] Limits parse_joint(const std::string& text);
 
 /// The default tuned keys and ranges of a controller type ("" = not tunable: replay).
 [[nodiscard]] std::vector<tune::Parameter> default_parameters(const std::string& type);
@@ -117,7 +144,10 @@ struct ParetoProblem {
   std::string scenario_source;
   std::vector<std::string> overrides;  ///< --set
   std::string objective;               ///< "" = settling_time_s for a step reference, else convergence_time_s
-  std::map<EffortKind, std::vector<double>> bounds;  ///< kinds to run, each a series (sorted ascending here)
+  std::map<EffortKind, std::vector<double>> bounds;  ///< single kinds to run, each a series (sorted ascending here)
+  /// The joint series (--joint, repeatable): each bound limits all three
+  /// efforts at once. Sorted by peak, then RMS, then chattering; empty = none.
+  std::vector<Limits> joint;
   std::vector<std::string> controllers;              ///< names; empty = every tunable controller
   /// Per controller name: its tuned keys (replacing default_parameters()).
   std::map<std::string, std::vector<tune::Parameter>> parameters;
@@ -126,6 +156,11 @@ struct ParetoProblem {
   /// the command line's default is kDefaultAddedLaws.
   std::vector<std::string> add_laws;
 };
+
+/// The scenario as tuned: the problem's text with a `[[controller]] type =
+/// "T"` block per law of add_laws the scenario does not have (by type or by
+/// name); `added` receives those types. Front points' overrides apply to it.
+[[nodiscard]] std::string scenario_as_tuned(const ParetoProblem& problem, std::vector<std::string>& added);
 
 struct ParetoOptions {
   std::uint64_t seed{1};
@@ -137,13 +172,15 @@ struct ParetoOptions {
 
 /// One front point: the optimum under one bound.
 struct Point {
-  double bound{0};
+  double bound{0};  ///< the bounded effort's limit; kJoint: the peak limit (limits has all three)
+  Limits limits{};  ///< every effort's limit (+inf where free)
   tune::Status status{tune::Status::kNoValid};
   bool feasible{false};
   std::vector<double> values;          ///< tuned values, in the order of Front::parameters
   std::vector<std::string> overrides;  ///< "controller.NAME.KEY=VALUE"
   double objective{0};
-  double effort{0};                    ///< the bounded metric's value at the optimum
+  double effort{0};                    ///< the bounded metric's value at the optimum (kJoint: the peak)
+  Efforts efforts{};                   ///< all three efforts at the optimum (its metrics)
   bool carried{false};                 ///< the previous point's optimum was not improved on
   std::size_t evaluations{0};          ///< both searches
   std::optional<double> half_objective;  ///< the first search's feasible objective (half the budget)
@@ -175,6 +212,7 @@ struct ContainmentCheck {
   std::string law_type, contained_type;  ///< their types (a row of kInclusions)
   EffortKind kind{EffortKind::kPeak};
   double bound{0};
+  Limits limits{};
   bool exact{false};  ///< the law's start reproduces the contained law (Mapping::exact)
   std::string note;
   std::optional<double> law_objective;        ///< feasible objectives (nullopt: none feasible)

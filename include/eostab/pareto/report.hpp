@@ -20,6 +20,11 @@ namespace eostab::pareto {
 /// and every metric of the optimum's run.
 [[nodiscard]] std::string pareto_csv(const ParetoResult& result);
 [[nodiscard]] Figure front_figure(const ParetoResult& result, EffortKind kind);
+/// A ParetoResult read back from pareto_json()'s output (what the Markdown
+/// needs: plan counts, shipped points, fronts, containment; not the scenario
+/// text). pareto_markdown(result_from_json(pareto_json(..., r))) ==
+/// pareto_markdown(r). Throws ParetoError on a file of another shape.
+[[nodiscard]] ParetoResult result_from_json(const nlohmann::json& j);
 /// The whole Markdown page: plan, verdicts, fronts.
 [[nodiscard]] std::string pareto_markdown(const ParetoResult& result, int heading_level = 1);
 

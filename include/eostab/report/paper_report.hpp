@@ -54,6 +54,15 @@ struct Claim {
   std::map<std::string, ClaimBasis> basis_by_row;
   std::vector<std::string> variants;  ///< ids of [[variant]]s evaluated beside each row
   std::string section;                ///< id of a [[section]]: reported apart, not in the paper's tally
+  /// claim.front: the row's gains are the controller's and the baseline's
+  /// optima at one bound of one series of a shipped pareto.json (a path
+  /// relative to the claims file's folder); the row holds only where both
+  /// points are converged (docs/reproduction.md, "Equal effort").
+  struct FrontRef {
+    std::string file, effort, bound;  ///< bound as pareto::bound_text() writes it ("0.4:0.12:1500")
+    int line{0}, column{0};
+  };
+  std::optional<FrontRef> front;
 };
 
 /// Another reading of an open choice, run beside the shipped one.
