@@ -3,6 +3,9 @@
 #include "eostab/serve/api.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstring>
+#include <stdexcept>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -156,7 +159,23 @@ ScenarioInput parse_scenario_input(const nlohmann::json& body, const Limits& lim
 
 SimulateRequest parse_simulate_request(const nlohmann::json& body, const Limits& limits) {
   SimulateRequest r;
-  r.scenario = parse_scenario_input(body, limits, {"client", "seq", "points", "window"});
+  r.scenario = parse_scenario_input(body, limits, {"client", "seq", "points", "window", "preview", "lookahead", "format", "dtype"});
+  for (const char* flag : {"preview", "lookahead"})
+    if (const auto f = body.find(flag); f != body.end()) {
+      if (!f->is_boolean()) bad_request(std::string(flag) + ": expected true or false (got " + dump(*f) + ")");
+      (std::string(flag) == "preview" ? r.preview : r.lookahead) = f->get<bool>();
+    }
+  if (r.preview && r.lookahead) bad_request("preview and lookahead: expected one of them at most");
+  if (const auto f = body.find("format"); f != body.end()) {
+    if (!f->is_string() || (*f != "json" && *f != "binary"))
+      bad_request("format: expected \"json\" or \"binary\" (got " + dump(*f) + ")");
+    r.format = *f == "binary" ? Format::kBinary : Format::kJson;
+  }
+  if (const auto f = body.find("dtype"); f != body.end()) {
+    if (!f->is_string() || (*f != "float32" && *f != "float64"))
+      bad_request("dtype: expected \"float32\" or \"float64\" (got " + dump(*f) + ")");
+    r.dtype = *f == "float64" ? Dtype::kFloat64 : Dtype::kFloat32;
+  }
   if (const auto c = body.find("client"); c != body.end()) {
     if (!c->is_string()) bad_request("client: expected a string (got " + kind_of(*c) + ")");
     r.client = c->get<std::string>();
@@ -238,6 +257,25 @@ Scenario load_checked(const ScenarioInput& in, const Limits& limits) {
   return sc;
 }
 
+namespace {
+
+void append_le(std::string& out, std::uint64_t v, int bytes) {
+  for (int b = 0; b < bytes; ++b) out += static_cast<char>((v >> (8 * b)) & 0xff);
+}
+
+template <class T>
+void append_values(std::string& out, const std::vector<double>& v) {
+  for (const double x : v) {
+    const T y = static_cast<T>(x);  // NaN stays NaN
+    unsigned char raw[sizeof(T)];
+    std::memcpy(raw, &y, sizeof(T));
+    if constexpr (std::endian::native == std::endian::big) std::reverse(raw, raw + sizeof(T));
+    out.append(reinterpret_cast<const char*>(raw), sizeof(T));
+  }
+}
+
+}  // namespace
+
 std::string simulate_response(const PageRun& run, const SimulateRequest& req, const nlohmann::json& extra) {
   // The time base: the longest trace (a diverged run stops early; all share the log period).
   const Trace* base = nullptr;
@@ -257,19 +295,33 @@ std::string simulate_response(const PageRun& run, const SimulateRequest& req, co
   const double t0 = std::clamp(req.t0_s.value_or(0.0), 0.0, t_end);
   const double t1 = std::clamp(req.t1_s.value_or(t_end), 0.0, t_end);
   const Decimated d = base != nullptr ? decimate_minmax(base->t_s, series, t0, t1, req.points) : Decimated{};
+  const bool binary = req.format == Format::kBinary;
+  static const std::vector<double> kNone;
+  // In binary, the arrays are listed in the header and follow it; in JSON, they are inline.
+  std::vector<std::string> names;
+  std::vector<const std::vector<double>*> arrays;
+  const auto array = [&](std::string& out, const std::string& name, const std::vector<double>& v) {
+    if (binary) {
+      names.push_back(name);
+      arrays.push_back(&v);
+      return;
+    }
+    out += ",\"" + name.substr(name.rfind('.') + 1) + "\":";
+    append_array(out, v);
+  };
 
   std::string out;
-  out.reserve(64 + (d.t_s.size() + 1) * 12 * (series.size() + 1));
+  out.reserve(binary ? 4096 : 64 + (d.t_s.size() + 1) * 12 * (series.size() + 1));
   out += "{\"seq\":" + std::to_string(req.seq);
+  if (req.preview) out += ",\"preview\":true";
   out += ",\"scenario\":" + dump(run.scenario.name);
   out += ",\"source\":" + dump(run.scenario.source);
   out += ",\"duration_s\":" + dump(t_end);  // full precision: the page compares windows
+  out += ",\"dt_s\":" + dump(run.scenario.simulation.dt_s);
   out += ",\"window\":[" + dump(t0) + "," + dump(t1) + "]";
   out += ",\"points\":" + std::to_string(req.points);
-  out += ",\"t_s\":";
-  append_array(out, d.t_s);
-  out += ",\"reference_rad\":";
-  append_array(out, d.series.empty() ? std::vector<double>{} : d.series[0]);
+  array(out, "t_s", d.t_s);
+  array(out, "reference_rad", d.series.empty() ? kNone : d.series[0]);
   out += ",\"controllers\":[";
   static constexpr const char* kColumns[] = {"theta_rad", "error_rad", "u_V", "d", "d_hat"};
   for (std::size_t i = 0; i < run.runs.size(); ++i) {
@@ -277,16 +329,36 @@ std::string simulate_response(const PageRun& run, const SimulateRequest& req, co
     if (i) out += ',';
     out += "{\"name\":" + dump(r.result.controller);
     out += ",\"type\":" + dump(i < run.scenario.controllers.size() ? run.scenario.controllers[i].type : "");
-    for (std::size_t c = 0; c < 5; ++c) {
-      out += ",\"" + std::string(kColumns[c]) + "\":";
-      append_array(out, d.series[1 + 5 * i + c]);
-    }
-    out += ",\"metrics\":" + dump(metrics_json(r)) + "}";
+    for (std::size_t c = 0; c < 5; ++c)
+      array(out, "controllers[" + std::to_string(i) + "]." + kColumns[c], d.series[1 + 5 * i + c]);
+    if (!req.preview) out += ",\"metrics\":" + dump(metrics_json(r));
+    out += "}";
   }
-  out += "],\"best\":" + dump(best_per_metric(run.runs));
+  out += "]";
+  if (!req.preview) out += ",\"best\":" + dump(best_per_metric(run.runs));
   for (auto it = extra.begin(); it != extra.end(); ++it) out += "," + dump(it.key()) + ":" + dump(it.value());
-  out += "}";
-  return out;
+  if (!binary) return out + "}";
+
+  const bool f64 = req.dtype == Dtype::kFloat64;
+  const std::size_t elem = f64 ? 8 : 4;
+  json b{{"version", kBinaryVersion}, {"dtype", f64 ? "float64" : "float32"}, {"length", d.t_s.size()}, {"arrays", names}};
+  std::string h = out + ",\"binary\":" + dump(b) + "}";
+  while ((12 + h.size()) % 8 != 0) h += ' ';  // the arrays start 8-aligned; JSON allows trailing spaces
+  const std::size_t offset = 12 + h.size();
+  std::string bin;
+  bin.reserve(offset + arrays.size() * d.t_s.size() * elem);
+  bin += "EOSB";
+  append_le(bin, kBinaryVersion, 2);
+  append_le(bin, elem, 2);
+  append_le(bin, h.size(), 4);
+  bin += h;
+  for (const std::vector<double>* a : arrays) {
+    // Every array has t_s's length (decimate_minmax pads a short series with NaN).
+    if (a->size() != d.t_s.size()) throw std::logic_error("simulate_response: an array shorter than t_s");
+    if (f64) append_values<double>(bin, *a);
+    else append_values<float>(bin, *a);
+  }
+  return bin;
 }
 
 nlohmann::json export_json(const ScenarioInput& in, const Limits& limits) {

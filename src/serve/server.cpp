@@ -213,10 +213,20 @@ void Server::Impl::add_routes() {
 
 void Server::Impl::simulate(const httplib::Request& req, httplib::Response& res) {
   const auto t_start = std::chrono::steady_clock::now();
-  const SimulateRequest r = parse_simulate_request(parse_body(req.body), options.limits);
+  const json body = parse_body(req.body);
+  SimulateRequest r = parse_simulate_request(body, options.limits);
+  // "format" in the body wins; else `Accept: application/octet-stream` asks for the binary answer.
+  if (!body.contains("format")) {
+    const std::string accept = lower(req.get_header_value("Accept"));
+    if (accept.rfind("application/octet-stream", 0) == 0) r.format = Format::kBinary;
+  }
   // A bad value is answered at once, without waiting for a turn.
-  const Scenario sc = load_checked(r.scenario, options.limits);
-  const SimulationGate::Decision d = gate.enter(r.client, r.seq);
+  const Scenario checked = load_checked(r.scenario, options.limits);
+  const Scenario sc = r.preview ? preview_scenario(checked) : checked;
+  const SimulationGate::Lane lane = r.preview     ? SimulationGate::Lane::kPreview
+                                    : r.lookahead ? SimulationGate::Lane::kAhead
+                                                  : SimulationGate::Lane::kExact;
+  const SimulationGate::Decision d = gate.enter(r.client, r.seq, lane);
   if (d.outcome == SimulationGate::Outcome::kBusy) {
     res.set_header("Retry-After", "1");
     throw ApiError(503, "busy: " + d.reason + "; retry later", {{"seq", r.seq}});
@@ -229,19 +239,40 @@ void Server::Impl::simulate(const httplib::Request& req, httplib::Response& res)
   struct Leave {
     SimulationGate& g;
     const std::string& client;
-    ~Leave() { g.leave(client); }
-  } leave{gate, r.client};
+    SimulationGate::Lane lane;
+    ~Leave() { g.leave(client, lane); }
+  } leave{gate, r.client, lane};
   const double waited_ms = ms_since(t_start);
   const auto t_run = std::chrono::steady_clock::now();
   std::vector<std::string> reused;
-  const PageRun run = run_with_reuse(sc, r.scenario, gate.cache(r.client), 0, &reused);
+  const PageRun run = run_with_reuse(sc, r.scenario, gate.cache(r.client, lane), 0, &reused,
+                                     r.lookahead ? Keep::kAhead : Keep::kLast,
+                                     r.preview ? MetricsMode::kSkip : MetricsMode::kCompute);
   const double simulate_ms = ms_since(t_run);
-  const json extra{{"reused", reused}, {"timing_ms", {{"wait", waited_ms}, {"simulate", simulate_ms}}}};
+  const json timing{{"wait", waited_ms}, {"simulate", simulate_ms}};
+  if (r.lookahead) {
+    // Kept for a revisit; nothing to draw.
+    json simulated = json::array();
+    for (const auto& c : run.runs)
+      if (std::find(reused.begin(), reused.end(), c->result.controller) == reused.end())
+        simulated.push_back(c->result.controller);
+    send_json(res, 200,
+              json{{"seq", r.seq}, {"lookahead", true}, {"simulated", simulated}, {"reused", reused}, {"timing_ms", timing}}
+                  .dump(-1, ' ', false, json::error_handler_t::replace));
+    return;
+  }
+  const json extra{{"reused", reused}, {"timing_ms", timing}};
   const auto t_json = std::chrono::steady_clock::now();
   std::string text = simulate_response(run, r, extra);
   // The same figures for the browser's network panel (and the load test).
   res.set_header("Server-Timing", "wait;dur=" + std::to_string(waited_ms) + ", sim;dur=" +
                                       std::to_string(simulate_ms) + ", json;dur=" + std::to_string(ms_since(t_json)));
+  if (r.format == Format::kBinary) {
+    res.status = 200;
+    res.set_header("Cache-Control", "no-store");
+    res.set_content(text, "application/octet-stream");
+    return;
+  }
   send_json(res, 200, text);
 }
 

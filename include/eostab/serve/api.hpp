@@ -71,6 +71,14 @@ struct PageRun {
   std::vector<std::shared_ptr<const ControllerRun>> runs;
 };
 
+/// How POST /api/simulate answers: JSON (the default), or the binary layout
+/// of docs/serve.md ("Binary answers", version kBinaryVersion).
+enum class Format { kJson, kBinary };
+/// The element type of a binary answer's arrays.
+enum class Dtype { kFloat32, kFloat64 };
+/// The version of the binary layout (bytes 4-5 of an answer).
+inline constexpr int kBinaryVersion = 1;
+
 /// A simulation request (POST /api/simulate).
 struct SimulateRequest {
   ScenarioInput scenario;
@@ -79,6 +87,14 @@ struct SimulateRequest {
   std::size_t points{800};    ///< pixel columns of the plots: min/max per column
   std::optional<double> t0_s;  ///< plotted window; the whole run when absent
   std::optional<double> t1_s;
+  /// A preview: simulated at one coarse period (preview_scenario()), answered
+  /// without metrics and labelled "preview": true; the exact run follows it.
+  bool preview{false};
+  /// A look-ahead: simulated into the client's store for a later revisit,
+  /// answered without traces ({"lookahead": true, "simulated", "reused"}).
+  bool lookahead{false};
+  Format format{Format::kJson};
+  Dtype dtype{Dtype::kFloat32};
 };
 
 /// Parses a body as JSON (400 "request body: malformed JSON ..." otherwise).
@@ -139,6 +155,14 @@ struct Decimated {
 /// u_V, d, d_hat), each controller's metrics (metrics_json, full precision:
 /// computed from the full trace), "best" and "seq". Plot values carry 6
 /// significant digits. Written as text: JSON built without a DOM per sample.
+/// A preview's answer has no "metrics" and no "best", and carries
+/// "preview": true. With req.format == kBinary the answer is the binary layout
+/// (docs/serve.md): "EOSB", the version (uint16 LE), the element size in bytes
+/// (uint16 LE, 4 or 8), the header's length H (uint32 LE), H bytes of JSON
+/// (this answer without its arrays, plus "binary": {"version", "dtype",
+/// "length", "arrays"}, padded with spaces so that 12 + H is a multiple of 8), then each
+/// array of "arrays" in that order, "length" little-endian values, NaN where
+/// JSON has null, at full precision (float64) or rounded to float32.
 [[nodiscard]] std::string simulate_response(const PageRun& run, const SimulateRequest& req,
                                             const nlohmann::json& extra = nlohmann::json::object());
 
