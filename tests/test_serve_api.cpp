@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <charconv>
+#include <cstring>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -466,4 +468,253 @@ TEST(ServeGate, ShutdownReleasesTheWaitingRequests) {
   t.join();
   EXPECT_EQ(waiting.outcome, SimulationGate::Outcome::kBusy);
   g.leave("p");
+}
+
+// ---- preview, binary answers, the look-ahead store (issue 24) ------------------------
+
+namespace {
+
+/// A binary answer (docs/serve.md, "Binary answers"), read back as the page reads it.
+struct BinaryAnswer {
+  json header;
+  std::vector<std::vector<double>> arrays;  ///< in the header's "arrays" order
+};
+
+BinaryAnswer read_binary_answer(const std::string& bytes) {
+  BinaryAnswer a;
+  EXPECT_GE(bytes.size(), 12u);
+  if (bytes.size() < 12) return a;
+  const auto u = [&](std::size_t at, int n) {
+    std::uint64_t v = 0;
+    for (int b = n - 1; b >= 0; --b) v = (v << 8) | static_cast<unsigned char>(bytes[at + static_cast<std::size_t>(b)]);
+    return v;
+  };
+  EXPECT_EQ(bytes.substr(0, 4), "EOSB");
+  EXPECT_EQ(u(4, 2), static_cast<std::uint64_t>(kBinaryVersion));
+  const std::size_t elem = u(6, 2);
+  const std::size_t h = u(8, 4);
+  const std::size_t offset = 12 + h;
+  EXPECT_EQ(offset % 8, 0u);
+  a.header = json::parse(bytes.substr(12, h));
+  const std::size_t n = a.header["binary"]["length"];
+  EXPECT_EQ(elem, a.header["binary"]["dtype"] == "float64" ? 8u : 4u);
+  const std::size_t count = a.header["binary"]["arrays"].size();
+  EXPECT_EQ(bytes.size(), offset + count * n * elem);
+  for (std::size_t k = 0; k < count; ++k) {
+    std::vector<double> v(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t at = offset + (k * n + i) * elem;
+      if (elem == 8) {
+        const std::uint64_t raw = u(at, 8);
+        std::memcpy(&v[i], &raw, 8);
+      } else {
+        const auto raw = static_cast<std::uint32_t>(u(at, 4));
+        float f = 0;
+        std::memcpy(&f, &raw, 4);
+        v[i] = f;
+      }
+    }
+    a.arrays.push_back(std::move(v));
+  }
+  return a;
+}
+
+/// The JSON answer's array named as in a binary header ("t_s", "controllers[1].u_V").
+const json& json_array_named(const json& answer, const std::string& name) {
+  if (name.rfind("controllers[", 0) != 0) return answer[name];
+  const std::size_t close = name.find(']');
+  return answer["controllers"][std::stoul(name.substr(12, close - 12))][name.substr(close + 2)];
+}
+
+PageRun page_run(const std::string& text, const std::vector<std::string>& sets, bool preview) {
+  const ScenarioInput in{text, "s.toml", sets};
+  const Scenario sc = load_checked(in, {});
+  return run_with_reuse(preview ? preview_scenario(sc) : sc, in, nullptr, 0, nullptr, Keep::kLast,
+                        preview ? MetricsMode::kSkip : MetricsMode::kCompute);
+}
+
+}  // namespace
+
+TEST(ServePreview, ThePreviewRunsAtTheCoarserOfTheControlAndLogPeriods) {
+  const Scenario sc = load_checked({eostab::testing::shipped_scenario("sine-disturbed.toml"), "s.toml", {}}, {});
+  ASSERT_EQ(sc.simulation.dt_s, 1e-4);
+  ASSERT_EQ(sc.simulation.control_period_s, 1e-4);
+  ASSERT_EQ(sc.simulation.log_period_s, 1e-3);
+  const Scenario p = preview_scenario(sc);
+  EXPECT_EQ(p.simulation.dt_s, 1e-3);  // 10 times fewer steps: 20,000 instead of 200,000
+  EXPECT_EQ(p.simulation.control_period_s, 1e-3);
+  EXPECT_EQ(p.simulation.log_period_s, 1e-3);
+  EXPECT_EQ(step_count(p) * 10, step_count(sc));
+  // A law slower than the log: the preview runs at the control period and logs at it.
+  Scenario slow = sc;
+  slow.simulation.control_period_s = 2e-3;
+  EXPECT_EQ(preview_scenario(slow).simulation.dt_s, 2e-3);
+  EXPECT_EQ(preview_scenario(slow).simulation.log_period_s, 2e-3);
+}
+
+TEST(ServePreview, LabelledWithoutMetricsAndItsThetaWithinABoundOfTheExactRun) {
+  // The paper's sine scenario (20 s, law at 10 kHz): the preview runs it at 1 kHz.
+  const std::string text = eostab::testing::shipped_scenario("sine-disturbed.toml");
+  const PageRun exact = page_run(text, {}, false);
+  const PageRun preview = page_run(text, {}, true);
+  SimulateRequest req;
+  req.points = 800;
+  req.preview = true;
+  const json p = json::parse(simulate_response(preview, req));
+  req.preview = false;
+  const json e = json::parse(simulate_response(exact, req));
+  EXPECT_EQ(p["preview"], true);
+  EXPECT_FALSE(e.contains("preview"));
+  EXPECT_FALSE(p.contains("best"));
+  EXPECT_TRUE(e.contains("best"));
+  EXPECT_EQ(p["dt_s"], 1e-3);
+  EXPECT_EQ(e["dt_s"], 1e-4);
+  ASSERT_EQ(p["controllers"].size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_FALSE(p["controllers"][i].contains("metrics")) << i;
+    EXPECT_TRUE(e["controllers"][i].contains("metrics")) << i;
+  }
+  // Both log every 1 ms: the same 20,001 sample times, compared sample by sample.
+  // Measured (this build): max |θ_preview − θ_exact| is 4.1e-4 rad (I-NFTSMC),
+  // 1.6e-4 rad (NFTSMC) and 6.0e-5 rad (SMC) on a θ range of about 2 rad: under
+  // 0.05 px of a 210 px plot. The bound is 1e-3 rad (0.1 px).
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Trace& a = exact.runs[i]->result.trace;
+    const Trace& b = preview.runs[i]->result.trace;
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_EQ(a.size(), 20001u);
+    double worst = 0.0, lo = a.theta_rad[0], hi = a.theta_rad[0];
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_NEAR(a.t_s[k], b.t_s[k], 1e-12);
+      worst = std::max(worst, std::abs(a.theta_rad[k] - b.theta_rad[k]));
+      lo = std::min(lo, a.theta_rad[k]);
+      hi = std::max(hi, a.theta_rad[k]);
+    }
+    std::printf("preview %s: max |dtheta| = %.3g rad on a range of %.3g rad (%.3g px of 210)\n",
+                a.theta_rad.empty() ? "" : exact.runs[i]->result.controller.c_str(), worst, hi - lo,
+                worst / (hi - lo) * 210.0);
+    EXPECT_LT(worst, 1e-3) << exact.runs[i]->result.controller;
+    EXPECT_GT(hi - lo, 1.9);  // the sine's ±1 rad: the bound is relative to a real swing
+  }
+}
+
+TEST(ServeBinary, TheBinaryAnswerCarriesTheJsonAnswersNumbers) {
+  const PageRun run = page_run(kSmall, {"controller.i-nftsmc.F=5.5"}, false);
+  SimulateRequest req;
+  req.points = 100;
+  req.seq = 7;
+  const json extra{{"reused", json::array()}};
+  const json j = json::parse(simulate_response(run, req, extra));
+  req.format = Format::kBinary;
+  req.dtype = Dtype::kFloat64;
+  const BinaryAnswer b64 = read_binary_answer(simulate_response(run, req, extra));
+  req.dtype = Dtype::kFloat32;
+  const BinaryAnswer b32 = read_binary_answer(simulate_response(run, req, extra));
+  // The header is the JSON answer without its arrays.
+  EXPECT_EQ(b64.header["seq"], 7);
+  EXPECT_EQ(b64.header["binary"]["version"], kBinaryVersion);
+  EXPECT_EQ(b64.header["binary"]["dtype"], "float64");
+  EXPECT_EQ(b32.header["binary"]["dtype"], "float32");
+  EXPECT_EQ(b64.header["best"], j["best"]);
+  ASSERT_EQ(b64.header["controllers"].size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(b64.header["controllers"][i]["metrics"], j["controllers"][i]["metrics"]);
+    EXPECT_FALSE(b64.header["controllers"][i].contains("theta_rad"));
+  }
+  const json& names = b64.header["binary"]["arrays"];
+  ASSERT_EQ(names.size(), 2u + 2u * 5u);  // t_s, reference_rad, 5 per controller
+  EXPECT_EQ(names[0], "t_s");
+  EXPECT_EQ(names[2], "controllers[0].theta_rad");
+  EXPECT_EQ(b64.header["binary"]["length"], 200u);
+  std::size_t compared = 0;
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    const json& col = json_array_named(j, names[k]);
+    ASSERT_EQ(col.size(), b64.arrays[k].size()) << names[k];
+    for (std::size_t i = 0; i < col.size(); ++i) {
+      const double v64 = b64.arrays[k][i];
+      if (col[i].is_null()) {
+        EXPECT_TRUE(std::isnan(v64));
+        continue;
+      }
+      // JSON prints 6 significant digits of the float64 value: exactly that.
+      char buf[32];
+      const auto r = std::to_chars(buf, buf + sizeof buf, v64, std::chars_format::general, 6);
+      EXPECT_EQ(std::strtod(std::string(buf, r.ptr).c_str(), nullptr), col[i].get<double>()) << names[k] << " " << i;
+      // float32: the float64 value rounded to the nearest float, exactly.
+      EXPECT_EQ(b32.arrays[k][i], static_cast<double>(static_cast<float>(v64))) << names[k] << " " << i;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, names.size() * 200u);
+}
+
+TEST(ServeLookahead, ANeighbourComputedAheadIsARevisitWithoutSimulation) {
+  RunCache cache;
+  cache.capacity = 4;
+  const auto run = [&](const std::string& f, Keep keep, std::vector<std::string>& reused) {
+    const ScenarioInput in{kSmall, "s.toml", {"controller.i-nftsmc.F=" + f}};
+    return run_with_reuse(load_checked(in, {}), in, &cache, 1, &reused, keep);
+  };
+  std::vector<std::string> reused;
+  (void)run("5", Keep::kLast, reused);
+  EXPECT_TRUE(reused.empty());
+  // The neighbours, while the user pauses: only the I-NFTSMC runs (the SMC is the last run's).
+  reused.clear();
+  (void)run("5.5", Keep::kAhead, reused);
+  EXPECT_EQ(reused, std::vector<std::string>{"smc"});
+  reused.clear();
+  (void)run("4.5", Keep::kAhead, reused);
+  EXPECT_EQ(reused, std::vector<std::string>{"smc"});
+  EXPECT_EQ(cache.recent.size(), 2u);
+  // The revisit: nothing simulated, and the bits of a fresh run.
+  reused.clear();
+  const PageRun up = run("5.5", Keep::kLast, reused);
+  EXPECT_EQ(reused, (std::vector<std::string>{"i-nftsmc", "smc"}));
+  const ScenarioRun fresh = run_scenario(load_scenario_string(kSmall, "s.toml", {"controller.i-nftsmc.F=5.5"}), 1);
+  EXPECT_EQ(up.runs[0]->result.trace.theta_rad, fresh.runs[0].result.trace.theta_rad);
+  EXPECT_EQ(metrics_json(*up.runs[0]), metrics_json(fresh.runs[0]));
+  // Only what was computed ahead is kept: back to F = 5 (the replaced last run) simulates again.
+  reused.clear();
+  (void)run("5", Keep::kLast, reused);
+  EXPECT_EQ(reused, std::vector<std::string>{"smc"});
+  EXPECT_EQ(cache.recent.size(), 2u);
+  // The store is bounded by its count: ten more values (five of them computed ahead) keep at most 4 entries.
+  for (int k = 0; k < 10; ++k) {
+    reused.clear();
+    (void)run(std::to_string(6 + k), k % 2 ? Keep::kAhead : Keep::kLast, reused);
+    EXPECT_EQ(reused, std::vector<std::string>{"smc"}) << k;
+    EXPECT_LE(cache.recent.size(), 4u);
+  }
+  EXPECT_EQ(cache.recent.size(), 4u);
+  // A value that fell out of the store is simulated again, to the same bits.
+  reused.clear();
+  const PageRun back = run("4.5", Keep::kLast, reused);
+  EXPECT_EQ(reused, std::vector<std::string>{"smc"});
+  const ScenarioRun fresh45 = run_scenario(load_scenario_string(kSmall, "s.toml", {"controller.i-nftsmc.F=4.5"}), 1);
+  EXPECT_EQ(back.runs[0]->result.trace.theta_rad, fresh45.runs[0].result.trace.theta_rad);
+  EXPECT_EQ(metrics_json(*back.runs[0]), metrics_json(fresh45.runs[0]));
+}
+
+TEST(ServeGate, APreviewDoesNotWaitForTheExactRunAndALookaheadNeverWaits) {
+  SimulationGate g(3, 4);
+  using Lane = SimulationGate::Lane;
+  ASSERT_EQ(g.enter("p", 1, Lane::kExact).outcome, SimulationGate::Outcome::kRun);
+  // The next input's preview runs beside the exact run of the last one.
+  EXPECT_EQ(g.enter("p", 2, Lane::kPreview).outcome, SimulationGate::Outcome::kRun);
+  EXPECT_NE(g.cache("p", Lane::kPreview), g.cache("p", Lane::kExact));
+  ASSERT_EQ(g.enter("p", 1, Lane::kAhead).outcome, SimulationGate::Outcome::kRun);
+  EXPECT_EQ(g.cache("p", Lane::kAhead), g.cache("p", Lane::kExact));  // one store for inputs and look-aheads
+  EXPECT_EQ(g.cache("p", Lane::kExact)->capacity, SimulationGate::kExactStore);
+  EXPECT_EQ(g.cache("p", Lane::kPreview)->capacity, SimulationGate::kPreviewStore);
+  // A second look-ahead is refused at once, not queued.
+  EXPECT_EQ(g.enter("p", 2, Lane::kAhead).outcome, SimulationGate::Outcome::kOccupied);
+  EXPECT_EQ(g.waiting(), 0u);
+  EXPECT_EQ(g.running(), 3u);
+  g.leave("p", Lane::kAhead);
+  g.leave("p", Lane::kPreview);
+  g.leave("p", Lane::kExact);
+  EXPECT_EQ(g.cache("p", Lane::kExact), nullptr);  // for admitted requests only
+  EXPECT_EQ(g.enter("p", 3, Lane::kAhead).outcome, SimulationGate::Outcome::kRun);
+  g.leave("p", Lane::kAhead);
+  EXPECT_EQ(g.running(), 0u);
 }

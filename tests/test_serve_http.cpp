@@ -308,3 +308,64 @@ TEST(ServeServer, OnlyALoopbackHostAndAValidPort) {
     EXPECT_NE(std::string(e.what()).find("`--port 0` picks a free port"), std::string::npos) << e.what();
   }
 }
+
+TEST_F(ServeHttp, APreviewALookaheadAndABinaryAnswerOverHttp) {
+  start();
+  const json base{{"scenario", kSmallScenario}, {"source", "small.toml"}, {"client", "b"}, {"points", 100}};
+  const auto with = [&](json extra) {
+    json b = base;
+    b.update(extra);
+    return b;
+  };
+  // The preview: labelled, no metrics; its own seq lane.
+  const auto p = post(with({{"seq", 1}, {"preview", true}, {"overrides", {"controller.smc.c=4"}}}));
+  ASSERT_TRUE(p);
+  ASSERT_EQ(p->status, 200) << p->body;
+  const json pj = json::parse(p->body);
+  EXPECT_EQ(pj["preview"], true);
+  EXPECT_FALSE(pj["controllers"][0].contains("metrics"));
+  EXPECT_FALSE(pj.contains("best"));
+  // The exact run of the same input follows with the same seq (another lane), filling the metrics.
+  const auto e = post(with({{"seq", 1}, {"overrides", {"controller.smc.c=4"}}}));
+  ASSERT_TRUE(e);
+  ASSERT_EQ(e->status, 200) << e->body;
+  const json ej = json::parse(e->body);
+  EXPECT_FALSE(ej.contains("preview"));
+  EXPECT_TRUE(ej["controllers"][1]["metrics"].contains("iae_rad_s"));
+  EXPECT_EQ(ej["reused"], json::array());
+  // A look-ahead of the next step: only the SMC runs; a revisit of it simulates nothing.
+  const auto a = post(with({{"seq", 1}, {"lookahead", true}, {"overrides", {"controller.smc.c=4.5"}}}));
+  ASSERT_TRUE(a);
+  ASSERT_EQ(a->status, 200) << a->body;
+  const json aj = json::parse(a->body);
+  EXPECT_EQ(aj["lookahead"], true);
+  EXPECT_EQ(aj["simulated"], json({"smc"}));
+  EXPECT_EQ(aj["reused"], json({"i-nftsmc"}));
+  EXPECT_FALSE(aj.contains("controllers"));
+  // The revisit, asked for in binary by its Accept header.
+  httplib::Headers accept{{"Accept", "application/octet-stream"}};
+  const auto r = client().Post("/api/simulate", accept, with({{"seq", 2}, {"overrides", {"controller.smc.c=4.5"}}}).dump(),
+                               "application/json");
+  ASSERT_TRUE(r);
+  ASSERT_EQ(r->status, 200) << r->body;
+  EXPECT_EQ(r->get_header_value("Content-Type"), "application/octet-stream");
+  ASSERT_GE(r->body.size(), 12u);
+  EXPECT_EQ(r->body.substr(0, 4), "EOSB");
+  const std::size_t h = static_cast<unsigned char>(r->body[8]) | static_cast<unsigned char>(r->body[9]) << 8 |
+                        static_cast<unsigned char>(r->body[10]) << 16 | static_cast<unsigned char>(r->body[11]) << 24;
+  const json rj = json::parse(r->body.substr(12, h));
+  EXPECT_EQ(rj["reused"], json({"i-nftsmc", "smc"}));  // from the look-ahead store: no simulation
+  EXPECT_EQ(rj["binary"]["dtype"], "float32");
+  EXPECT_EQ(r->body.size(), 12 + h + 12u * 200u * 4u);
+  const ScenarioRun lib = run_scenario(load_scenario_string(kSmallScenario, "small.toml", {"controller.smc.c=4.5"}), 1);
+  EXPECT_EQ(rj["controllers"][1]["metrics"], metrics_json(lib.runs[1]));
+  // "format" in the body wins over Accept; a bad one is a 400.
+  const auto f = client().Post("/api/simulate", accept,
+                               with({{"seq", 3}, {"format", "json"}, {"overrides", {"controller.smc.c=4.5"}}}).dump(),
+                               "application/json");
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->get_header_value("Content-Type"), "application/json");
+  expect_json_error(post(with({{"seq", 4}, {"format", "xml"}})), 400, "request body: format: expected");
+  expect_json_error(post(with({{"seq", 5}, {"preview", true}, {"lookahead", true}})), 400,
+                    "request body: preview and lookahead");
+}
