@@ -137,6 +137,27 @@ export class Controls {
     this.onChange(entry.p.set, text, origin, t);
   }
 
+  /**
+   * The values one arrow-key step below and above the key's slider (what the
+   * look-ahead computes while the user pauses), as the texts the slider would
+   * send; [] for a key without a slider.
+   */
+  neighbours(key) {
+    const e = this.rows.get(key);
+    if (!e || !e.slider) return [];
+    const step = e.map.discrete ? Number(e.map.spec.step) : 1;
+    const lo = Number(e.slider.min);
+    const hi = Number(e.slider.max);
+    const pos = Number(e.slider.value);
+    const out = [];
+    for (const p of [pos + step, pos - step]) {
+      if (p < lo || p > hi) continue;
+      const text = String(e.map.toValue(p));
+      if (text !== e.field.value) out.push(text);
+    }
+    return out;
+  }
+
   /** Shows `text` as the key's value (from a link or a loaded state) without sending anything. */
   show(key, text) {
     const e = this.rows.get(key);

@@ -4,16 +4,26 @@
 // decimates and ranks. Every slider input is sent at once with a sequence
 // number; the server runs only a client's newest request (older waiting ones
 // are answered 409) and the page drops any answer older than the one drawn.
+// A parameter change asks first for a preview (simulated at the control
+// period, no metrics), drawn as provisional, then for the exact run, which
+// replaces it; while the user pauses, the neighbours of the last slider moved
+// are computed ahead, so stepping to one is answered from the server's store.
+// Answers come as binary arrays (web/src/binary.js).
 import "uplot/dist/uPlot.min.css";
 import "./style.css";
 import { Controls } from "./controls.js";
 import { COLORS, Plots } from "./plots.js";
 import { formatMetric, renderMetrics } from "./metrics.js";
 import { decodeView, encodeView } from "./url-state.js";
+import { decodeAnswer } from "./binary.js";
 
 const $ = (id) => document.getElementById(id);
 const client = "page-" + crypto.randomUUID();
 const refClient = client + "-ref";
+/** A pause this long after the last exact answer starts the look-ahead [ms]. */
+const AHEAD_MS = 250;
+/** Override lists the page remembers as computed ahead (the server keeps 6 controller runs per page besides the last). */
+const AHEAD_KEEP = 2; // the two neighbours of the current state: what the store surely still holds
 
 const state = {
   schema: null,
@@ -25,15 +35,20 @@ const state = {
   good: new Map(), // the overrides of the last request that simulated
   window: null, // [t0, t1] or null (the whole run)
   seq: 0, // last sent
-  applied: 0, // last drawn
+  applied: 0, // last drawn exact answer
+  previewed: 0, // last drawn preview
   errorSeq: 0, // last answered with a 400
   inFlight: 0,
   inputTime: new Map(), // seq -> performance.now() of the input that caused it
-  last: null, // last drawn response
+  last: null, // last drawn response (a preview or an exact one)
+  lastExact: null, // last drawn exact response
+  lastPreview: null, // last drawn preview
   ref: null, // frozen reference: {data, input, window}
   refSeq: 0,
-  stats: { sent: 0, applied: 0, dropped: 0, superseded: 0, busy: 0, rejected: 0 },
-  latencies: [], // {seq, ms, simulate_ms, reused}
+  stats: { sent: 0, applied: 0, previews: 0, dropped: 0, superseded: 0, busy: 0, rejected: 0 },
+  latencies: [], // {kind: "preview" | "exact", seq, ms, simulate_ms, request_ms, decode_ms, draw_ms, reused, ...}
+  lastKey: null, // the key the last parameter change was of
+  ahead: { enabled: true, timer: 0, seq: 0, sent: 0, done: 0, ready: new Set(), running: false },
   plotWidth: 0, // the points asked for in the last request
   resizePending: false, // a window resize waits out its 200 ms
 };
@@ -83,52 +98,125 @@ function status(text) {
 
 // ---- simulation --------------------------------------------------------------
 
-async function simulate(tInput = performance.now()) {
-  const seq = ++state.seq;
-  state.inputTime.set(seq, tInput);
-  const sent = new Map(state.overrides);
-  const body = {
+/** POST /api/simulate asking for the binary answer; the JSON one for errors and look-aheads. */
+async function postSimulate(body) {
+  const t = performance.now();
+  const res = await fetch("/api/simulate", {
+    method: "POST",
+    headers: { "Content-Type": "application/json", Accept: "application/octet-stream" },
+    body: JSON.stringify({ ...body, format: "binary", dtype: "float64" }),
+  });
+  let json = null;
+  let tBody = 0;
+  try {
+    if (res.status === 200 && (res.headers.get("Content-Type") || "").startsWith("application/octet-stream")) {
+      const buf = await res.arrayBuffer();
+      tBody = performance.now();
+      json = decodeAnswer(buf);
+    } else {
+      json = await res.json();
+      tBody = performance.now();
+    }
+  } catch (e) {
+    json = { error: `${res.status} ${res.statusText}: ${e.message}` };
+  }
+  const received = performance.now();
+  return {
+    status: res.status,
+    json,
+    retryAfter: Number(res.headers.get("Retry-After") || 1),
+    sent: t, // performance.now() when the request left
+    received, // ... and when its answer was decoded
+    decode_ms: received - tBody,
+  };
+}
+
+function simulateBody(seq, overrides, extra = {}) {
+  return {
     client,
     seq,
     scenario: state.text,
     source: state.source,
-    overrides: overrideList(sent),
+    overrides,
     points: (state.plotWidth = plots.width()),
     window: state.window,
+    ...extra,
   };
-  state.stats.sent++;
-  state.inFlight++;
-  let res;
-  try {
-    res = await post("/api/simulate", body);
-  } catch (e) {
-    banner(`no answer from eostab serve (${e.message}); is it still running?`);
-    return;
-  } finally {
-    state.inFlight--;
-  }
+}
+
+/** true for a 200 the page may draw; otherwise it counts and handles the answer. */
+function usable(res, seq, retry) {
   if (res.status === 409) {
     state.stats.superseded++; // a newer input of this page replaced it on the server
-    return;
+    return false;
   }
   if (res.status === 503) {
     state.stats.busy++;
-    if (seq === state.seq) setTimeout(() => seq === state.seq && simulate(tInput), 1000 * res.retryAfter);
-    return;
+    if (seq === state.seq) setTimeout(() => seq === state.seq && retry(), 1000 * res.retryAfter);
+    return false;
   }
-  if (seq < state.applied) {
+  if (seq < Math.max(state.applied, state.previewed)) {
     state.stats.dropped++; // older than what is drawn
-    return;
+    return false;
   }
   if (res.status !== 200) {
     state.stats.rejected++;
     state.errorSeq = Math.max(state.errorSeq, seq);
     showError(res.json);
-    return;
+    return false;
   }
-  state.applied = seq;
-  state.stats.applied++;
-  state.good = sent;
+  return true;
+}
+
+/**
+ * Sends the current state. With `preview` (a parameter change), a preview first, unless the
+ * exact answer is a revisit of a state computed ahead; then the exact run, which replaces it.
+ */
+async function simulate(tInput = performance.now(), { preview = false } = {}) {
+  const seq = ++state.seq;
+  cancelAhead();
+  state.inputTime.set(seq, tInput);
+  const sent = new Map(state.overrides);
+  const overrides = overrideList(sent);
+  const fromStore = state.ahead.ready.has(JSON.stringify(overrides));
+  const retry = () => simulate(tInput, { preview });
+  state.stats.sent++;
+  state.inFlight++;
+  try {
+    let exact;
+    if (preview && !fromStore) {
+      const p = await postSimulate(simulateBody(seq, overrides, { preview: true }));
+      if (!usable(p, seq, retry)) return;
+      if (seq !== state.seq) return; // a newer input: its own preview and exact run follow
+      // The exact run starts on the server while the preview is drawn.
+      exact = postSimulate(simulateBody(seq, overrides));
+      await show(p, seq, sent, tInput, "preview");
+    } else {
+      exact = postSimulate(simulateBody(seq, overrides));
+    }
+    const res = await exact;
+    if (!usable(res, seq, retry)) return;
+    await show(res, seq, sent, tInput, "exact", fromStore);
+    scheduleAhead();
+  } catch (e) {
+    banner(`no answer from eostab serve (${e.message}); is it still running?`);
+  } finally {
+    state.inFlight--;
+  }
+}
+
+/** Draws an answer and records where its time went. */
+async function show(res, seq, sent, tInput, kind, fromStore = false) {
+  if (kind === "exact") {
+    state.applied = seq;
+    state.stats.applied++;
+    state.good = sent;
+    state.lastExact = res.json;
+  } else {
+    state.previewed = seq;
+    state.stats.previews++;
+    state.lastPreview = res.json;
+  }
   state.last = res.json;
   if (seq > state.errorSeq) {
     controls.clearErrors();
@@ -137,24 +225,81 @@ async function simulate(tInput = performance.now()) {
   const tDraw = performance.now();
   const parts = await draw();
   const tPainted = performance.now();
-  const tIn = state.inputTime.get(seq);
-  const ms = tPainted - tIn;
-  for (const s of state.inputTime.keys()) if (s <= seq) state.inputTime.delete(s);
+  const ms = tPainted - tInput;
   const t = res.json.timing_ms;
   state.latencies.push({
+    kind,
     seq,
     ms,
     simulate_ms: t.simulate,
-    request_ms: res.received - res.sent, // sent -> response parsed (server work + transfer + JSON.parse)
-    draw_ms: tPainted - tDraw, // the four plots and the table, until painted
+    wait_ms: t.wait,
+    request_ms: res.received - res.sent, // sent -> answer decoded (server work + transfer + decoding)
+    decode_ms: res.decode_ms, // the body's bytes to arrays (binary) or objects (JSON)
+    draw_ms: tPainted - tDraw, // the plots (and the table for an exact answer), until painted
     ...parts,
-    queued_ms: res.sent - tIn, // input -> request sent
+    queued_ms: res.sent - tInput, // input -> request sent
     reused: res.json.reused,
+    from_store: fromStore,
+    provisional: $("plots").classList.contains("provisional"), // drawn greyed, with the badge
+    redrawn: plots.redrawnCount(), // plots given new data
   });
+  if (kind !== "exact") {
+    status(`preview (dt = ${res.json.dt_s} s) in ${t.simulate.toFixed(0)} ms · input → preview ${ms.toFixed(0)} ms; the exact run follows`);
+    return;
+  }
+  for (const s of state.inputTime.keys()) if (s <= seq) state.inputTime.delete(s);
   const n = res.json.controllers.length;
   const reused = res.json.reused.length ? `, ${res.json.reused.length} reused` : "";
   status(`${n} controllers: simulated in ${t.simulate.toFixed(0)} ms${reused} · input → plot ${ms.toFixed(0)} ms`);
   updateUrl();
+}
+
+// ---- the look-ahead: the neighbours of the last slider moved -------------------
+
+function cancelAhead() {
+  clearTimeout(state.ahead.timer);
+  state.ahead.timer = 0;
+}
+
+function scheduleAhead() {
+  cancelAhead();
+  if (!state.ahead.enabled || !state.lastKey || state.seq !== state.applied) return;
+  state.ahead.timer = setTimeout(runAhead, AHEAD_MS);
+}
+
+/** The override lists one arrow-key step from the current state. */
+function neighbourLists() {
+  const key = state.lastKey;
+  return controls.neighbours(key).map((v) => {
+    const m = new Map(state.overrides);
+    m.set(key, v);
+    return overrideList(m);
+  });
+}
+
+/** Computes the neighbours on the server (kept in its store, no answer to draw), one at a time. */
+async function runAhead() {
+  const seqAt = state.seq;
+  if (state.ahead.running) return;
+  state.ahead.running = true;
+  try {
+    for (const overrides of neighbourLists()) {
+      if (state.seq !== seqAt || !state.ahead.enabled) return; // an input: the look-ahead stops
+      const key = JSON.stringify(overrides);
+      if (state.ahead.ready.has(key)) continue;
+      state.ahead.sent++;
+      const res = await postSimulate(simulateBody(++state.ahead.seq, overrides, { lookahead: true }));
+      if (res.status !== 200) return; // busy, or a problem a real input will show
+      state.ahead.done++;
+      state.ahead.ready.delete(key);
+      state.ahead.ready.add(key);
+      while (state.ahead.ready.size > AHEAD_KEEP) state.ahead.ready.delete(state.ahead.ready.values().next().value);
+    }
+  } catch {
+    // the look-ahead is an optimisation: a failure costs the revisit a simulation, nothing else
+  } finally {
+    state.ahead.running = false;
+  }
 }
 
 function showError(body) {
@@ -172,12 +317,19 @@ function showError(body) {
 /** After the next frame has been painted: a task queued from requestAnimationFrame runs after that frame's paint. */
 const afterPaint = () => new Promise((resolve) => requestAnimationFrame(() => setTimeout(resolve, 0)));
 
-/** Draws the last response; resolves once it is on the screen, with where the time went. */
+/**
+ * Draws the last response; resolves once it is on the screen, with where the time went. A preview is
+ * drawn as provisional (greyed, a "preview" badge) and leaves the table as it was, marked stale; the
+ * draw path only writes to the page (no layout is read between the writes).
+ */
 async function draw() {
   if (!state.last) return {};
   const t0 = performance.now();
-  plots.draw(state.last, state.ref);
-  renderMetrics($("metrics"), state.schema.metrics, state.last, state.ref);
+  const provisional = !!state.last.preview;
+  plots.draw(state.last, state.ref, provisional);
+  const table = $("metrics");
+  table.classList.toggle("stale", provisional);
+  if (!provisional) renderMetrics(table, state.schema.metrics, state.last, state.ref);
   const t1 = performance.now();
   await null; // uPlot's redraws were queued as microtasks before this one
   const t2 = performance.now();
@@ -188,7 +340,8 @@ async function draw() {
 function onParamChange(key, text, origin, tInput) {
   if (text === "") state.overrides.delete(key);
   else state.overrides.set(key, text);
-  simulate(tInput);
+  state.lastKey = key;
+  simulate(tInput, { preview: true });
 }
 
 async function onWindow(window) {
@@ -223,9 +376,9 @@ async function refreshReference() {
 }
 
 function freeze() {
-  if (!state.last) return;
+  if (!state.lastExact) return;
   state.ref = {
-    data: state.last,
+    data: state.lastExact,
     window: state.window,
     input: { scenario: state.text, source: state.source, overrides: overrideList(state.good) },
   };
@@ -252,6 +405,9 @@ async function loadScenario({ text, source, overrides = [], window = null }) {
   state.overrides = new Map();
   state.good = new Map();
   state.window = window;
+  state.lastKey = null;
+  state.ahead.ready.clear();
+  cancelAhead();
   controls.build(res.json.groups, COLORS);
   for (const o of overrides) {
     const eq = o.indexOf("=");
@@ -352,6 +508,7 @@ async function boot() {
     state.resizePending = true;
     resizeTimer = setTimeout(() => {
       state.resizePending = false;
+      plots.measure(); // the one layout read: the plots' width, on a resize only
       if (plots.width() === state.plotWidth) return;
       plots.resize();
       simulate();
@@ -385,7 +542,18 @@ window.eostab = {
   formatMetric,
   idle: () => state.inFlight === 0,
   settled: () => state.inFlight === 0 && state.applied === state.seq && !state.resizePending,
+  redrawn: () => plots.redrawnCount(),
   redraw: () => draw(), // draws the last answer again, until painted (timing it without the server)
+  lookahead: (on) => {
+    state.ahead.enabled = on;
+    if (on) scheduleAhead();
+    else cancelAhead();
+  },
+  // The neighbours of the last slider moved are in the server's store (computed ahead).
+  aheadReady: () => {
+    const lists = neighbourLists();
+    return !state.ahead.running && lists.length > 0 && lists.every((l) => state.ahead.ready.has(JSON.stringify(l)));
+  },
 };
 
 boot().catch((e) => banner(`the page could not start: ${e.message}`));

@@ -61,6 +61,19 @@ function legendItem(text, color) {
   return item;
 }
 
+/** The same numbers in every column (a plot whose data did not change is not drawn again). */
+function sameColumns(a, b) {
+  if (a.length !== b.length) return false;
+  for (let c = 0; c < a.length; c++) {
+    const x = a[c];
+    const y = b[c];
+    if (x === y) continue;
+    if (!x || !y || x.length !== y.length) return false;
+    for (let i = 0; i < x.length; i++) if (x[i] !== y[i] && !(x[i] !== x[i] && y[i] !== y[i])) return false;
+  }
+  return true;
+}
+
 export class Plots {
   /** @param onWindow ([t0, t1] | null) when the user selects a window (drag) or resets it (double click) */
   constructor(root, onWindow) {
@@ -69,17 +82,30 @@ export class Plots {
     this.plots = [];
     this.layout = "";
     this.sync = uPlot.sync("eostab");
+    this.cachedWidth = 0;
+    this.measure();
+  }
+
+  /** Reads the plots' width from the layout: at start and on a resize only, never while drawing. */
+  measure() {
+    this.cachedWidth = Math.max(200, Math.floor(this.root.clientWidth - 8));
   }
 
   width() {
-    return Math.max(200, Math.floor(this.root.clientWidth - 8));
+    return this.cachedWidth;
   }
 
   build(names, refNames) {
     for (const p of this.plots) p.u.destroy();
     this.root.replaceChildren();
     this.plots = [];
+    this.measure();
     const width = this.width();
+    // Shown while a preview is drawn (the class on the root greys the plots; style.css).
+    const badge = document.createElement("div");
+    badge.className = "preview-badge";
+    badge.textContent = "preview: simulated at the control period, exact run follows";
+    this.root.append(badge);
     const legend = document.createElement("div");
     legend.className = "legend";
     names.forEach((n, i) => legend.append(legendItem(n, COLORS[i % COLORS.length])));
@@ -117,18 +143,25 @@ export class Plots {
         box,
       );
       u.over.addEventListener("dblclick", () => this.onWindow(null));
-      this.plots.push({ plot, u });
+      this.plots.push({ plot, u, drawn: null });
     }
     this.layout = JSON.stringify([names, refNames || null]);
   }
 
-  /** Hands a response to the plots (`ref`: a frozen response, or null); uPlot draws in a microtask. */
-  draw(data, ref) {
+  /**
+   * Hands a response to the plots (`ref`: a frozen response, or null; `provisional`: a preview, drawn
+   * greyed with its badge). Only a plot whose columns changed is given new data; uPlot draws it in a
+   * microtask. Nothing here reads the layout.
+   */
+  draw(data, ref, provisional = false) {
     const names = data.controllers.map((c) => c.name);
     const refNames = ref ? ref.data.controllers.map((c) => c.name) : null;
     const layout = JSON.stringify([names, refNames]);
     if (layout !== this.layout) this.build(names, refNames);
-    for (const { plot, u } of this.plots) {
+    if (this.root.classList.contains("provisional") !== provisional) this.root.classList.toggle("provisional");
+    this.redrawn = 0;
+    for (const entry of this.plots) {
+      const { plot, u } = entry;
       const cur = table(plot, data, true);
       let aligned = cur;
       if (ref) {
@@ -136,7 +169,10 @@ export class Plots {
         const sameX = r[0].length === cur[0].length && r[0].every((x, i) => x === cur[0][i]);
         aligned = sameX ? [cur[0], ...r.slice(1), ...cur.slice(1)] : uPlot.join([r, cur]);
       }
+      if (entry.drawn && sameColumns(entry.drawn, aligned)) continue;
+      entry.drawn = aligned;
       u.setData(aligned);
+      this.redrawn++;
     }
   }
 
@@ -161,5 +197,10 @@ export class Plots {
   resize() {
     const width = this.width();
     for (const { u } of this.plots) u.setSize({ width, height: 210 });
+  }
+
+  /** Plots given new data by the last draw() (0 to 4). */
+  redrawnCount() {
+    return this.redrawn;
   }
 }
