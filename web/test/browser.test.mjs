@@ -7,14 +7,32 @@
 // Environment: EOSTAB_BIN (the eostab binary, default build/eostab),
 // EOSTAB_ARTIFACTS (screenshots, downloads, results.json; default
 // build/browser-artifacts), CHROMIUM (default /usr/bin/chromium),
-// EOSTAB_MOVES (slider moves timed, default 20), EOSTAB_DOCS_SCREENSHOT=1 (also
-// write docs/images/serve.png).
+// EOSTAB_MOVES (moves timed per slider kind, default 20, at least 20 for the
+// latency table), EOSTAB_LATENCY_ASSERT (auto: the latency targets are asserted
+// when the machine was idle during the timed moves, see below; strict: always;
+// off: never), EOSTAB_DOCS_SCREENSHOT=1 (also write docs/images/serve.png).
+//
+// The latency targets (issue 24; docs/serve.md, "Latency"), input to painted
+// plot: a controller slider p50 < 50 ms and p99 < 80 ms, a plant slider p50 <
+// 60 ms. They hold on this machine when it is idle; other engineers' compilers
+// on its 2 cores can double them. So the test measures what else ran during its
+// timed moves: the CPU time of the whole machine (/proc/stat) minus that of
+// this test's own process tree (node, Chromium, eostab serve). "Idle" is other
+// load below 0.3 of a core on average; then the targets are asserted as they
+// are. Otherwise they are printed, with the load, and not asserted (a busy
+// machine must not block landing); what is always asserted is the protocol:
+// every move draws a provisional preview first, then the exact run.
 //
 // Steps (each one asserts; the first failure ends the run with exit status 1):
 //  1. start `eostab serve --port 0`, read the URL it prints, open the page
 //  2. move the I-NFTSMC's F slider one step at a time (arrow key), wait for
-//     the plots to change after each, and time input -> painted plot
-//  3. the same for the plant's inertia (every controller simulated again)
+//     the plots to change after each, and time input -> painted preview and
+//     input -> painted exact run (the preview's θ within 1 px of the exact one)
+//  3. the same for the plant's inertia (every controller simulated again);
+//     the latency table (p50, p99 and the breakdown per slider kind)
+//  3b. the draw path reads no layout; a redraw of unchanged data draws no plot;
+//     the binary answer carries the JSON answer's numbers
+//  3c. the look-ahead: after a pause, a step to a neighbour simulates nothing
 //  4. a burst of inputs without waiting: only the newest is drawn (coalescing)
 //  5. the metrics table equals `eostab run --set controller.i-nftsmc.F=<value>`
 //     (full precision in data-value, and the printed text)
@@ -25,8 +43,8 @@
 // 10. freeze a reference, change a parameter: grey curves stay; zoom into a
 //     window by dragging across a plot; screenshots
 import { spawn, spawnSync } from "node:child_process";
-import { mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync, copyFileSync } from "node:fs";
-import { tmpdir } from "node:os";
+import { mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync, writeFileSync, copyFileSync } from "node:fs";
+import { cpus, tmpdir } from "node:os";
 import { dirname, join, resolve } from "node:path";
 import { fileURLToPath } from "node:url";
 import { chromium } from "playwright-core";
@@ -124,10 +142,115 @@ async function compareWithCli(page, table, cli, what) {
   return compared;
 }
 
-const median = (xs) => {
+/** Nearest-rank percentile (p99 of 20 moves is the slowest one). */
+const percentile = (xs, p) => {
   const s = [...xs].sort((a, b) => a - b);
-  return s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2;
+  return s[Math.min(s.length - 1, Math.max(0, Math.ceil((p / 100) * s.length) - 1))];
 };
+
+/** CPU jiffies: the machine's busy time and that of this test's process tree (node and its descendants). */
+function cpuSnapshot() {
+  const line = readFileSync("/proc/stat", "utf8").split("\n")[0].trim().split(/\s+/).slice(1).map(Number);
+  const total = line.reduce((a, b) => a + b, 0);
+  const busy = total - line[3] - (line[4] || 0); // minus idle and iowait
+  const stats = new Map();
+  for (const d of readdirSync("/proc")) {
+    if (!/^\d+$/.test(d)) continue;
+    try {
+      const t = readFileSync(`/proc/${d}/stat`, "utf8");
+      const f = t.slice(t.lastIndexOf(")") + 2).split(" ");
+      stats.set(Number(d), { ppid: Number(f[1]), jiffies: Number(f[11]) + Number(f[12]) });
+    } catch {
+      // gone meanwhile
+    }
+  }
+  let ours = 0;
+  for (const [pid, st] of stats) {
+    let p = pid;
+    for (let hops = 0; p > 1 && hops < 64; hops++) {
+      if (p === process.pid) {
+        ours += st.jiffies;
+        break;
+      }
+      p = stats.get(p)?.ppid ?? 0;
+    }
+  }
+  return { total, busy, ours, at: Date.now() };
+}
+
+/** Other load during [a, b]: cores busy with what is not this test (0 = idle, 2 = both cores taken). */
+function otherLoad(a, b) {
+  const elapsed = (b.total - a.total) / cpus().length; // jiffies of one core
+  return elapsed > 0 ? Math.max(0, (b.busy - a.busy - (b.ours - a.ours)) / elapsed) : 0;
+}
+
+/** p50/p99 and the breakdown of a list of latency entries. */
+function summary(entries) {
+  const col = (f) => entries.map(f);
+  const row = (xs) => ({ p50: percentile(xs, 50), p99: percentile(xs, 99) });
+  return {
+    n: entries.length,
+    total: row(col((l) => l.ms)),
+    simulate: row(col((l) => l.simulate_ms)),
+    wait: row(col((l) => l.wait_ms)),
+    transfer_decode: row(col((l) => l.request_ms - l.simulate_ms - l.wait_ms)),
+    decode: row(col((l) => l.decode_ms)),
+    draw: row(col((l) => l.draw_ms)),
+    queued: row(col((l) => l.queued_ms)),
+  };
+}
+
+/** Times `n` arrow-key moves of the focused slider: each one's preview and exact entries. */
+async function timeMoves(page, n, reusedExpected, what) {
+  const out = [];
+  for (let i = 0; i < n; i++) {
+    const before = await page.evaluate(() => ({ fp: window.eostab.fingerprint(), seq: window.eostab.state.seq }));
+    await page.keyboard.press("ArrowRight");
+    await page.waitForFunction(
+      (b) => window.eostab.settled() && window.eostab.state.applied > b.seq && window.eostab.fingerprint() !== b.fp,
+      before,
+      { timeout: 30000 },
+    );
+    const m = await page.evaluate((s0) => {
+      const st = window.eostab.state;
+      const seq = st.applied;
+      const entries = st.latencies.filter((l) => l.seq === seq);
+      // The preview's θ against the exact run's, in pixels of the 210 px plot (both log every 1 ms).
+      let px = null;
+      const p = st.lastPreview;
+      const e = st.lastExact;
+      if (p && p.seq === seq && p.t_s.length === e.t_s.length) {
+        px = 0;
+        for (let c = 0; c < e.controllers.length; c++) {
+          const a = e.controllers[c].theta_rad;
+          const b = p.controllers[c].theta_rad;
+          let lo = Infinity;
+          let hi = -Infinity;
+          let worst = 0;
+          for (let i = 0; i < a.length; i++) {
+            lo = Math.min(lo, a[i]);
+            hi = Math.max(hi, a[i]);
+            worst = Math.max(worst, Math.abs(a[i] - b[i]));
+          }
+          px = Math.max(px, (worst / (hi - lo)) * 210);
+        }
+      }
+      return { seq, sent: seq - s0, preview: entries.find((l) => l.kind === "preview"), exact: entries.find((l) => l.kind === "exact"),
+        previewAnswer: p && p.seq === seq ? { preview: p.preview, metrics: p.controllers.some((c) => "metrics" in c), best: "best" in p } : null, px };
+    }, before.seq);
+    check(m.sent === 1, `${what} move ${i}: one input (${m.sent})`);
+    check(m.exact && m.exact.reused.length === reusedExpected, `${what} move ${i}: exact run reused ${m.exact && m.exact.reused} (expected ${reusedExpected})`);
+    check(m.preview, `${what} move ${i}: a preview was drawn before the exact run`);
+    check(m.preview.provisional && !m.exact.provisional, `${what} move ${i}: the preview drawn provisional, the exact run not`);
+    check(m.preview.ms < m.exact.ms, `${what} move ${i}: the preview painted first (${m.preview.ms.toFixed(1)} < ${m.exact.ms.toFixed(1)} ms)`);
+    check(m.previewAnswer && m.previewAnswer.preview === true && !m.previewAnswer.metrics && !m.previewAnswer.best,
+      `${what} move ${i}: the preview answer is labelled and has no metrics`);
+    check(m.px !== null && m.px < 1, `${what} move ${i}: the preview's θ within 1 px of the exact run's (${m.px})`);
+    out.push(m);
+  }
+  return out;
+}
+
 
 const results = { started: new Date().toISOString() };
 let server = null;
@@ -177,70 +300,131 @@ try {
   const seqAfter = await page.evaluate(() => window.eostab.state.seq);
   check(seqAfter === seqBefore, `a resize that keeps the plots' width simulates nothing (requests ${seqBefore} -> ${seqAfter})`);
 
-  step(`move the F slider ${moves} times, timing input -> painted plot`);
+  step(`move the F slider ${moves} times, timing input -> painted preview and exact plot`);
   const slider = page.locator(`[data-set="${F}"] input[type=range]`);
   const field = page.locator(`[data-set="${F}"] input.num`);
+  // The timed moves are cold: no look-ahead, every value new (the look-ahead has its own step below).
+  await page.evaluate(() => window.eostab.lookahead(false));
   await slider.focus();
-  const latencies = [];
-  for (let i = 0; i < moves; i++) {
-    const before = await page.evaluate(() => ({ fp: window.eostab.fingerprint(), n: window.eostab.state.latencies.length }));
-    await page.keyboard.press("ArrowRight");
-    await page.waitForFunction(
-      (b) => window.eostab.settled() && window.eostab.state.latencies.length > b.n && window.eostab.fingerprint() !== b.fp,
-      before,
-      { timeout: 30000 },
-    );
-    const last = await page.evaluate(() => window.eostab.state.latencies.at(-1));
-    check(last.reused.length === 2, `move ${i}: only the I-NFTSMC simulated again (reused ${last.reused})`);
-    latencies.push(last);
-  }
-  const ms = latencies.map((l) => l.ms);
-  results.latency_ms = {
-    moves,
-    median: median(ms),
-    max: Math.max(...ms),
-    min: Math.min(...ms),
-    simulate_median: median(latencies.map((l) => l.simulate_ms)),
-    request_median: median(latencies.map((l) => l.request_ms)),
-    draw_median: median(latencies.map((l) => l.draw_ms)),
-    // The draw's parts: uPlot's setData and the table, the queued canvas redraws, the wait for the paint.
-    setdata_median: median(latencies.map((l) => l.setdata_ms)),
-    canvas_median: median(latencies.map((l) => l.canvas_ms)),
-    frame_median: median(latencies.map((l) => l.frame_ms)),
-    queued_median: median(latencies.map((l) => l.queued_ms)),
-    all: ms.map((x) => Math.round(x * 10) / 10),
-  };
-  console.log(`   input -> plot: median ${results.latency_ms.median.toFixed(1)} ms, max ${results.latency_ms.max.toFixed(1)} ms ` +
-    `(median: simulation ${results.latency_ms.simulate_median.toFixed(1)} ms, ` +
-    `request ${results.latency_ms.request_median.toFixed(1)} ms, draw ${results.latency_ms.draw_median.toFixed(1)} ms)`);
+  const cpu0 = cpuSnapshot();
+  const ctrlMoves = await timeMoves(page, moves, 2, "F");
 
-  step("move the plant's inertia slider 5 times: every controller simulated again");
+  step(`move the plant's inertia slider ${moves} times: every controller simulated again`);
   const inertia = page.locator('[data-set="plant.inertia_kg_m2"] input[type=range]');
   await inertia.focus();
-  const plantMoves = [];
-  for (let i = 0; i < 5; i++) {
-    const before = await page.evaluate(() => ({ fp: window.eostab.fingerprint(), n: window.eostab.state.latencies.length }));
-    await page.keyboard.press("ArrowRight");
-    await page.waitForFunction(
-      (b) => window.eostab.settled() && window.eostab.state.latencies.length > b.n && window.eostab.fingerprint() !== b.fp,
-      before,
-      { timeout: 30000 },
-    );
-    const last = await page.evaluate(() => window.eostab.state.latencies.at(-1));
-    check(last.reused.length === 0, `inertia move ${i}: all three simulated again`);
-    plantMoves.push(last);
+  const plantMoves = await timeMoves(page, moves, 0, "inertia");
+  const cpu1 = cpuSnapshot();
+  const load = otherLoad(cpu0, cpu1);
+  const latTable = {};
+  for (const [kind, ms] of [["controller", ctrlMoves], ["plant", plantMoves]]) {
+    latTable[kind] = { preview: summary(ms.map((m) => m.preview)), exact: summary(ms.map((m) => m.exact)),
+      preview_theta_px_max: Math.max(...ms.map((m) => m.px)) };
   }
-  results.latency_plant_ms = {
-    moves: plantMoves.length,
-    median: median(plantMoves.map((l) => l.ms)),
-    max: Math.max(...plantMoves.map((l) => l.ms)),
-    simulate_median: median(plantMoves.map((l) => l.simulate_ms)),
-    all: plantMoves.map((l) => Math.round(l.ms * 10) / 10),
-  };
-  console.log(`   input -> plot: median ${results.latency_plant_ms.median.toFixed(1)} ms, max ${results.latency_plant_ms.max.toFixed(1)} ms`);
+  const idle = load < 0.3;
+  const mode = process.env.EOSTAB_LATENCY_ASSERT || "auto";
+  const asserted = mode === "strict" || (mode === "auto" && idle);
+  results.latency = { moves, other_load_cores: load, idle, asserted, mode, uptime: readFileSync("/proc/loadavg", "utf8").trim(), table: latTable,
+    all: { controller: ctrlMoves.map((m) => [m.preview.ms, m.exact.ms]), plant: plantMoves.map((m) => [m.preview.ms, m.exact.ms]) } };
+  const f = (x) => x.toFixed(1).padStart(6);
+  console.log(`   latency over ${moves} moves per slider kind [ms] (other load ${load.toFixed(2)} cores; /proc/loadavg ${results.latency.uptime})`);
+  console.log("   slider      answer   | input->painted p50   p99 | server sim p50   p99 | transfer+decode p50 p99 | decode p50 | draw p50   p99");
+  for (const kind of ["controller", "plant"])
+    for (const a of ["preview", "exact"]) {
+      const t = latTable[kind][a];
+      console.log(`   ${kind.padEnd(11)} ${a.padEnd(8)} |           ${f(t.total.p50)} ${f(t.total.p99)} |      ${f(t.simulate.p50)} ${f(t.simulate.p99)} |` +
+        `        ${f(t.transfer_decode.p50)} ${f(t.transfer_decode.p99)} |   ${f(t.decode.p50)} | ${f(t.draw.p50)} ${f(t.draw.p99)}`);
+    }
+  console.log(`   preview θ within ${Math.max(latTable.controller.preview_theta_px_max, latTable.plant.preview_theta_px_max).toFixed(3)} px of the exact run (210 px plot)`);
+  // The targets: input -> painted plot, which is the preview's paint; the exact run follows it.
+  const targets = [
+    ["controller slider p50", latTable.controller.preview.total.p50, 50],
+    ["controller slider p99", latTable.controller.preview.total.p99, 80],
+    ["plant slider p50", latTable.plant.preview.total.p50, 60],
+  ];
+  for (const [what, got, limit] of targets) {
+    const ok = got < limit;
+    console.log(`   target ${what} < ${limit} ms: ${got.toFixed(1)} ms ${ok ? "met" : "MISSED"}${asserted ? "" : " (not asserted: " + (mode === "off" ? "EOSTAB_LATENCY_ASSERT=off" : `the machine was busy, ${load.toFixed(2)} cores of other load`) + ")"}`);
+    if (asserted) check(ok, `latency target ${what}: ${got.toFixed(1)} ms < ${limit} ms (other load ${load.toFixed(2)} cores)`);
+  }
   await page.click('[data-set="plant.inertia_kg_m2"] .reset');
   await settled(page);
+
+  step("the draw path reads no layout; unchanged data draws nothing; binary = JSON");
+  // Every layout read the page could make, counted while a move is drawn (preview, then exact run and table).
+  await page.evaluate(() => {
+    const reads = (window.__layoutReads = []);
+    const wrapGetter = (proto, name) => {
+      const d = Object.getOwnPropertyDescriptor(proto, name);
+      if (!d || !d.get) return;
+      Object.defineProperty(proto, name, { ...d, get() { reads.push(name); return d.get.call(this); } });
+    };
+    for (const n of ["offsetWidth", "offsetHeight", "offsetTop", "offsetLeft", "innerText"]) wrapGetter(HTMLElement.prototype, n);
+    for (const n of ["clientWidth", "clientHeight", "scrollWidth", "scrollHeight", "scrollTop", "scrollLeft"]) wrapGetter(Element.prototype, n);
+    for (const n of ["getBoundingClientRect", "getClientRects"]) {
+      const f = Element.prototype[n];
+      Element.prototype[n] = function (...a) { reads.push(n); return f.apply(this, a); };
+    }
+    const gcs = window.getComputedStyle;
+    window.getComputedStyle = function (...a) { reads.push("getComputedStyle"); return gcs.apply(this, a); };
+  });
   await slider.focus();
+  const seqNow = await page.evaluate(() => window.eostab.state.seq);
+  await page.evaluate(() => (window.__layoutReads.length = 0));
+  await page.keyboard.press("ArrowRight");
+  await page.waitForFunction((s) => window.eostab.settled() && window.eostab.state.applied > s, seqNow, { timeout: 30000 });
+  const reads = await page.evaluate(() => [...window.__layoutReads]);
+  check(reads.length === 0, `no layout read while a move is drawn (got ${reads.join(", ")})`);
+  const moved = await page.evaluate(() => window.eostab.state.latencies.filter((l) => l.seq === window.eostab.state.applied));
+  check(moved.length === 2 && moved.every((l) => l.redrawn === 4), `the preview and the exact run each redraw the 4 plots (${moved.map((l) => l.redrawn)})`);
+  await page.evaluate(() => window.eostab.redraw());
+  check((await page.evaluate(() => window.eostab.redrawn())) === 0, "a redraw of unchanged data gives no plot new data");
+  // The binary answer the page decoded against the JSON answer of the same state: JSON prints 6
+  // significant digits of the float64 values the binary answer carries.
+  const cmp = await page.evaluate(async () => {
+    const st = window.eostab.state;
+    const res = await fetch("/api/simulate", { method: "POST", headers: { "Content-Type": "application/json" },
+      body: JSON.stringify({ scenario: st.text, source: st.source, overrides: [...st.good].map(([k, v]) => `${k}=${v}`), points: st.plotWidth, window: st.window }) });
+    const j = await res.json();
+    const b = st.lastExact;
+    let n = 0, bad = [];
+    const same = (x, y, what) => {
+      if (x.length !== y.length) bad.push(`${what}: length ${x.length} vs ${y.length}`);
+      for (let i = 0; i < x.length; i++, n++) {
+        const want = y[i] === null ? null : y[i];
+        const got = x[i] === null || Number.isNaN(x[i]) ? null : Number(x[i].toPrecision(6));
+        if (got !== want && bad.length < 5) bad.push(`${what}[${i}]: ${x[i]} vs ${y[i]}`);
+      }
+    };
+    same(b.t_s, j.t_s, "t_s");
+    same(b.reference_rad, j.reference_rad, "reference_rad");
+    j.controllers.forEach((c, k) => {
+      for (const col of ["theta_rad", "error_rad", "u_V", "d", "d_hat"]) same(b.controllers[k][col], c[col], `${c.name}.${col}`);
+      if (JSON.stringify(b.controllers[k].metrics) !== JSON.stringify(c.metrics)) bad.push(`${c.name}: metrics differ`);
+    });
+    return { n, bad, typed: b.t_s instanceof Float64Array };
+  });
+  check(cmp.typed, "the page's arrays came as Float64Array (the binary answer)");
+  check(cmp.bad.length === 0 && cmp.n > 1000, `binary and JSON answers carry the same numbers (${cmp.n} compared): ${cmp.bad.join("; ")}`);
+  console.log(`   no layout read in the draw path; a redraw of the same data draws 0 plots; ${cmp.n} values binary = JSON`);
+
+  step("the look-ahead: after a pause, a step to a neighbour simulates nothing");
+  await page.evaluate(() => window.eostab.lookahead(true));
+  await page.waitForFunction(() => window.eostab.aheadReady(), null, { timeout: 15000 });
+  const seqAhead = await page.evaluate(() => window.eostab.state.seq);
+  await page.keyboard.press("ArrowRight");
+  await page.waitForFunction((s) => window.eostab.settled() && window.eostab.state.applied > s, seqAhead, { timeout: 30000 });
+  const hit = await page.evaluate(() => window.eostab.state.latencies.filter((l) => l.seq === window.eostab.state.applied));
+  check(hit.length === 1 && hit[0].kind === "exact" && hit[0].from_store, `a revisit goes straight to the exact answer (${JSON.stringify(hit.map((l) => l.kind))})`);
+  check(hit[0].reused.length === 3, `the revisit simulates nothing: reused ${hit[0].reused}`);
+  // And back down: the value before, also from the server's store.
+  await page.waitForFunction(() => window.eostab.aheadReady(), null, { timeout: 15000 });
+  await page.keyboard.press("ArrowLeft");
+  await page.waitForFunction((s) => window.eostab.settled() && window.eostab.state.applied > s + 1, seqAhead, { timeout: 30000 });
+  const back = await page.evaluate(() => window.eostab.state.latencies.at(-1));
+  check(back.kind === "exact" && back.reused.length === 3, `stepping back is a revisit too: reused ${back.reused}`);
+  results.lookahead = { revisit_ms: hit[0].ms, back_ms: back.ms, simulate_ms: hit[0].simulate_ms };
+  console.log(`   a revisit: input -> painted exact plot ${hit[0].ms.toFixed(1)} ms (server: ${hit[0].simulate_ms.toFixed(2)} ms, nothing simulated)`);
+  await page.evaluate(() => window.eostab.lookahead(false));
 
   step("a burst of 15 inputs without waiting: only the newest is drawn");
   const statsBefore = await page.evaluate(() => ({ ...window.eostab.state.stats }));
@@ -340,7 +524,7 @@ try {
   await page.waitForFunction(() => window.eostab.state.window !== null);
   await settled(page);
   const zoom = await page.evaluate(() => ({ window: window.eostab.state.window, shown: window.eostab.state.last.window,
-    ref: window.eostab.state.ref.window, t: window.eostab.state.last.t_s }));
+    ref: window.eostab.state.ref.window, t: Array.from(window.eostab.state.last.t_s) }));
   check(zoom.window[0] >= 0 && zoom.window[1] > 2 && zoom.window[1] < 4, `zoomed to ${zoom.window}`);
   check(JSON.stringify(zoom.shown) === JSON.stringify(zoom.window) && JSON.stringify(zoom.ref) === JSON.stringify(zoom.window),
     "the current run and the reference are shown for the window");
