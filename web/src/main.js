@@ -421,7 +421,17 @@ async function loadScenario({ text, source, overrides = [], window = null }) {
   $("examples").value = isExample() ? source : "";
   banner("");
   await simulate();
+  warmPreview();
   return true;
+}
+
+/**
+ * After a load, the preview lane's last run becomes the state shown (its answer is not drawn), so
+ * the first move's preview simulates only the controller it changes, not all of them.
+ */
+function warmPreview() {
+  if (state.applied !== state.seq) return;
+  postSimulate(simulateBody(state.seq, overrideList(state.overrides), { preview: true })).catch(() => {});
 }
 
 async function loadFile(file) {
