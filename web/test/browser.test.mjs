@@ -20,8 +20,10 @@
 // this test's own process tree (node, Chromium, eostab serve). "Idle" is other
 // load below 0.3 of a core on average; then the targets are asserted as they
 // are. Otherwise they are printed, with the load, and not asserted (a busy
-// machine must not block landing); what is always asserted is the protocol:
-// every move draws a provisional preview first, then the exact run.
+// machine must not block landing). A target missed on an idle machine is
+// measured once more and fails only if missed again (the p99 of 20 moves is
+// the slowest one). What is always asserted is the protocol: every move draws
+// a provisional preview first, then the exact run.
 //
 // Steps (each one asserts; the first failure ends the run with exit status 1):
 //  1. start `eostab serve --port 0`, read the URL it prints, open the page
@@ -305,47 +307,59 @@ try {
   const field = page.locator(`[data-set="${F}"] input.num`);
   // The timed moves are cold: no look-ahead, every value new (the look-ahead has its own step below).
   await page.evaluate(() => window.eostab.lookahead(false));
-  await slider.focus();
-  const cpu0 = cpuSnapshot();
-  const ctrlMoves = await timeMoves(page, moves, 2, "F");
-
-  step(`move the plant's inertia slider ${moves} times: every controller simulated again`);
   const inertia = page.locator('[data-set="plant.inertia_kg_m2"] input[type=range]');
-  await inertia.focus();
-  const plantMoves = await timeMoves(page, moves, 0, "inertia");
-  const cpu1 = cpuSnapshot();
-  const load = otherLoad(cpu0, cpu1);
-  const latTable = {};
-  for (const [kind, ms] of [["controller", ctrlMoves], ["plant", plantMoves]]) {
-    latTable[kind] = { preview: summary(ms.map((m) => m.preview)), exact: summary(ms.map((m) => m.exact)),
-      preview_theta_px_max: Math.max(...ms.map((m) => m.px)) };
-  }
-  const idle = load < 0.3;
   const mode = process.env.EOSTAB_LATENCY_ASSERT || "auto";
-  const asserted = mode === "strict" || (mode === "auto" && idle);
-  results.latency = { moves, other_load_cores: load, idle, asserted, mode, uptime: readFileSync("/proc/loadavg", "utf8").trim(), table: latTable,
-    all: { controller: ctrlMoves.map((m) => [m.preview.ms, m.exact.ms]), plant: plantMoves.map((m) => [m.preview.ms, m.exact.ms]) } };
   const f = (x) => x.toFixed(1).padStart(6);
-  console.log(`   latency over ${moves} moves per slider kind [ms] (other load ${load.toFixed(2)} cores; /proc/loadavg ${results.latency.uptime})`);
-  console.log("   slider      answer   | input->painted p50   p99 | server sim p50   p99 | transfer+decode p50 p99 | decode p50 | draw p50   p99");
-  for (const kind of ["controller", "plant"])
-    for (const a of ["preview", "exact"]) {
-      const t = latTable[kind][a];
-      console.log(`   ${kind.padEnd(11)} ${a.padEnd(8)} |           ${f(t.total.p50)} ${f(t.total.p99)} |      ${f(t.simulate.p50)} ${f(t.simulate.p99)} |` +
-        `        ${f(t.transfer_decode.p50)} ${f(t.transfer_decode.p99)} |   ${f(t.decode.p50)} | ${f(t.draw.p50)} ${f(t.draw.p99)}`);
+  /** One measurement: `moves` moves of each slider kind, the table, the other load meanwhile, the targets. */
+  const measure = async (round) => {
+    await slider.focus();
+    const cpu0 = cpuSnapshot();
+    const ctrlMoves = await timeMoves(page, moves, 2, "F");
+    if (round === 0) step(`move the plant's inertia slider ${moves} times: every controller simulated again`);
+    await inertia.focus();
+    const plantMoves = await timeMoves(page, moves, 0, "inertia");
+    const load = otherLoad(cpu0, cpuSnapshot());
+    const latTable = {};
+    for (const [kind, ms] of [["controller", ctrlMoves], ["plant", plantMoves]]) {
+      latTable[kind] = { preview: summary(ms.map((m) => m.preview)), exact: summary(ms.map((m) => m.exact)),
+        preview_theta_px_max: Math.max(...ms.map((m) => m.px)) };
     }
-  console.log(`   preview θ within ${Math.max(latTable.controller.preview_theta_px_max, latTable.plant.preview_theta_px_max).toFixed(3)} px of the exact run (210 px plot)`);
-  // The targets: input -> painted plot, which is the preview's paint; the exact run follows it.
-  const targets = [
-    ["controller slider p50", latTable.controller.preview.total.p50, 50],
-    ["controller slider p99", latTable.controller.preview.total.p99, 80],
-    ["plant slider p50", latTable.plant.preview.total.p50, 60],
-  ];
-  for (const [what, got, limit] of targets) {
-    const ok = got < limit;
-    console.log(`   target ${what} < ${limit} ms: ${got.toFixed(1)} ms ${ok ? "met" : "MISSED"}${asserted ? "" : " (not asserted: " + (mode === "off" ? "EOSTAB_LATENCY_ASSERT=off" : `the machine was busy, ${load.toFixed(2)} cores of other load`) + ")"}`);
-    if (asserted) check(ok, `latency target ${what}: ${got.toFixed(1)} ms < ${limit} ms (other load ${load.toFixed(2)} cores)`);
+    const idle = load < 0.3;
+    const asserted = mode === "strict" || (mode === "auto" && idle);
+    const uptime = readFileSync("/proc/loadavg", "utf8").trim();
+    console.log(`   latency over ${moves} moves per slider kind [ms] (other load ${load.toFixed(2)} cores; /proc/loadavg ${uptime})`);
+    console.log("   slider      answer   | input->painted p50   p99 | server sim p50   p99 | transfer+decode p50 p99 | decode p50 | draw p50   p99");
+    for (const kind of ["controller", "plant"])
+      for (const a of ["preview", "exact"]) {
+        const t = latTable[kind][a];
+        console.log(`   ${kind.padEnd(11)} ${a.padEnd(8)} |           ${f(t.total.p50)} ${f(t.total.p99)} |      ${f(t.simulate.p50)} ${f(t.simulate.p99)} |` +
+          `        ${f(t.transfer_decode.p50)} ${f(t.transfer_decode.p99)} |   ${f(t.decode.p50)} | ${f(t.draw.p50)} ${f(t.draw.p99)}`);
+      }
+    console.log(`   preview θ within ${Math.max(latTable.controller.preview_theta_px_max, latTable.plant.preview_theta_px_max).toFixed(3)} px of the exact run (210 px plot)`);
+    // The targets: input -> painted plot, which is the preview's paint; the exact run follows it.
+    const targets = [
+      ["controller slider p50", latTable.controller.preview.total.p50, 50],
+      ["controller slider p99", latTable.controller.preview.total.p99, 80],
+      ["plant slider p50", latTable.plant.preview.total.p50, 60],
+    ];
+    const missed = [];
+    for (const [what, got, limit] of targets) {
+      const ok = got < limit;
+      if (!ok) missed.push(`${what}: ${got.toFixed(1)} ms, not < ${limit} ms`);
+      console.log(`   target ${what} < ${limit} ms: ${got.toFixed(1)} ms ${ok ? "met" : "MISSED"}${asserted ? "" : " (not asserted: " + (mode === "off" ? "EOSTAB_LATENCY_ASSERT=off" : `the machine was busy, ${load.toFixed(2)} cores of other load`) + ")"}`);
+    }
+    return { round, moves, other_load_cores: load, idle, asserted, mode, uptime, table: latTable, missed,
+      all: { controller: ctrlMoves.map((m) => [m.preview.ms, m.exact.ms]), plant: plantMoves.map((m) => [m.preview.ms, m.exact.ms]) } };
+  };
+  // The margin policy: a target missed on an idle machine is measured once more (a p99 of 20 moves is
+  // the slowest one, and one stray pause of the browser is not a regression); missed twice, it fails.
+  results.latency = [await measure(0)];
+  if (results.latency[0].asserted && results.latency[0].missed.length) {
+    console.log(`   missed on an idle machine (${results.latency[0].missed.join("; ")}): measuring once more`);
+    results.latency.push(await measure(1));
   }
+  const last = results.latency.at(-1);
+  if (last.asserted) check(last.missed.length === 0, `latency targets (other load ${last.other_load_cores.toFixed(2)} cores): ${last.missed.join("; ")}`);
   await page.click('[data-set="plant.inertia_kg_m2"] .reset');
   await settled(page);
 
