@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <charconv>
+#include <cstdio>
 #include <cstring>
 #include <chrono>
 #include <cmath>
@@ -243,7 +244,16 @@ TEST(ServeRequest, MalformedJsonUnknownKeysAndWrongTypesAre400s) {
   const auto sim = [&](const json& body) { return api_error([&] { (void)parse_simulate_request(body, lim); }); };
   EXPECT_STREQ(sim({{"scenario", "x"}, {"scenaro", 1}}).what(),
                "request body: unknown key \"scenaro\" (expected: scenario, source, overrides, client, seq, points, "
-               "window)");
+               "window, preview, lookahead, format, dtype)");
+  EXPECT_STREQ(sim({{"scenario", "x"}, {"preview", 1}}).what(), "request body: preview: expected true or false (got 1)");
+  EXPECT_STREQ(sim({{"scenario", "x"}, {"lookahead", "yes"}}).what(),
+               "request body: lookahead: expected true or false (got \"yes\")");
+  EXPECT_STREQ(sim({{"scenario", "x"}, {"dtype", "int8"}}).what(),
+               "request body: dtype: expected \"float32\" or \"float64\" (got \"int8\")");
+  EXPECT_TRUE(parse_simulate_request({{"scenario", "x"}, {"preview", true}}, lim).preview);
+  EXPECT_EQ(parse_simulate_request({{"scenario", "x"}, {"format", "binary"}, {"dtype", "float64"}}, lim).dtype,
+            Dtype::kFloat64);
+  EXPECT_EQ(parse_simulate_request({{"scenario", "x"}}, lim).format, Format::kJson);  // JSON is the default
   EXPECT_STREQ(sim({{"source", "a"}}).what(), "request body: missing key \"scenario\" (the scenario's TOML text)");
   EXPECT_STREQ(sim({{"scenario", 3}}).what(), "request body: scenario: expected the TOML text as a string (got a number)");
   EXPECT_STREQ(sim({{"scenario", "x"}, {"overrides", "F=1"}}).what(),
@@ -575,9 +585,9 @@ TEST(ServePreview, LabelledWithoutMetricsAndItsThetaWithinABoundOfTheExactRun) {
     EXPECT_TRUE(e["controllers"][i].contains("metrics")) << i;
   }
   // Both log every 1 ms: the same 20,001 sample times, compared sample by sample.
-  // Measured (this build): max |θ_preview − θ_exact| is 4.1e-4 rad (I-NFTSMC),
-  // 1.6e-4 rad (NFTSMC) and 6.0e-5 rad (SMC) on a θ range of about 2 rad: under
-  // 0.05 px of a 210 px plot. The bound is 1e-3 rad (0.1 px).
+  // Measured (Release, x86-64): max |θ_preview − θ_exact| is 9.1e-5 rad (I-NFTSMC),
+  // 1.18e-4 rad (NFTSMC) and 1.12e-4 rad (SMC) on a θ range of 2 rad: at most
+  // 0.013 px of a 210 px plot. The bound is 5e-4 rad (0.05 px), about 4 times that.
   for (std::size_t i = 0; i < 3; ++i) {
     const Trace& a = exact.runs[i]->result.trace;
     const Trace& b = preview.runs[i]->result.trace;
@@ -593,7 +603,7 @@ TEST(ServePreview, LabelledWithoutMetricsAndItsThetaWithinABoundOfTheExactRun) {
     std::printf("preview %s: max |dtheta| = %.3g rad on a range of %.3g rad (%.3g px of 210)\n",
                 a.theta_rad.empty() ? "" : exact.runs[i]->result.controller.c_str(), worst, hi - lo,
                 worst / (hi - lo) * 210.0);
-    EXPECT_LT(worst, 1e-3) << exact.runs[i]->result.controller;
+    EXPECT_LT(worst, 5e-4) << exact.runs[i]->result.controller;
     EXPECT_GT(hi - lo, 1.9);  // the sine's ±1 rad: the bound is relative to a real swing
   }
 }
