@@ -195,7 +195,9 @@ function summary(entries) {
     total: row(col((l) => l.ms)),
     simulate: row(col((l) => l.simulate_ms)),
     wait: row(col((l) => l.wait_ms)),
-    transfer_decode: row(col((l) => l.request_ms - l.simulate_ms - l.wait_ms)),
+    // Everything from the request sent to the answer decoded but the simulation: the request's
+    // parsing and checks (the server's "wait"), decimation, the answer's header, HTTP and decoding.
+    transfer_decode: row(col((l) => l.request_ms - l.simulate_ms)),
     decode: row(col((l) => l.decode_ms)),
     draw: row(col((l) => l.draw_ms)),
     queued: row(col((l) => l.queued_ms)),
@@ -328,12 +330,12 @@ try {
     const asserted = mode === "strict" || (mode === "auto" && idle);
     const uptime = readFileSync("/proc/loadavg", "utf8").trim();
     console.log(`   latency over ${moves} moves per slider kind [ms] (other load ${load.toFixed(2)} cores; /proc/loadavg ${uptime})`);
-    console.log("   slider      answer   | input->painted p50   p99 | server sim p50   p99 | transfer+decode p50 p99 | decode p50 | draw p50   p99");
+    console.log("   slider      answer   | input->painted p50   p99 | server sim p50   p99 | transfer+decode p50 p99 | decode p50 | draw p50   p99 | input->sent p50");
     for (const kind of ["controller", "plant"])
       for (const a of ["preview", "exact"]) {
         const t = latTable[kind][a];
         console.log(`   ${kind.padEnd(11)} ${a.padEnd(8)} |           ${f(t.total.p50)} ${f(t.total.p99)} |      ${f(t.simulate.p50)} ${f(t.simulate.p99)} |` +
-          `        ${f(t.transfer_decode.p50)} ${f(t.transfer_decode.p99)} |   ${f(t.decode.p50)} | ${f(t.draw.p50)} ${f(t.draw.p99)}`);
+          `        ${f(t.transfer_decode.p50)} ${f(t.transfer_decode.p99)} |   ${f(t.decode.p50)} | ${f(t.draw.p50)} ${f(t.draw.p99)} |  ${f(t.queued.p50)}`);
       }
     console.log(`   preview θ within ${Math.max(latTable.controller.preview_theta_px_max, latTable.plant.preview_theta_px_max).toFixed(3)} px of the exact run (210 px plot)`);
     // The targets: input -> painted plot, which is the preview's paint; the exact run follows it.
