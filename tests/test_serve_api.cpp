@@ -728,3 +728,29 @@ TEST(ServeGate, APreviewDoesNotWaitForTheExactRunAndALookaheadNeverWaits) {
   g.leave("p", Lane::kAhead);
   EXPECT_EQ(g.running(), 0u);
 }
+
+TEST(ServeGate, ALookaheadNeverMakesAnInputBusyAndRunsOnlyBelowTheLimit) {
+  SimulationGate g(1, 4);
+  using Lane = SimulationGate::Lane;
+  // A look-ahead runs while the machine is free ...
+  ASSERT_EQ(g.enter("a", 1, Lane::kAhead).outcome, SimulationGate::Outcome::kRun);
+  // ... and an input of any page still runs beside it (the limit of 1 counts inputs only).
+  ASSERT_EQ(g.enter("b", 1, Lane::kPreview).outcome, SimulationGate::Outcome::kRun);
+  EXPECT_EQ(g.running(), 2u);
+  // Now the limit is reached by an input: another input and another look-ahead are busy.
+  EXPECT_EQ(g.enter("c", 1, Lane::kExact).outcome, SimulationGate::Outcome::kBusy);
+  EXPECT_EQ(g.enter("c", 1, Lane::kAhead).outcome, SimulationGate::Outcome::kBusy);
+  EXPECT_EQ(g.enter("", 0).outcome, SimulationGate::Outcome::kBusy);
+  g.leave("b", Lane::kPreview);
+  // One look-ahead runs, no input: an input runs, a second look-ahead does not.
+  EXPECT_EQ(g.enter("c", 2, Lane::kAhead).outcome, SimulationGate::Outcome::kBusy);
+  ASSERT_EQ(g.enter("", 0).outcome, SimulationGate::Outcome::kRun);
+  g.leave("");
+  g.leave("a", Lane::kAhead);
+  EXPECT_EQ(g.running(), 0u);
+  ASSERT_EQ(g.enter("c", 3, Lane::kAhead).outcome, SimulationGate::Outcome::kRun);
+  g.leave("c", Lane::kAhead);
+  // A look-ahead needs a page to keep it for.
+  EXPECT_STREQ(api_error([] { (void)parse_simulate_request({{"scenario", "x"}, {"lookahead", true}}, {}); }).what(),
+               "request body: lookahead: requires \"client\" (a look-ahead fills that page's store)");
+}

@@ -166,6 +166,7 @@ SimulateRequest parse_simulate_request(const nlohmann::json& body, const Limits&
       (std::string(flag) == "preview" ? r.preview : r.lookahead) = f->get<bool>();
     }
   if (r.preview && r.lookahead) bad_request("preview and lookahead: expected one of them at most");
+
   if (const auto f = body.find("format"); f != body.end()) {
     if (!f->is_string() || (*f != "json" && *f != "binary"))
       bad_request("format: expected \"json\" or \"binary\" (got " + dump(*f) + ")");
@@ -208,6 +209,8 @@ SimulateRequest parse_simulate_request(const nlohmann::json& body, const Limits&
     r.t0_s = (*w)[0].get<double>();
     r.t1_s = (*w)[1].get<double>();
   }
+  if (r.lookahead && r.client.empty())
+    bad_request("lookahead: requires \"client\" (a look-ahead fills that page's store)");
   return r;
 }
 

@@ -204,8 +204,11 @@ bool SimulationGate::make_room() {
 SimulationGate::Decision SimulationGate::enter(const std::string& client, std::uint64_t seq, Lane lane) {
   std::unique_lock lock(mu_);
   if (shut_down_) return {Outcome::kBusy, 0, "the server is stopping"};
+  // An input (exact or preview) counts the simulations of other inputs only: a look-ahead
+  // never makes one busy. A look-ahead runs only while fewer than max_running simulations do.
+  const unsigned counted = lane == Lane::kAhead ? running_ : running_ - ahead_running_;
   if (client.empty()) {
-    if (running_ >= max_running_)
+    if (counted >= max_running_)
       return {Outcome::kBusy, 0, std::to_string(running_) + " simulations are running (the limit)"};
     ++running_;
     return {Outcome::kRun, 0, ""};
@@ -238,10 +241,11 @@ SimulationGate::Decision SimulationGate::enter(const std::string& client, std::u
       return {Outcome::kSuperseded, l.newest_seq,
               "superseded by request " + std::to_string(l.newest_seq) + " of the same client"};
   }
-  if (running_ >= max_running_)
+  if ((lane == Lane::kAhead ? running_ : running_ - ahead_running_) >= max_running_)
     return {Outcome::kBusy, l.newest_seq, std::to_string(running_) + " simulations are running (the limit)"};
   l.running = true;
   ++running_;
+  if (lane == Lane::kAhead) ++ahead_running_;
   return {Outcome::kRun, l.newest_seq, ""};
 }
 
@@ -249,6 +253,7 @@ void SimulationGate::leave(const std::string& client, Lane lane) {
   {
     const std::lock_guard lock(mu_);
     if (running_ > 0) --running_;
+    if (lane == Lane::kAhead && !client.empty() && ahead_running_ > 0) --ahead_running_;
     if (!client.empty())
       if (auto it = clients_.find(client); it != clients_.end()) {
         it->second.lanes[static_cast<std::size_t>(lane)].running = false;

@@ -89,7 +89,11 @@ class SimulationGate {
   /// The lanes of one page, each with its own queue of one and its own seq:
   /// an input's exact run, its preview (so a preview never waits for an exact
   /// run of the same page), and a look-ahead, which never waits: it is refused
-  /// (kOccupied) while the page's previous look-ahead runs.
+  /// (kOccupied) while the page's previous look-ahead runs. A look-ahead runs
+  /// only while fewer than max_running simulations do, and an input counts only
+  /// the other inputs' simulations against max_running: a look-ahead never makes
+  /// an input busy (so at most 2 x max_running simulations run, half of them
+  /// look-aheads, one per page).
   enum class Lane { kExact = 0, kPreview = 1, kAhead = 2 };
   static constexpr std::size_t kLanes = 3;
   /// Look-ahead store entries per page (RunCache::capacity) for the exact and the preview lanes
@@ -145,6 +149,7 @@ class SimulationGate {
   std::condition_variable cv_;
   std::map<std::string, Client> clients_;
   unsigned running_{0};
+  unsigned ahead_running_{0};  ///< of running_: look-aheads (never counted against an input)
   unsigned max_running_;
   std::size_t max_clients_;
   std::chrono::steady_clock::duration idle_expiry_;
