@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <charconv>
 #include <cmath>
@@ -268,8 +269,15 @@ void append_le(std::string& out, std::uint64_t v, int bytes) {
 
 template <class T>
 void append_values(std::string& out, const std::vector<double>& v) {
+  constexpr double kMax = std::numeric_limits<T>::max();
+  constexpr T kInf = std::numeric_limits<T>::infinity();
   for (const double x : v) {
-    const T y = static_cast<T>(x);  // NaN stays NaN
+    // NaN stays NaN (tested first: an ordered comparison with NaN raises FE_INVALID, which the
+    // sanitizer stage traps); beyond float's range is ±inf, without FE_OVERFLOW.
+    const T y = std::isnan(x) ? std::numeric_limits<T>::quiet_NaN()
+                : x > kMax    ? kInf
+                : x < -kMax   ? -kInf
+                              : static_cast<T>(x);
     unsigned char raw[sizeof(T)];
     std::memcpy(raw, &y, sizeof(T));
     if constexpr (std::endian::native == std::endian::big) std::reverse(raw, raw + sizeof(T));
