@@ -289,7 +289,12 @@ async function runAhead() {
       if (state.ahead.ready.has(key)) continue;
       state.ahead.sent++;
       const res = await postSimulate(simulateBody(++state.ahead.seq, overrides, { lookahead: true }));
-      if (res.status !== 200) return; // busy, or a problem a real input will show
+      if (res.status === 503) {
+        // The server is busy: try again once it may not be (the look-ahead still stops at an input).
+        setTimeout(() => state.seq === seqAt && !state.ahead.timer && scheduleAhead(), 1000 * res.retryAfter);
+        return;
+      }
+      if (res.status !== 200) return; // a problem a real input will show
       state.ahead.done++;
       state.ahead.ready.delete(key);
       state.ahead.ready.add(key);
