@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -14,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "eostab/analysis/run.hpp"
+#include "eostab/io/style.hpp"
 #include "eostab/paper/paper.hpp"
 #include "eostab/pareto/pareto.hpp"
 
@@ -285,6 +287,32 @@ TEST(PaperReproduction, WritesEveryOutput) {
                       "from other rows (0 hold); 1 is\nchecked against a threshold of our own (1 holds); 4 independent "
                       "rows do not\nhold.\""),
             std::string::npos);
+  // One colour per controller in every figure (io/style.hpp): the SVG path
+  // after each controller's <title> is drawn in its colour, in Figs. 2 and 5;
+  // the figures carry no "Fig. N" (the captions are report.md's).
+  {
+    const auto rgb_of = [](const std::string& hex) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "rgb(%3d, %3d, %3d)", std::stoi(hex.substr(1, 2), nullptr, 16),
+                    std::stoi(hex.substr(3, 2), nullptr, 16), std::stoi(hex.substr(5, 2), nullptr, 16));
+      return std::string(buf);
+    };
+    const auto colour_in = [](const std::string& svg, const std::string& name) {
+      const std::size_t t = svg.find("<title>" + name + "</title>");
+      if (t == std::string::npos) return std::string("(no series " + name + ")");
+      const std::size_t p = svg.find("<path stroke='", t);
+      return p == std::string::npos ? std::string("(no path)") : svg.substr(p + 14, svg.find('\'', p + 14) - p - 14);
+    };
+    for (const char* fig : {"fig2_step_tracking", "fig5_sine_error"}) {
+      const std::string svg = slurp((out / "figures" / (std::string(fig) + ".svg")).string());
+      for (const char* name : {"i-nftsmc", "smc"})
+        EXPECT_EQ(colour_in(svg, name), rgb_of(io::controller_style(name).colour)) << fig << " " << name;
+      EXPECT_EQ(svg.find(">Fig. "), std::string::npos) << fig;
+    }
+    EXPECT_NE(md.find("**Fig. 2.** step response tracking (`step-disturbed`)."), std::string::npos);
+    EXPECT_NE(md.find("**Fig. 5.** sine input tracking error (`sine-disturbed`); below, |e| on a log scale."),
+              std::string::npos);
+  }
   // The rows from the fronts: the settling times of the two laws' optima in
   // the shipped file (which ParetoDocs pins to this build), as the reduction,
   // holding only where both points are converged.

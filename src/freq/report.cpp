@@ -8,6 +8,7 @@
 #include "eostab/io/output.hpp"
 #include "eostab/io/plot.hpp"
 #include "eostab/io/provenance.hpp"
+#include "eostab/io/style.hpp"
 
 namespace eostab::freq {
 
@@ -170,7 +171,7 @@ void write_frf_outputs(io::OutputTransaction& tx, const Scenario& sc, const Step
   ph.ylabel = "phase [deg]";
   ph.logscale_x = true;
   for (const FrequencyResponse& r : rs) {
-    Series m{response_title(r, several), {}, {}, "linespoints lw 2 pt 7 ps 0.6"};
+    Series m{response_title(r, several), {}, {}, io::gnuplot_style(r.controller, "linespoints lw 2 pt 7 ps 0.6")};
     Series p = m;
     for (const FrequencyPoint& pt : r.points) {
       if (!pt.valid()) continue;
@@ -374,7 +375,7 @@ void write_margins_outputs(io::OutputTransaction& tx, const Scenario& sc, const 
   ph.ylabel = "phase [deg]";
   ph.logscale_x = true;
   for (const ControllerMargins& m : rs) {
-    Series a{m.controller, {}, {}, "linespoints lw 2 pt 7 ps 0.6"};
+    Series a{m.controller, {}, {}, io::gnuplot_style(m.controller, "linespoints lw 2 pt 7 ps 0.6")};
     Series b = a;
     for (const FrequencyPoint& p : m.classical.loop) {
       a.x.push_back(p.frequency_hz);
@@ -502,8 +503,8 @@ void write_jitter_outputs(io::OutputTransaction& tx, const Scenario& sc, const J
   cum.logscale_x = true;
   for (const ControllerJitter& x : r.controllers) {
     if (x.diverged) continue;
-    psd.series.push_back({x.controller, x.psd.frequency_hz, x.psd.density, ""});
-    cum.series.push_back({x.controller, x.psd.frequency_hz, x.cumulative_rms_urad, ""});
+    psd.series.push_back({x.controller, x.psd.frequency_hz, x.psd.density, io::gnuplot_style(x.controller)});
+    cum.series.push_back({x.controller, x.psd.frequency_hz, x.cumulative_rms_urad, io::gnuplot_style(x.controller)});
   }
   if (!psd.series.empty()) {
     stage_figure(tx, {psd}, psd.title, "los_psd");

@@ -259,21 +259,44 @@ void data_block(std::ostringstream& os, const Figure& f, const Series& s, std::s
   os << "EOD\n";
 }
 
+// A text of a figure, quoted, typeset by gnuplot's enhanced mode only where
+// it asks for it with a subscript or superscript group ("θ_{d}"); every other
+// text is literal (a controller named "a_b" keeps its underscore).
+std::string text(const std::string& s) {
+  const bool markup = s.find("_{") != std::string::npos || s.find("^{") != std::string::npos;
+  return quote(s) + (markup ? " enhanced" : " noenhanced");
+}
+
+// The x range shared by stacked panels: the finite data (positive on a log
+// axis) of every panel, so that the panels' axes match and stop at the data.
+bool shared_x_range(const std::vector<Figure>& panels, double& lo, double& hi) {
+  bool any = false;
+  for (const Figure& f : panels)
+    for (const Series& s : f.series)
+      for (std::size_t i = 0; i < std::min(s.x.size(), s.y.size()); ++i) {
+        if (!drawable(f, s.x[i], s.y[i])) continue;
+        lo = any ? std::min(lo, s.x[i]) : s.x[i];
+        hi = any ? std::max(hi, s.x[i]) : s.x[i];
+        any = true;
+      }
+  return any && hi > lo;
+}
+
 // The settings and plot command of one panel whose first series is datablock `first`.
 std::string panel_script(const Figure& fig, std::size_t first) {
-  std::string c = "set title " + quote(fig.title) + "\nset xlabel " + quote(fig.xlabel) + "\nset ylabel " +
-                  quote(fig.ylabel) + "\n" + (fig.logscale_y ? "set logscale y\n" : "unset logscale y\n") +
+  std::string c = "set title " + text(fig.title) + "\nset xlabel " + text(fig.xlabel) + "\nset ylabel " +
+                  text(fig.ylabel) + "\n" + (fig.logscale_y ? "set logscale y\n" : "unset logscale y\n") +
                   (fig.logscale_x ? "set logscale x\n" : "unset logscale x\n");
   if (fig.series.empty())  // gnuplot has no empty plot command: a frame with the note
     return c + "set label 1 " + quote(fig.empty_note) +
-           " at graph 0.5,0.5 center\nset xrange [0:1]\nset yrange [0:1]\nplot NaN notitle\nunset label 1\n"
+           " at graph 0.5,0.5 center noenhanced\nset xrange [0:1]\nset yrange [0:1]\nplot NaN notitle\nunset label 1\n"
            "set autoscale\n";
   c += "plot ";
   for (std::size_t k = 0; k < fig.series.size(); ++k) {
     if (k) c += ", ";
     c += "$d" + std::to_string(first + k) + " using 1:2 with " +
          (fig.series[k].style.empty() ? std::string("lines lw 2") : fig.series[k].style) + " title " +
-         quote(fig.series[k].title);
+         text(fig.series[k].title);
   }
   return c + "\n";
 }
@@ -288,23 +311,37 @@ std::string figure_stack_script(const std::vector<Figure>& panels, const std::st
   for (const Figure& f : panels)
     for (const Series& s : f.series) data_block(gp, f, s, k++, max_points);
   const bool stacked = panels.size() > 1;
+  double x_lo = 0, x_hi = 0;
+  const bool shared_x = stacked && shared_x_range(panels, x_lo, x_hi);
   const auto plots = [&] {
     std::string c;
-    if (stacked) c += "set multiplot layout " + std::to_string(panels.size()) + ",1 title " + quote(title) + "\n";
+    if (stacked) {
+      c += "set multiplot layout " + std::to_string(panels.size()) + ",1 title " + text(title) + "\n";
+      // every panel's plot area at the same place, whatever its tick labels and
+      // key take, and one x range cut to the data: the panels' x axes align
+      c += "set lmargin at screen 0.09\nset rmargin at screen 0.76\n";
+      if (shared_x) {
+        char range[96];
+        std::snprintf(range, sizeof range, "set xrange [%.9g:%.9g]\n", x_lo, x_hi);
+        c += range;
+      }
+    } else if (!panels.empty() && panels.front().logscale_x) {
+      c += "set autoscale xfix\n";  // a log axis stops at the data, not at the next decade
+    }
     std::size_t first = 0;
     for (const Figure& f : panels) {
       c += panel_script(f, first);
       first += f.series.size();
     }
-    if (stacked) c += "unset multiplot\n";
+    if (stacked) c += "unset multiplot\nunset lmargin\nunset rmargin\nset autoscale x\n";
     return c;
   };
   const int height = stacked ? 420 * static_cast<int>(panels.size()) : 620;
   gp << "set grid\nset key outside right top box\nset format y '%g'\n"
-     << "set terminal pngcairo size 1100," << height << " enhanced font 'DejaVu Sans,11' noenhanced\n"
+     << "set terminal pngcairo size 1100," << height << " enhanced font 'DejaVu Sans,11'\n"
      << "set output " << quote(stem_name + ".png") << "\n"
      << plots() << "unset output\n"
-     << "set terminal svg size 1100," << height << " dynamic font 'DejaVu Sans,11' noenhanced\n"
+     << "set terminal svg size 1100," << height << " dynamic enhanced font 'DejaVu Sans,11'\n"
      << "set output " << quote(stem_name + ".svg") << "\n"
      << plots() << "unset output\n";
   return gp.str();

@@ -128,9 +128,10 @@ ClaimsFile load_claims(const std::string& path) {
     for (const toml::node& fn : *figs) {
       const toml::table* t = fn.as_table();
       if (t == nullptr) fail(fn, path, "figure", "expected [[figure]] tables");
-      check_keys(*t, path, "figure", {"id", "title", "scenario", "signal"});
+      check_keys(*t, path, "figure", {"id", "label", "title", "scenario", "signal"});
       FigureSpec f{get_str(*t, path, "figure", "id", true), get_str(*t, path, "figure", "title", true),
-                   get_str(*t, path, "figure", "scenario", true), get_str(*t, path, "figure", "signal", true)};
+                   get_str(*t, path, "figure", "scenario", true), get_str(*t, path, "figure", "signal", true),
+                   get_str(*t, path, "figure", "label", false)};
       // The id names the figure's files.
       if (const std::string why = name_problem(f.id, true); !why.empty())
         fail(*t->get("id"), path, "figure.id", why + " (got " + quoted_text(f.id) + ")");

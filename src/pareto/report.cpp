@@ -11,6 +11,7 @@
 #include <set>
 
 #include "eostab/tune/objective.hpp"
+#include "eostab/io/style.hpp"
 #include "eostab/io/text.hpp"
 
 namespace eostab::pareto {
@@ -239,7 +240,7 @@ Figure front_figure(const ParetoResult& r, EffortKind kind) {
     if (f.kind != kind) continue;
     Series s;
     s.title = f.controller + " (tuned)";
-    s.style = "linespoints";
+    s.style = io::gnuplot_style(f.controller, "linespoints lw 2 pt 7 ps 0.8");
     for (const Point& p : f.points)
       if (p.feasible) {
         s.x.push_back(p.effort);
@@ -251,7 +252,7 @@ Figure front_figure(const ParetoResult& r, EffortKind kind) {
     if (sh != nullptr && sh->objective && sh->metrics.contains(metric) && sh->metrics[metric].is_number()) {
       Series m;
       m.title = f.controller + " shipped";
-      m.style = "points pt 7 ps 1.6";
+      m.style = io::gnuplot_style(f.controller, "points pt 5 ps 1.6");  // its colour, a square
       m.x.push_back(sh->metrics[metric].get<double>());
       m.y.push_back(*sh->objective);
       fig.series.push_back(m);

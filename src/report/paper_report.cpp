@@ -11,6 +11,8 @@
 #include "eostab/analysis/run_json.hpp"
 #include "eostab/io/plot.hpp"
 #include "eostab/io/provenance.hpp"
+#include "eostab/io/style.hpp"
+#include "eostab/report/figures.hpp"
 #include "eostab/io/text.hpp"
 #include "eostab/report/run_outputs.hpp"
 #include "eostab/sim/scenario.hpp"
@@ -208,8 +210,9 @@ std::string paper_markdown(const PaperReport& R) {
   }
   if (R.figures && !cf.figures.empty()) {
     md += "## Figures\n\n";
-    for (const FigureSpec& f : cf.figures)
-      md += "- " + f.title + " (`" + f.scenario + "`): ![" + f.id + "](figures/" + f.id + ".svg)\n";
+    for (const FigureSpec& f : cf.figures)  // the caption is here, not in the figure's title
+      md += "- ![" + f.id + "](figures/" + f.id + ".svg)\n  " + (f.label.empty() ? "" : "**" + f.label + ".** ") +
+            f.title + " (`" + f.scenario + "`)" + (f.signal == "error" ? "; below, |e| on a log scale" : "") + ".\n";
     md += "\n";
   }
   md += R.engine_sections;
@@ -258,14 +261,14 @@ void add_paper_outputs(const PaperReport& R, io::OutputTransaction& tx) {
       if (shipped == sum.runs.end()) continue;  // checked by the runner
       const ScenarioRun& run = *shipped;
       Figure fig;
-      fig.title = f.title + " (" + f.scenario + ")";
+      fig.title = f.title + " (" + f.scenario + ")";  // the caption, "Fig. N.", is report.md's
       fig.xlabel = "time t [s]";
       if (f.signal == "tracking") {
         fig.ylabel = "pitch angle θ [rad]";
         const Trace& t0 = run.runs.front().result.trace;
-        fig.series.push_back({"reference θ_d", t0.t_s, t0.theta_ref_rad, "lines lw 2 dt 2 lc rgb 'black'"});
+        fig.series.push_back({"reference θ_{d}", t0.t_s, t0.theta_ref_rad, reference_style()});
       } else if (f.signal == "error") {
-        fig.ylabel = "tracking error e = θ - θ_d [rad]";
+        fig.ylabel = "tracking error e = θ − θ_{d} [rad]";
       } else if (f.signal == "observer_error") {
         fig.ylabel = "observer error D - D̂ [rad/s²]";
       } else if (f.signal == "control") {
@@ -284,9 +287,10 @@ void add_paper_outputs(const PaperReport& R, io::OutputTransaction& tx) {
           y.resize(t.size());
           for (std::size_t i = 0; i < t.size(); ++i) y[i] = t.d[i] - t.d_hat[i];
         }
-        fig.series.push_back({r.result.controller, t.t_s, y, ""});
+        fig.series.push_back({r.result.controller, t.t_s, y, io::gnuplot_style(r.result.controller)});
       }
-      add_figure(fig, tx, "figures/" + f.id);
+      if (f.signal == "error") add_figure_stack(with_log_magnitude(fig), fig.title, tx, "figures/" + f.id);
+      else add_figure(fig, tx, "figures/" + f.id);
     }
   }
   tx.write_file("report.md", sum.report_markdown);

@@ -7,6 +7,7 @@
 
 #include <toml++/toml.h>
 
+#include "eostab/io/style.hpp"
 #include "eostab/version.hpp"
 #include "eostab/io/schema.hpp"
 #include "eostab/serve/api.hpp"
@@ -183,10 +184,17 @@ nlohmann::json parameters_json(const ScenarioInput& in, const Limits& limits) {
       groups.push_back(group_json(name, name, "realism", schema::section(name), name, t));
   groups.push_back(
       group_json("metrics", "metrics", "metrics", schema::section("metrics"), "metrics", table_at(&root, "metrics")));
+  // Each controller's colour and dash, as every CLI figure draws it (io/style.hpp).
+  json styles = json::object();
+  for (const ControllerSpec& c : sc.controllers) {
+    const io::LineStyle st = io::controller_style(c.name);
+    styles[c.name] = {{"colour", st.colour}, {"dash", st.dash}};
+  }
   return json{{"scenario", sc.name},
               {"description", sc.description},
               {"source", sc.source},
               {"duration_s", sc.duration_s},
+              {"styles", std::move(styles)},
               {"groups", std::move(groups)}};
 }
 

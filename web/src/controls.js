@@ -63,17 +63,16 @@ export class Controls {
     this.rows = new Map();
   }
 
-  build(groups, colors) {
+  build(groups, colourOf) {
     this.root.replaceChildren();
     this.rows.clear();
-    let controllerIndex = 0;
     for (const g of groups) {
       const box = el("details", { class: `group group-${g.kind}`, "data-group": g.id });
       box.open = g.kind === "controller" || g.kind === "plant" || g.kind === "disturbance";
       const summary = el("summary", { title: `${g.section}\n${g.description}` }, g.title);
       if (g.kind === "controller") {
         const swatch = el("span", { class: "swatch" });
-        swatch.style.background = colors[controllerIndex++ % colors.length];  // CSSOM: allowed by the CSP
+        swatch.style.background = colourOf(g.id.slice("controller.".length));  // CSSOM: allowed by the CSP
         summary.prepend(swatch);
       }
       box.append(summary);

@@ -12,7 +12,7 @@
 import "uplot/dist/uPlot.min.css";
 import "./style.css";
 import { Controls } from "./controls.js";
-import { COLORS, Plots } from "./plots.js";
+import { Plots, colourOf, setStyles } from "./plots.js";
 import { formatMetric, renderMetrics } from "./metrics.js";
 import { decodeView, encodeView } from "./url-state.js";
 import { decodeAnswer } from "./binary.js";
@@ -413,7 +413,8 @@ async function loadScenario({ text, source, overrides = [], window = null }) {
   state.lastKey = null;
   state.ahead.ready.clear();
   cancelAhead();
-  controls.build(res.json.groups, COLORS);
+  setStyles(res.json.styles);
+  controls.build(res.json.groups, colourOf);
   for (const o of overrides) {
     const eq = o.indexOf("=");
     if (eq <= 0) continue;

@@ -2,7 +2,7 @@
 // label, unit, printed format, which way is better), one column per
 // controller, the best ones marked as the server ranked them. Each cell keeps
 // the full-precision value in data-value; the text is the printed precision.
-import { COLORS } from "./plots.js";
+import { colourOf } from "./plots.js";
 
 /** A metric value as printed: fixed, sci or general with the column's digits; "–" when undefined. */
 export function formatMetric(value, format) {
@@ -26,9 +26,9 @@ function build(root, columns, names, withRef) {
   table.id = "metrics-table";
   const head = document.createElement("tr");
   head.append(cell("th", "metric"));
-  names.forEach((n, i) => {
+  names.forEach((n) => {
     const th = cell("th", n, { "data-controller": n });
-    th.style.borderBottomColor = COLORS[i % COLORS.length]; // CSSOM: allowed by the CSP
+    th.style.borderBottomColor = colourOf(n); // CSSOM: allowed by the CSP
     head.append(th);
   });
   head.append(cell("th", "best"));

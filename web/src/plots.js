@@ -4,7 +4,20 @@
 // draws them.
 import uPlot from "uplot";
 
-export const COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf"];
+// Each controller's colour comes from the server (the scenario's "styles", the
+// table the CLI figures use: include/eostab/io/style.hpp), by name; FALLBACK only
+// before a scenario is loaded.
+const FALLBACK = "#1f77b4";
+const colours = new Map();
+/** Sets the colours of a loaded scenario's controllers ({name: {colour, dash}}). */
+export function setStyles(styles) {
+  colours.clear();
+  for (const [name, s] of Object.entries(styles || {})) colours.set(name, s.colour);
+}
+/** A controller's colour, the same in every figure of eostab. */
+export function colourOf(name) {
+  return colours.get(name) || FALLBACK;
+}
 const GREY = "#9a9a9a";
 // Line width 1 and no dashes: the solid hairline is the fast path of a software rasterizer (Chromium
 // without a GPU draws a 1.5 px line about twice as slowly, and dashing dense min/max traces costs as much
@@ -32,10 +45,10 @@ function seriesFor(plot, names, refNames) {
     if (plot.also) s.push({ label: `ref ${n} D`, stroke: light(GREY), width: 1 });
   }
   if (plot.reference) s.push({ label: "θd", stroke: "#000", width: 1 });
-  names.forEach((n, i) => {
+  names.forEach((n) => {
     // D first, so D̂ (what the controller uses) is drawn over it.
-    if (plot.also) s.push({ label: `${n} D`, stroke: light(COLORS[i % COLORS.length]), width: 1 });
-    s.push({ label: n, stroke: COLORS[i % COLORS.length], width: 1 });
+    if (plot.also) s.push({ label: `${n} D`, stroke: light(colourOf(n)), width: 1 });
+    s.push({ label: n, stroke: colourOf(n), width: 1 });
   });
   return s;
 }
@@ -108,7 +121,7 @@ export class Plots {
     this.root.append(badge);
     const legend = document.createElement("div");
     legend.className = "legend";
-    names.forEach((n, i) => legend.append(legendItem(n, COLORS[i % COLORS.length])));
+    names.forEach((n) => legend.append(legendItem(n, colourOf(n))));
     legend.append(legendItem("θd (the reference input)", "#000"), legendItem("D, the true disturbance (lighter tone)", light("#555555")));
     if (refNames) legend.append(legendItem(`frozen reference (${refNames.join(", ")})`, GREY));
     this.root.append(legend);

@@ -21,6 +21,7 @@ namespace eostab {
 /// A figure of the paper: one signal of every controller of one scenario.
 struct FigureSpec {
   std::string id, title, scenario, signal;
+  std::string label;  ///< the caption's label in report.md ("Fig. 2"), "" for none
 };
 
 /// How a row's number arose (paper.toml's `basis`): only an independent row
