@@ -9,6 +9,7 @@
 #include "eostab/io/plot.hpp"
 #include "eostab/io/provenance.hpp"
 #include "eostab/io/style.hpp"
+#include "eostab/io/text.hpp"
 
 namespace eostab::freq {
 
@@ -292,19 +293,9 @@ std::string margins_table(const Scenario& sc, const MarginsRequest& rq, const st
     rows.push_back({m.controller, gm, gmdb, dm, o(k.gain_margin_db, 4), o(k.phase_crossover_hz, 4),
                     o(k.phase_margin_deg, 4), o(k.gain_crossover_hz, 4), o(ms(k.pm_over_wc_s), 4)});
   }
-  std::vector<std::size_t> w(head.size());
-  for (std::size_t c = 0; c < head.size(); ++c) {
-    w[c] = head[c].size();
-    for (const auto& r : rows) w[c] = std::max(w[c], r[c].size());
-  }
-  const auto line = [&](const std::vector<std::string>& cells) {
-    std::string out;
-    for (std::size_t c = 0; c < cells.size(); ++c) {
-      const std::string pad(w[c] - cells[c].size(), ' ');
-      out += (c ? "  " : "") + (c == 0 ? cells[c] + pad : pad + cells[c]);
-    }
-    return out + "\n";
-  };
+  // the controller's name left, the numbers right (io::render_table: aligned by display width)
+  std::vector<io::Align> align(head.size(), io::Align::kRight);
+  align.front() = io::Align::kLeft;
   std::string out =
       "scenario " + sc.name + ": margins of the loop as simulated (its friction, sensors, delay, amplifier)\n";
   out += "gain margin: factor on the plant gain b (Ku scaled) at which a " + g(rq.probe.step_rad, 3) +
@@ -318,11 +309,7 @@ std::string margins_table(const Scenario& sc, const MarginsRequest& rq, const st
     out += "GM/PM (loop): from the stepped sine of L = -u_c/u_p (" + g(rq.injection_V, 3) +
            " V injected at the plant input) where the coherence is >= " + g(rq.coherence_threshold, 3) +
            "; PM/wc: the delay that would close that phase margin if the loop were linear\n";
-  out += "\n" + line(head);
-  std::size_t total = 0;
-  for (std::size_t c = 0; c < w.size(); ++c) total += w[c] + (c ? 2 : 0);
-  out += std::string(total, '-') + "\n";
-  for (const auto& r : rows) out += line(r);
+  out += "\n" + io::render_table(head, rows, align);
   for (const ControllerMargins& m : rs)
     for (const std::string& n : m.classical.notes) out += m.controller + ": " + n + "\n";
   if (!rq.amplitude_delays_s.empty() && !rs.empty()) {
@@ -339,20 +326,9 @@ std::string margins_table(const Scenario& sc, const MarginsRequest& rq, const st
                                                     : g(p.rms_rad, 3) + (unstable(p.verdict) ? "*" : ""));
       body.push_back(r);
     }
-    std::vector<std::size_t> wa(h.size());
-    for (std::size_t c = 0; c < h.size(); ++c) {
-      wa[c] = h[c].size();
-      for (const auto& r : body) wa[c] = std::max(wa[c], r[c].size());
-    }
-    const auto row = [&](const std::vector<std::string>& cells) {
-      std::string s;
-      for (std::size_t c = 0; c < cells.size(); ++c)
-        s += (c ? "  " : "") + (c == 0 ? cells[c] + std::string(wa[c] - cells[c].size(), ' ')
-                                      : std::string(wa[c] - cells[c].size(), ' ') + cells[c]);
-      return s + "\n";
-    };
-    out += row(h);
-    for (const auto& r : body) out += row(r);
+    std::vector<io::Align> right(h.size(), io::Align::kRight);
+    right.front() = io::Align::kLeft;
+    out += io::render_table(h, body, right);
   }
   return out;
 }
@@ -455,20 +431,27 @@ std::string jitter_table(const Scenario& sc, const JitterReport& r) {
              "cannot resolve (longer: --segment-s)\n";
       break;
     }
-  out += "\ncontroller      LOS RMS [urad]  LOS peak [urad]  bias [urad]  PSD RMS [urad]  below bin 1 [%]\n";
-  out += "---------------------------------------------------------------------------------------------\n";
+  std::vector<std::vector<std::string>> rows;
+  std::string diverged;
+  const auto num = [](double v, int digits) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    return std::string(buf);
+  };
   for (const ControllerJitter& x : r.controllers) {
-    char line[256];
     if (x.diverged) {
-      std::snprintf(line, sizeof line, "%-14s  DIVERGED: %s\n", x.controller.c_str(), x.message.c_str());
-    } else {
-      std::snprintf(line, sizeof line, "%-14s  %14.4g  %15.4g  %11.4g  %14.4g  %15.3g\n", x.controller.c_str(),
-                    x.rms_urad, x.peak_urad, x.mean_urad,
-                    x.cumulative_rms_urad.empty() ? 0.0 : x.cumulative_rms_urad.back(),
-                    100.0 * x.variance_share_below_first_bin);
+      diverged += x.controller + ": DIVERGED: " + x.message + "\n";
+      continue;
     }
-    out += line;
+    rows.push_back({x.controller, num(x.rms_urad, 4), num(x.peak_urad, 4), num(x.mean_urad, 4),
+                    num(x.cumulative_rms_urad.empty() ? 0.0 : x.cumulative_rms_urad.back(), 4),
+                    num(100.0 * x.variance_share_below_first_bin, 3)});
   }
+  const std::vector<std::string> head{"controller",     "LOS RMS [urad]", "LOS peak [urad]",
+                                      "bias [urad]",    "PSD RMS [urad]", "below bin 1 [%]"};
+  std::vector<io::Align> align(head.size(), io::Align::kRight);
+  align.front() = io::Align::kLeft;
+  out += "\n" + io::render_table(head, rows, align) + diverged;
   return out;
 }
 
