@@ -75,7 +75,7 @@ if(TARGET eostab_cli)
   install(TARGETS eostab_cli RUNTIME DESTINATION "${CMAKE_INSTALL_BINDIR}" COMPONENT eostab_runtime)
 endif()
 install(DIRECTORY scenarios/ DESTINATION "${EOSTAB_INSTALL_DATADIR}/scenarios" COMPONENT eostab_runtime
-        FILES_MATCHING PATTERN "*.toml" PATTERN "*.json")  # fronts/*.json: the shipped fronts the E rows read
+        FILES_MATCHING PATTERN "*.toml" PATTERN "*.json" PATTERN "*.csv")  # fronts/*.json: the shipped fronts the E rows read; profiles/*.csv: the base-motion profiles the scenarios name
 install(DIRECTORY log-formats/ DESTINATION "${EOSTAB_INSTALL_DATADIR}/log-formats" COMPONENT eostab_runtime
         FILES_MATCHING PATTERN "*.toml")
 install(FILES README.md LICENSE CITATION.cff CHANGELOG.md DESTINATION "${CMAKE_INSTALL_DOCDIR}"

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "cli_harness.hpp"
+#include "eostab/signal/signals.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/schema.hpp"
 #include "eostab/serve/api.hpp"
@@ -608,6 +609,28 @@ TEST(ServePreview, LabelledWithoutMetricsAndItsThetaWithinABoundOfTheExactRun) {
   }
 }
 
+TEST(ServeSimulate, EachControllerCarriesTheMovingRmsOfItsCommand) {
+  // u_rms_V is eq. M1 over kUEnvelopeWindowS of every logged u, then decimated
+  // as the other columns: with every sample sent, it is moving_rms itself
+  const PageRun run = page_run(kSmall, {}, false);
+  SimulateRequest req;
+  req.points = 100000;  // more columns than samples: sample by sample
+  const json j = json::parse(simulate_response(run, req));
+  const double log_s = run.scenario.simulation.log_period_s;
+  EXPECT_DOUBLE_EQ(j["u_rms_window_s"].get<double>(),
+                   static_cast<double>(std::lround(kUEnvelopeWindowS / log_s)) * log_s);
+  ASSERT_EQ(j["controllers"].size(), run.runs.size());
+  for (std::size_t i = 0; i < run.runs.size(); ++i) {
+    const Trace& t = run.runs[i]->result.trace;
+    const std::vector<double> want =
+        eostab::signal::moving_rms(t.u_V, static_cast<std::size_t>(std::lround(kUEnvelopeWindowS / log_s)));
+    const json& got = j["controllers"][i]["u_rms_V"];
+    ASSERT_EQ(got.size(), want.size()) << i;
+    for (std::size_t k = 0; k < want.size(); ++k)
+      EXPECT_NEAR(got[k].get<double>(), want[k], 1e-5 * std::max(1.0, std::fabs(want[k]))) << i << " " << k;  // 6 digits
+  }
+}
+
 TEST(ServeBinary, TheBinaryAnswerCarriesTheJsonAnswersNumbers) {
   const PageRun run = page_run(kSmall, {"controller.i-nftsmc.F=5.5"}, false);
   SimulateRequest req;
@@ -632,7 +655,7 @@ TEST(ServeBinary, TheBinaryAnswerCarriesTheJsonAnswersNumbers) {
     EXPECT_FALSE(b64.header["controllers"][i].contains("theta_rad"));
   }
   const json& names = b64.header["binary"]["arrays"];
-  ASSERT_EQ(names.size(), 2u + 2u * 5u);  // t_s, reference_rad, 5 per controller
+  ASSERT_EQ(names.size(), 2u + 2u * 6u);  // t_s, reference_rad, 6 per controller (u_rms_V the sixth)
   EXPECT_EQ(names[0], "t_s");
   EXPECT_EQ(names[2], "controllers[0].theta_rad");
   EXPECT_EQ(b64.header["binary"]["length"], 200u);

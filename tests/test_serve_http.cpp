@@ -356,7 +356,7 @@ TEST_F(ServeHttp, APreviewALookaheadAndABinaryAnswerOverHttp) {
   const json rj = json::parse(r->body.substr(12, h));
   EXPECT_EQ(rj["reused"], json({"i-nftsmc", "smc"}));  // from the look-ahead store: no simulation
   EXPECT_EQ(rj["binary"]["dtype"], "float32");
-  EXPECT_EQ(r->body.size(), 12 + h + 12u * 200u * 4u);
+  EXPECT_EQ(r->body.size(), 12 + h + 14u * 200u * 4u);  // 14 arrays: t_s, reference_rad, 6 per controller
   const ScenarioRun lib = run_scenario(load_scenario_string(kSmallScenario, "small.toml", {"controller.smc.c=4.5"}), 1);
   EXPECT_EQ(rj["controllers"][1]["metrics"], metrics_json(lib.runs[1]));
   // "format" in the body wins over Accept; a bad one is a 400.

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <vector>
 #include <numbers>
 #include <numeric>
 
@@ -109,3 +111,42 @@ TEST(Prbs, HigherOrdersHaveTheirFullPeriod) {
   EXPECT_THROW((void)prbs(1, 4), eostab::OptionError);
   EXPECT_THROW((void)prbs(kMaxPrbsOrder + 1, 4), eostab::OptionError);
 }
+
+namespace {
+
+// eq. M1: the trailing moving RMS, against closed forms and a direct sum.
+TEST(MovingRms, ClosedFormsAndTheDirectSum) {
+  using eostab::signal::moving_rms;
+  // a ±A square wave (a switching command): A once the window is full, and from the first sample
+  std::vector<double> sq(1000);
+  for (std::size_t k = 0; k < sq.size(); ++k) sq[k] = (k % 2 == 0 ? 2.5 : -2.5);
+  for (double r : moving_rms(sq, 20)) EXPECT_DOUBLE_EQ(r, 2.5);
+  // A sin over a window of whole periods: A/sqrt(2)
+  const std::size_t period = 40;
+  std::vector<double> s(4000);
+  for (std::size_t k = 0; k < s.size(); ++k)
+    s[k] = 0.3 * std::sin(2.0 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(period));
+  const std::vector<double> r = moving_rms(s, 2 * period);
+  for (std::size_t k = 2 * period - 1; k < s.size(); ++k) EXPECT_NEAR(r[k], 0.3 / std::sqrt(2.0), 1e-13) << k;
+  // the direct sum of eq. M1 at every sample, on a ramp with a large offset (round-off of the sliding sum)
+  std::vector<double> x(5000);
+  for (std::size_t k = 0; k < x.size(); ++k) x[k] = 1e3 + 1e-3 * static_cast<double>(k % 97);
+  const std::vector<double> m = moving_rms(x, 33);
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const std::size_t n = std::min<std::size_t>(33, k + 1);
+    double sum = 0;
+    for (std::size_t j = k + 1 - n; j <= k; ++j) sum += x[j] * x[j];
+    EXPECT_NEAR(m[k], std::sqrt(sum / static_cast<double>(n)), 1e-12 * m[k]) << k;
+  }
+  // a non-finite sample: NaN while it is in the window, finite after
+  std::vector<double> g(10, 1.0);
+  g[3] = std::numeric_limits<double>::infinity();
+  const std::vector<double> gr = moving_rms(g, 3);
+  for (std::size_t k = 0; k < g.size(); ++k) {
+    if (k >= 3 && k <= 5) EXPECT_TRUE(std::isnan(gr[k])) << k;
+    else EXPECT_DOUBLE_EQ(gr[k], 1.0) << k;
+  }
+  EXPECT_TRUE(moving_rms({}, 5).empty());
+}
+
+}  // namespace

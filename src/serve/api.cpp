@@ -2,9 +2,12 @@
 // bodies (eostab/serve/api.hpp).
 #include "eostab/serve/api.hpp"
 
+#include "eostab/signal/signals.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <charconv>
@@ -294,13 +297,22 @@ std::string simulate_response(const PageRun& run, const SimulateRequest& req, co
     if (base == nullptr || r->result.trace.size() > base->size()) base = &r->result.trace;
   std::vector<std::span<const double>> series;
   if (base != nullptr) series.emplace_back(base->theta_ref_rad);
-  for (const auto& r : run.runs) {
-    const Trace& t = r->result.trace;
+  // u's moving RMS over kUEnvelopeWindowS (eq. M1), from every logged sample
+  // before decimation: a switching law's command reads as a level, not a band
+  std::vector<std::vector<double>> envelopes;
+  envelopes.reserve(run.runs.size());
+  const double log_s = run.scenario.simulation.log_period_s;
+  const std::size_t window =
+      log_s > 0 ? std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(kUEnvelopeWindowS / log_s))) : 1;
+  for (const auto& r : run.runs) envelopes.push_back(signal::moving_rms(r->result.trace.u_V, window));
+  for (std::size_t i = 0; i < run.runs.size(); ++i) {
+    const Trace& t = run.runs[i]->result.trace;
     series.emplace_back(t.theta_rad);
     series.emplace_back(t.error_rad);
     series.emplace_back(t.u_V);
     series.emplace_back(t.d);
     series.emplace_back(t.d_hat);
+    series.emplace_back(envelopes[i]);
   }
   const double t_end = run.scenario.duration_s;
   const double t0 = std::clamp(req.t0_s.value_or(0.0), 0.0, t_end);
@@ -330,18 +342,20 @@ std::string simulate_response(const PageRun& run, const SimulateRequest& req, co
   out += ",\"duration_s\":" + dump(t_end);  // full precision: the page compares windows
   out += ",\"dt_s\":" + dump(run.scenario.simulation.dt_s);
   out += ",\"window\":[" + dump(t0) + "," + dump(t1) + "]";
+  out += ",\"u_rms_window_s\":" + dump(static_cast<double>(window) * log_s);
   out += ",\"points\":" + std::to_string(req.points);
   array(out, "t_s", d.t_s);
   array(out, "reference_rad", d.series.empty() ? kNone : d.series[0]);
   out += ",\"controllers\":[";
-  static constexpr const char* kColumns[] = {"theta_rad", "error_rad", "u_V", "d", "d_hat"};
+  static constexpr const char* kColumns[] = {"theta_rad", "error_rad", "u_V", "d", "d_hat", "u_rms_V"};
+  constexpr std::size_t kPerController = std::size(kColumns);
   for (std::size_t i = 0; i < run.runs.size(); ++i) {
     const ControllerRun& r = *run.runs[i];
     if (i) out += ',';
     out += "{\"name\":" + dump(r.result.controller);
     out += ",\"type\":" + dump(i < run.scenario.controllers.size() ? run.scenario.controllers[i].type : "");
-    for (std::size_t c = 0; c < 5; ++c)
-      array(out, "controllers[" + std::to_string(i) + "]." + kColumns[c], d.series[1 + 5 * i + c]);
+    for (std::size_t c = 0; c < kPerController; ++c)
+      array(out, "controllers[" + std::to_string(i) + "]." + kColumns[c], d.series[1 + kPerController * i + c]);
     if (!req.preview) out += ",\"metrics\":" + dump(metrics_json(r));
     out += "}";
   }

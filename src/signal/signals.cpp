@@ -164,4 +164,31 @@ std::vector<int> prbs(int order, std::size_t length) {
   return out;
 }
 
+std::vector<double> moving_rms(std::span<const double> x, std::size_t window) {
+  // eq. M1, with the window's sum of squares kept as it slides and computed
+  // afresh once per window (the running difference's round-off does not pile
+  // up over a long trace), and exactly for a window holding a NaN
+  const std::size_t w = std::max<std::size_t>(window, 1);
+  std::vector<double> out(x.size());
+  double sum = 0;
+  std::size_t nans = 0;  // non-finite samples in the window
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const bool nan_in = !std::isfinite(x[k]);  // NaN or ±inf: the window's RMS is undefined
+    nans += nan_in ? 1 : 0;
+    if (!nan_in) sum += x[k] * x[k];
+    if (k >= w) {
+      const double old = x[k - w];
+      if (!std::isfinite(old)) --nans;
+      else sum -= old * old;
+    }
+    const std::size_t n = std::min(w, k + 1);
+    if (k % w == w - 1 && nans == 0) {  // afresh
+      sum = 0;
+      for (std::size_t j = k + 1 - n; j <= k; ++j) sum += x[j] * x[j];
+    }
+    out[k] = nans > 0 ? std::numeric_limits<double>::quiet_NaN() : std::sqrt(std::max(sum, 0.0) / static_cast<double>(n));
+  }
+  return out;
+}
+
 }  // namespace eostab::signal

@@ -33,7 +33,9 @@ function light(hex) {
 const PLOTS = [
   { id: "theta", title: "tracking: θ and θd", unit: "rad", column: "theta_rad", reference: true },
   { id: "error", title: "error e = θ − θd", unit: "rad", column: "error_rad" },
-  { id: "u", title: "command u", unit: "V", column: "u_V" },
+  // u itself (lighter) and its moving RMS over the answer's u_rms_window_s: a
+  // switching law's command is a band at any zoom; its RMS reads as a level.
+  { id: "u", title: "command u (lighter) and its moving RMS", unit: "V", column: "u_rms_V", also: "u_V" },
   { id: "dist", title: "disturbance: D̂ and D (lighter)", unit: "rad/s²", column: "d_hat", also: "d" },
 ];
 
@@ -122,7 +124,10 @@ export class Plots {
     const legend = document.createElement("div");
     legend.className = "legend";
     names.forEach((n) => legend.append(legendItem(n, colourOf(n))));
-    legend.append(legendItem("θd (the reference input)", "#000"), legendItem("D, the true disturbance (lighter tone)", light("#555555")));
+    legend.append(
+      legendItem("θd (the reference input)", "#000"),
+      legendItem("lighter tone: D, the true disturbance; u, the raw command", light("#555555")),
+    );
     if (refNames) legend.append(legendItem(`frozen reference (${refNames.join(", ")})`, GREY));
     this.root.append(legend);
     for (const plot of PLOTS) {

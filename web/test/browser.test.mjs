@@ -414,7 +414,7 @@ try {
     same(b.t_s, j.t_s, "t_s");
     same(b.reference_rad, j.reference_rad, "reference_rad");
     j.controllers.forEach((c, k) => {
-      for (const col of ["theta_rad", "error_rad", "u_V", "d", "d_hat"]) same(b.controllers[k][col], c[col], `${c.name}.${col}`);
+      for (const col of ["theta_rad", "error_rad", "u_V", "d", "d_hat", "u_rms_V"]) same(b.controllers[k][col], c[col], `${c.name}.${col}`);
       if (JSON.stringify(b.controllers[k].metrics) !== JSON.stringify(c.metrics)) bad.push(`${c.name}: metrics differ`);
     });
     return { n, bad, typed: b.t_s instanceof Float64Array };
@@ -548,9 +548,10 @@ try {
   await page.mouse.move(5, 5); // no cursor lines in the screenshot
   const refs = await page.$$eval("#metrics-table td .ref", (r) => r.length);
   check(refs > 0, "the table shows the reference's values");
-  // Per plot: the reference's curves, then θd (tracking only), then the current ones.
+  // Per plot: the reference's curves, then θd (tracking only), then the current ones; the command
+  // and disturbance plots two per controller (u and its moving RMS; D and D̂).
   const series = await page.evaluate(() => window.eostab.seriesCount());
-  check(JSON.stringify(series) === JSON.stringify([7, 6, 6, 12]), `the plots carry the reference series (${series})`);
+  check(JSON.stringify(series) === JSON.stringify([7, 6, 12, 12]), `the plots carry the reference series (${series})`);
   await page.screenshot({ path: join(artifacts, "2-reference.png"), fullPage: true });
   if (process.env.EOSTAB_DOCS_SCREENSHOT === "1") {
     mkdirSync(join(repo, "docs", "images"), { recursive: true });

@@ -143,6 +143,11 @@ void check_limits(const Scenario& sc, const Limits& limits);
 /// than 2 samples per column are returned as they are. A series shorter than
 /// `t_s` (a diverged run) gets NaN where it has no samples; non-finite samples
 /// are skipped.
+/// The window of the moving RMS of u sent with each controller ("u_rms_V",
+/// eq. M1 of eostab/signal/signals.hpp, trailing): 20 ms, two decades above
+/// the 10 kHz switching and short against the loop's ~1 s transient.
+inline constexpr double kUEnvelopeWindowS = 0.02;
+
 struct Decimated {
   std::vector<double> t_s;
   std::vector<std::vector<double>> series;
@@ -152,7 +157,7 @@ struct Decimated {
 
 /// The body of a 200 from POST /api/simulate: the decimated traces (shared
 /// time axis "t_s", "reference_rad", and per controller theta_rad, error_rad,
-/// u_V, d, d_hat), each controller's metrics (metrics_json, full precision:
+/// u_V, d, d_hat, u_rms_V: u's moving RMS over kUEnvelopeWindowS), each controller's metrics (metrics_json, full precision:
 /// computed from the full trace), "best" and "seq". Plot values carry 6
 /// significant digits. Written as text: JSON built without a DOM per sample.
 /// A preview's answer has no "metrics" and no "best", and carries

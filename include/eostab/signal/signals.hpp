@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <span>
 #include <vector>
 
 #include "eostab/io/error.hpp"
@@ -85,5 +86,11 @@ inline constexpr int kMaxPrbsOrder = 24;
 [[nodiscard]] constexpr std::uint64_t prbs_period(int order) noexcept {
   return (std::uint64_t{1} << order) - 1;
 }
+
+/// The trailing moving RMS of x over `window` samples (eq. M1):
+/// r_k = sqrt((1/n_k) sum_{j = k - n_k + 1}^{k} x_j^2), n_k = min(window, k + 1),
+/// so the first samples average what there is. A non-finite sample makes the
+/// RMS of every window holding it NaN. window >= 1; an empty x gives an empty result.
+[[nodiscard]] std::vector<double> moving_rms(std::span<const double> x, std::size_t window);
 
 }  // namespace eostab::signal
