@@ -22,9 +22,9 @@ class ScenarioError(ValueError):
     """A scenario (or a value in one) that is not valid, with the CLI's one-line message
     ``FILE:LINE:COL: KEY: what was expected (got VALUE)``.
 
-    file: the file, ``--set KEY=VALUE`` or ``<dict>``; line, column: the place in the
-    file (None when there is none: dicts, --set, missing files); key: the key (None when
-    the error is not about one key).
+    file: the file, ``--set KEY=VALUE`` or ``<dict>`` (None when no file is involved);
+    line, column: the place in the file (None when there is none: dicts, --set, missing
+    files); key: the key (None when the error is not about one key).
     """
 
     file: Optional[str]
@@ -33,10 +33,26 @@ class ScenarioError(ValueError):
     key: Optional[str]
 
 class SweepError(ValueError):
-    """A bad sweep file, a shard mismatch or an incomplete merge (the CLI's exit status 2)."""
+    """A bad sweep file, a shard mismatch or an incomplete merge (the CLI's exit status 2).
+
+    file, line, column, key: as ScenarioError's (None when unknown).
+    """
+
+    file: Optional[str]
+    line: Optional[int]
+    column: Optional[int]
+    key: Optional[str]
 
 class OutputError(OSError):
-    """An output folder or file that cannot be written (the CLI's exit status 2)."""
+    """An output folder or file that cannot be written (the CLI's exit status 2).
+
+    file, line, column, key: as ScenarioError's (None when unknown).
+    """
+
+    file: Optional[str]
+    line: Optional[int]
+    column: Optional[int]
+    key: Optional[str]
 
 def keys() -> List[Dict[str, Any]]:
     """Every scenario key of the key table (``eostab list --format json``): one dict per key

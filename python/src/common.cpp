@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdint>
 #include <sstream>
+#include <string_view>
+#include <utility>
 #include <variant>
 
 #include "eostab/analysis/run.hpp"
@@ -30,15 +32,43 @@ PyObject* new_exception(py::module_& m, const char* name, PyObject* base, const 
   return type;
 }
 
-void raise_scenario_error(const InputError& e) {
-  py::object inst = py::reinterpret_steal<py::object>(PyObject_CallFunction(g_scenario_error, "s", e.what()));
+/// The engine's messages name the command line's flags where a remedy needs
+/// one; a Python caller reads the argument of the same meaning instead. One
+/// row per phrase the bound engines write (longest first where one contains
+/// another); tests/python/test_pythonic.py checks that none is left over.
+constexpr std::pair<std::string_view, std::string_view> kFlagToArgument[] = {
+    {"`eostab sweep SWEEP.toml --shard I/N --resume --out DIR`", "`eostab.sweep(SWEEP, shard=(I, N), resume=True, out=DIR)`"},
+    {"pass --resume to continue it, or choose another --out", "pass resume=True to continue it, or choose another out folder"},
+    {"finish it with --resume", "finish it with resume=True"},
+    {"--shard: expected I/N with 0 <= I < N, e.g. 0/4", "shard: expected \"I/N\" or (I, N) with 0 <= I < N, e.g. \"0/4\""},
+    {"split the sweep with --shard I/N", "split the sweep with shard=(I, N)"},
+    {"split the sweep with --shard", "split the sweep with shard=(I, N)"},
+    {"choose another --out", "choose another out folder"},
+    {"lower --jobs", "lower jobs"},
+    {"(--jobs ", "(jobs="},
+};
+
+std::string python_message(std::string text) {
+  for (const auto& [flag, argument] : kFlagToArgument) {
+    for (std::size_t at = text.find(flag); at != std::string::npos; at = text.find(flag, at + argument.size()))
+      text.replace(at, flag.size(), argument);
+  }
+  return text;
+}
+
+/// Raises `type` (one of the module's exceptions) with the message and the
+/// location of `e`: file, line, column and key, None where unknown.
+void raise_located(PyObject* type, const InputError& e) {
+  py::object inst = py::reinterpret_steal<py::object>(PyObject_CallFunction(type, "s", python_message(e.what()).c_str()));
   if (!inst) return;  // the call set the error
-  inst.attr("file") = py::str(e.file());
+  inst.attr("file") = !e.file().empty() ? py::object(py::str(e.file())) : py::object(py::none());
   inst.attr("line") = e.line() > 0 ? py::object(py::int_(e.line())) : py::object(py::none());
   inst.attr("column") = e.line() > 0 ? py::object(py::int_(e.column())) : py::object(py::none());
   inst.attr("key") = e.key().empty() ? py::object(py::none()) : py::object(py::str(e.key()));
-  PyErr_SetObject(g_scenario_error, inst.ptr());
+  PyErr_SetObject(type, inst.ptr());
 }
+
+void raise_scenario_error(const InputError& e) { raise_located(g_scenario_error, e); }
 
 [[noreturn]] void fail_value(const std::string& source, const std::string& path, const std::string& message) {
   throw ScenarioError(source, 0, 0, path, message);
@@ -162,22 +192,26 @@ void bind_errors(py::module_& m) {
   for (const char* a : {"file", "line", "column", "key"})
     PyObject_SetAttrString(g_scenario_error, a, Py_None);  // defaults for instances made by hand
   g_sweep_error = new_exception(m, "SweepError", PyExc_ValueError,
-                                "A bad sweep file, a shard mismatch or an incomplete merge (the CLI's exit status 2).");
+                                "A bad sweep file, a shard mismatch or an incomplete merge (the CLI's exit status 2).\n\n"
+                                "Attributes: file, line, column, key, as ScenarioError's (None when unknown).");
   g_output_error = new_exception(m, "OutputError", PyExc_OSError,
-                                 "An output folder or file that cannot be written (the CLI's exit status 2).");
+                                 "An output folder or file that cannot be written (the CLI's exit status 2).\n\n"
+                                 "Attributes: file, line, column, key, as ScenarioError's (None when unknown).");
+  for (PyObject* type : {g_sweep_error, g_output_error})
+    for (const char* a : {"file", "line", "column", "key"}) PyObject_SetAttrString(type, a, Py_None);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const ScenarioError& e) {
       raise_scenario_error(e);
     } catch (const sweep::SweepError& e) {
-      PyErr_SetString(g_sweep_error, e.what());
+      raise_located(g_sweep_error, e);
     } catch (const OutputError& e) {
-      PyErr_SetString(g_output_error, e.what());
+      raise_located(g_output_error, e);
     } catch (const io::FileError& e) {  // a scenario or trace file that cannot be read: located at the file
       raise_scenario_error(e);
     } catch (const InputError& e) {  // any other bad input (eostab/io/error.hpp)
-      PyErr_SetString(PyExc_ValueError, e.what());
+      PyErr_SetString(PyExc_ValueError, python_message(e.what()).c_str());
     } catch (const RunCancelled& e) {
       if (!PyErr_Occurred()) PyErr_SetString(PyExc_RuntimeError, e.what());
     }

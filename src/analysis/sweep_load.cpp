@@ -71,11 +71,11 @@ using detail::num17;
 namespace {
 
 [[noreturn]] void fail(const std::string& file, const toml::node* n, const std::string& key, const std::string& msg) {
-  std::string where = file;
-  if (n != nullptr) {
-    where += ":" + std::to_string(n->source().begin.line) + ":" + std::to_string(n->source().begin.column);
-  }
-  throw SweepError(where + ": " + (key.empty() ? "" : key + ": ") + msg);
+  // Located (file, line, column, key), so the message reads "FILE:LINE:COL: KEY: ..." and a
+  // caller (Python's SweepError.line, ...) gets the parts.
+  const int line = n != nullptr ? static_cast<int>(n->source().begin.line) : 0;
+  const int column = n != nullptr ? static_cast<int>(n->source().begin.column) : 0;
+  throw SweepError(file, line, column, key, msg);
 }
 
 void check_keys(const toml::table& t, const std::vector<std::string>& known, const std::string& file,

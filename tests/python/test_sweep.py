@@ -114,8 +114,13 @@ def test_record_is_the_results_line(single):
 
 
 def test_bad_sweep_input():
-    with pytest.raises(eostab.SweepError, match=r"--shard: expected I/N"):
+    # The engine's message, with the Python argument where the CLI's names its flag --shard.
+    with pytest.raises(eostab.SweepError) as ei:
         eostab.sweep(SWEEP, shard="3/3")
+    assert str(ei.value) == 'shard: expected "I/N" or (I, N) with 0 <= I < N, e.g. "0/4" (got "3/3")'
+    assert (ei.value.file, ei.value.line, ei.value.column, ei.value.key) == (None, None, None, None)
+    assert "--shard: expected I/N with 0 <= I < N, e.g. 0/4" in run_cli("sweep", SWEEP, "--shard", "3/3",
+                                                                       check=False).stderr
     with pytest.raises(eostab.SweepError, match=r"shard: expected \(I, N\)"):
         eostab.sweep(SWEEP, shard=(3, 3))
     with pytest.raises(TypeError, match="callback"):
@@ -131,8 +136,11 @@ def test_bad_sweep_input():
 def test_existing_results_need_resume(tmp_path):
     out = tmp_path / "again"
     eostab.sweep(SWEEP, out=out, jobs=2)
-    with pytest.raises(eostab.OutputError, match="already exists; pass --resume"):
+    with pytest.raises(eostab.OutputError) as ei:
         eostab.sweep(SWEEP, out=out)
+    assert str(ei.value) == f"{out}/results.jsonl: already exists; pass resume=True to continue it, or choose " \
+                            f"another out folder"
+    assert (ei.value.file, ei.value.line, ei.value.column, ei.value.key) == (None, None, None, None)
 
 
 def test_ctrl_c_stops_a_sweep_and_leaves_a_resumable_folder(tmp_path):
