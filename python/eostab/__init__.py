@@ -12,13 +12,17 @@ The Python interface over the same C++ engine as the ``eostab`` command line
 ``eostab.dask`` runs sweeps on a Dask cluster (imported on demand).
 """
 
-from __future__ import annotations
+import queue as _queue
+import threading as _threading
+from typing import Any as _Any, Dict as _Dict, Iterator as _Iterator, Optional as _Optional
+from typing import Tuple as _Tuple, Union as _Union
 
-import queue
-import threading
-from typing import Any, Dict, Iterator, Optional, Tuple, Union
+from . import _eostab, _pythonic
 
-from ._eostab import (
+# Python's own TypeError for a wrong keyword or argument, on every function and method.
+_pythonic.install(_eostab)
+
+from ._eostab import (  # noqa: E402
     Controller,
     ControllerStatus,
     OutputError,
@@ -68,7 +72,7 @@ __all__ = [
 _DONE = object()
 
 
-def __getattr__(name: str) -> Any:
+def __getattr__(name: str) -> _Any:
     # eostab.dask on first use: `import eostab` itself needs no Dask.
     if name == "dask":
         import importlib
@@ -78,15 +82,15 @@ def __getattr__(name: str) -> Any:
 
 
 def iter_sweep(
-    sweep_file: Union[str, "Sweep"],
+    sweep_file: _Union[str, "Sweep"],
     *,
-    out: Optional[str] = None,
+    out: _Optional[str] = None,
     jobs: int = 0,
-    shard: Union[None, str, Tuple[int, int]] = None,
+    shard: _Union[None, str, _Tuple[int, int]] = None,
     resume: bool = False,
     figures: bool = False,
     buffer: int = 64,
-) -> Iterator[Dict[str, Any]]:
+) -> _Iterator[_Dict[str, _Any]]:
     """The run records of a sweep, in run order, as the engine writes them.
 
     The sweep runs on ``jobs`` engine threads (the GIL released) while the
@@ -98,32 +102,32 @@ def iter_sweep(
     """
     if buffer < 1:
         raise ValueError(f"buffer: expected a positive number of records (got {buffer})")
-    records: "queue.Queue[Any]" = queue.Queue(maxsize=buffer)
-    stop = threading.Event()
+    records: "_queue.Queue[_Any]" = _queue.Queue(maxsize=buffer)
+    stop = _threading.Event()
 
-    def deliver(record: Dict[str, Any]) -> bool:
+    def deliver(record: _Dict[str, _Any]) -> bool:
         while not stop.is_set():
             try:
                 records.put(record, timeout=0.1)
                 return True
-            except queue.Full:
+            except _queue.Full:
                 continue
         return False
 
     def work() -> None:
         try:
             sweep(sweep_file, out=out, jobs=jobs, shard=shard, resume=resume, figures=figures, callback=deliver)
-            item: Any = _DONE
+            item: _Any = _DONE
         except BaseException as e:  # handed to the consumer, raised there
             item = e
         while not stop.is_set():
             try:
                 records.put(item, timeout=0.1)
                 return
-            except queue.Full:
+            except _queue.Full:
                 continue
 
-    worker = threading.Thread(target=work, name="eostab-sweep", daemon=True)
+    worker = _threading.Thread(target=work, name="eostab-sweep", daemon=True)
     worker.start()
     try:
         while True:
