@@ -12,6 +12,16 @@ The Python interface over the same C++ engine as the ``eostab`` command line
 ``eostab.dask`` runs sweeps on a Dask cluster (imported on demand).
 """
 
+import sys as _sys
+
+try:
+    import numpy as _numpy  # noqa: F401  (every result array is a numpy array)
+except ImportError as _e:
+    raise ImportError(
+        f"eostab requires numpy, which this interpreter ({_sys.executable}) cannot import: install it with "
+        f"`{_sys.executable} -m pip install numpy` (Debian's python3: `apt-get install python3-numpy`)"
+    ) from _e
+
 import queue as _queue
 import threading as _threading
 from typing import Any as _Any, Dict as _Dict, Iterator as _Iterator, Optional as _Optional

@@ -7,6 +7,11 @@ with -DEOSTAB_PYTHON=ON (.ci/python.sh does both):
 
 EOSTAB_BUILD (default: build) is the CMake build folder; its python/ folder
 holds the package and its eostab binary is the CLI the tests compare with.
+
+With EOSTAB_TEST_INSTALLED=1 the suite tests the package the interpreter has
+installed (a wheel pip installed into a venv, .ci/python.sh) instead: nothing
+of the checkout or the build folder is put on sys.path, and the import is
+checked to come from outside both. The CLI is still EOSTAB_BUILD's.
 """
 
 import os
@@ -24,12 +29,20 @@ SCENARIOS = ROOT / "scenarios"
 DATA = Path(__file__).resolve().parent / "data"
 PAPER_SCENARIOS = ["step", "step-disturbed", "sine-disturbed"]
 
-if not (PACKAGE_DIR / "eostab" / "__init__.py").exists():
-    raise RuntimeError(f"{PACKAGE_DIR}/eostab not found: configure with -DEOSTAB_PYTHON=ON and build _eostab "
-                       f"(or set EOSTAB_BUILD to such a build folder)")
-sys.path.insert(0, str(PACKAGE_DIR))
-# Subprocesses (Dask workers, notebook kernels, the examples) find the same package.
-os.environ["PYTHONPATH"] = os.pathsep.join([str(PACKAGE_DIR)] + [p for p in [os.environ.get("PYTHONPATH")] if p])
+INSTALLED = os.environ.get("EOSTAB_TEST_INSTALLED") == "1"
+
+if INSTALLED:
+    # The installed package: neither the sources (python/) nor the build's package may be importable.
+    for entry in [os.getcwd()] + sys.path + os.environ.get("PYTHONPATH", "").split(os.pathsep):
+        if entry and (Path(entry).resolve() in (ROOT, ROOT / "python", PACKAGE_DIR)):
+            raise RuntimeError(f"EOSTAB_TEST_INSTALLED=1, but {entry} is on sys.path or is the working folder")
+else:
+    if not (PACKAGE_DIR / "eostab" / "__init__.py").exists():
+        raise RuntimeError(f"{PACKAGE_DIR}/eostab not found: configure with -DEOSTAB_PYTHON=ON and build _eostab "
+                           f"(or set EOSTAB_BUILD to such a build folder)")
+    sys.path.insert(0, str(PACKAGE_DIR))
+    # Subprocesses (Dask workers, notebook kernels, the examples) find the same package.
+    os.environ["PYTHONPATH"] = os.pathsep.join([str(PACKAGE_DIR)] + [p for p in [os.environ.get("PYTHONPATH")] if p])
 os.environ["PATH"] = os.pathsep.join([str(BUILD), os.environ.get("PATH", "")])
 
 
