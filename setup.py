@@ -1,6 +1,6 @@
 """Build of the Python package eostab (docs/python.md#install): setuptools drives CMake.
 
-    python3 -m venv --system-site-packages .venv && .venv/bin/python -m pip install --no-build-isolation .
+    /usr/bin/python3 -m venv --system-site-packages .venv && .venv/bin/python -m pip install --no-build-isolation .
 
 pyproject.toml declares the project; this file only adds what setuptools cannot
 say in it: the version, read from the project's single source (CMakeLists.txt,
