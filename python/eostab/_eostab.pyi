@@ -219,6 +219,17 @@ def simulate_many(scenarios: Sequence[Union[Scenario, _PathLike]], *, jobs: int 
     """Simulate many scenarios as one pool of simulations on ``jobs`` engine threads (GIL released);
     each Run is identical to ``simulate(scenario)`` alone."""
 
+def read_trace(path: _PathLike, *, as_frame: bool = False) -> Tuple[Any, Dict[str, Any]]:
+    """Read a trace CSV (``<controller>.csv`` of ``eostab run``, ``paper``, ``tune``) as
+    ``(table, provenance)``.
+
+    table: a numpy structured array, one float64 field per column (``t_s``, ``theta_rad``, ...,
+    ``gamma_rad_s2``; a version-1 header's columns get these names), or with ``as_frame=True`` a
+    pandas DataFrame whose ``attrs["provenance"]`` holds the block too. provenance: the ``#``
+    lines as a dict (format, format_version, eostab_version, git_commit, git_dirty, scenario,
+    scenario_hash, scenario_source, set). Raises ScenarioError as ``eostab metrics`` refuses the file.
+    """
+
 def compare(scenario: Union[Scenario, _PathLike], *, jobs: int = 0) -> Dict[str, Any]:
     """The output of ``eostab compare SCENARIO --format json`` as a dict."""
 

@@ -6,8 +6,10 @@
 #include <array>
 #include <sstream>
 
+#include "eostab/io/input.hpp"
 #include "eostab/io/output.hpp"
 #include "eostab/io/parse.hpp"
+#include "eostab/io/provenance.hpp"
 #include "eostab/sim/simulator.hpp"
 #include "eostab/analysis/run_json.hpp"
 #include "eostab/report/run_outputs.hpp"
@@ -430,6 +432,40 @@ void bind_sim(py::module_& m) {
       py::arg("scenarios"), py::kw_only(), py::arg("jobs") = 0,
       "Simulate many scenarios as one pool of simulations on `jobs` threads inside the engine (GIL released);\n"
       "each Run is identical to simulate(scenario) run alone.");
+  m.def(
+      "read_trace",
+      [](py::handle path, bool as_frame) {
+        const std::string p = path_of(path, "path");
+        const std::string text = read_text_file(p, io::kTraceCsv);  // the one door in: a regular file, the size limit
+        Trace tr;
+        nlohmann::json block;
+        {
+          const py::gil_scoped_release nogil;
+          tr = trace_from_csv(text, p);  // the reader of `eostab metrics`: checks and messages
+          block = provenance_from_csv_comments(text);
+        }
+        // One record per sample, one float64 field per column, in the header's order (80-byte records).
+        py::list fields;
+        for (const Column& c : columns()) fields.append(py::make_tuple(c.name, "<f8"));
+        const py::object numpy = py::module_::import("numpy");
+        py::array table = numpy.attr("empty")(tr.size(), py::arg("dtype") = numpy.attr("dtype")(fields));
+        auto* out = static_cast<double*>(table.mutable_data());
+        const std::vector<Column>& cols = columns();
+        for (std::size_t i = 0; i < tr.size(); ++i)
+          for (std::size_t k = 0; k < cols.size(); ++k) out[i * cols.size() + k] = (tr.*cols[k].member)[i];
+        py::object provenance = to_python(block);
+        if (!as_frame) return py::make_tuple(table, provenance);
+        py::object frame = pandas().attr("DataFrame")(table);
+        frame.attr("attrs")["provenance"] = provenance;
+        return py::make_tuple(frame, provenance);
+      },
+      py::arg("path"), py::kw_only(), py::arg("as_frame") = false,
+      "Read a trace CSV (<controller>.csv of `eostab run`, `paper`, `tune`; docs/output-format.md) as\n"
+      "(table, provenance): the table a numpy structured array with one float64 field per column (t_s,\n"
+      "theta_rad, ..., gamma_rad_s2; a version-1 header's columns get these names), or with as_frame=True a\n"
+      "pandas DataFrame (its attrs[\"provenance\"] holds the block too); provenance the '#' lines as a dict\n"
+      "(format, format_version, eostab_version, git_commit, git_dirty, scenario, scenario_hash,\n"
+      "scenario_source, set). Raises ScenarioError as `eostab metrics` refuses the file.");
   m.def(
       "compare",
       [](py::handle scenario, int jobs) {

@@ -74,6 +74,46 @@ std::string provenance_csv_comments(const nlohmann::json& block) {
   return out;
 }
 
+nlohmann::json provenance_from_csv_comments(std::string_view text) {
+  nlohmann::json block = nlohmann::json::object();
+  bool any = false;
+  std::size_t at = 0;
+  while (at < text.size() && text[at] == '#') {
+    std::size_t end = text.find('\n', at);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(at, end - at);
+    at = end + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    line.remove_prefix(1);
+    if (!line.empty() && line.front() == ' ') line.remove_prefix(1);
+    const std::size_t colon = line.find(": ");
+    const std::size_t bare = line.size() > 0 && line.back() == ':' ? line.size() - 1 : std::string_view::npos;
+    const std::size_t split = colon != std::string_view::npos ? colon : bare;  // "# key:" is an empty value
+    if (split == std::string_view::npos || split == 0 || line.substr(0, split).find(' ') != std::string_view::npos)
+      continue;  // a free comment
+    const std::string key(line.substr(0, split));
+    const std::string value(split + 2 <= line.size() ? line.substr(split + 2) : std::string_view());
+    any = true;
+    if (key == "set") {
+      block["set"].push_back(value);
+    } else if (key == "format_version") {
+      const nlohmann::json v = nlohmann::json::parse(value, nullptr, false);
+      block[key] = v.is_number_integer() ? v : nlohmann::json(value);
+    } else if (key == "git_dirty") {
+      block[key] = value == "true" ? nlohmann::json(true) : value == "false" ? nlohmann::json(false) : nlohmann::json(value);
+    } else if (key == "scenario" || key == "scenario_hash" || key == "scenario_source") {
+      block[key] = value == "null" ? nlohmann::json(nullptr) : nlohmann::json(value);
+    } else if (key == "eostab_version" || key == "format" || key == "git_commit") {
+      block[key] = value;
+    } else {
+      const nlohmann::json v = nlohmann::json::parse(value, nullptr, false);
+      block[key] = (v.is_null() && value == "null") || v.is_boolean() || v.is_number() ? v : nlohmann::json(value);
+    }
+  }
+  if (any && !block.contains("set")) block["set"] = nlohmann::json::array();
+  return block;
+}
+
 std::string provenance_markdown(const nlohmann::json& block) {
   std::string out;
   for (const auto& [key, value] : block.items()) {

@@ -41,6 +41,16 @@ struct ProvenanceInput {
 /// line per override), each ending in '\n': what goes before a CSV header
 /// (pandas reads past it with comment='#').
 [[nodiscard]] std::string provenance_csv_comments(const nlohmann::json& block);
+/// The inverse of provenance_csv_comments: the block of the '#' lines at the
+/// top of a CSV text (reading stops at the first line that is not a comment).
+/// Each "# key: value" line gives a key; the keys of the table above get
+/// their types back (format_version an integer, git_dirty a boolean, "null"
+/// for scenario, scenario_hash and scenario_source, every "# set:" line one
+/// string of the array "set", [] when there is none); other values are JSON
+/// literals (null, true, false, numbers) when they read as one, else strings.
+/// Comment lines without "key: " are skipped. An empty object when the text
+/// has no such line.
+[[nodiscard]] nlohmann::json provenance_from_csv_comments(std::string_view text);
 /// The block as a Markdown bullet list (for report.md and summary.md).
 [[nodiscard]] std::string provenance_markdown(const nlohmann::json& block);
 
