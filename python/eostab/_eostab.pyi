@@ -22,9 +22,9 @@ class ScenarioError(ValueError):
     """A scenario (or a value in one) that is not valid, with the CLI's one-line message
     ``FILE:LINE:COL: KEY: what was expected (got VALUE)``.
 
-    file: the file, ``--set KEY=VALUE`` or ``<dict>``; line, column: the place in the
-    file (None when there is none: dicts, --set, missing files); key: the key (None when
-    the error is not about one key).
+    file: the file, ``--set KEY=VALUE`` or ``<dict>`` (None when no file is involved);
+    line, column: the place in the file (None when there is none: dicts, --set, missing
+    files); key: the key (None when the error is not about one key).
     """
 
     file: Optional[str]
@@ -33,10 +33,26 @@ class ScenarioError(ValueError):
     key: Optional[str]
 
 class SweepError(ValueError):
-    """A bad sweep file, a shard mismatch or an incomplete merge (the CLI's exit status 2)."""
+    """A bad sweep file, a shard mismatch or an incomplete merge (the CLI's exit status 2).
+
+    file, line, column, key: as ScenarioError's (None when unknown).
+    """
+
+    file: Optional[str]
+    line: Optional[int]
+    column: Optional[int]
+    key: Optional[str]
 
 class OutputError(OSError):
-    """An output folder or file that cannot be written (the CLI's exit status 2)."""
+    """An output folder or file that cannot be written (the CLI's exit status 2).
+
+    file, line, column, key: as ScenarioError's (None when unknown).
+    """
+
+    file: Optional[str]
+    line: Optional[int]
+    column: Optional[int]
+    key: Optional[str]
 
 def keys() -> List[Dict[str, Any]]:
     """Every scenario key of the key table (``eostab list --format json``): one dict per key
@@ -202,6 +218,17 @@ def simulate(scenario: Union[Scenario, _PathLike], *, jobs: int = 0, ticks: bool
 def simulate_many(scenarios: Sequence[Union[Scenario, _PathLike]], *, jobs: int = 0) -> List[Run]:
     """Simulate many scenarios as one pool of simulations on ``jobs`` engine threads (GIL released);
     each Run is identical to ``simulate(scenario)`` alone."""
+
+def read_trace(path: _PathLike, *, as_frame: bool = False) -> Tuple[Any, Dict[str, Any]]:
+    """Read a trace CSV (``<controller>.csv`` of ``eostab run``, ``paper``, ``tune``) as
+    ``(table, provenance)``.
+
+    table: a numpy structured array, one float64 field per column (``t_s``, ``theta_rad``, ...,
+    ``gamma_rad_s2``; a version-1 header's columns get these names), or with ``as_frame=True`` a
+    pandas DataFrame whose ``attrs["provenance"]`` holds the block too. provenance: the ``#``
+    lines as a dict (format, format_version, eostab_version, git_commit, git_dirty, scenario,
+    scenario_hash, scenario_source, set). Raises ScenarioError as ``eostab metrics`` refuses the file.
+    """
 
 def compare(scenario: Union[Scenario, _PathLike], *, jobs: int = 0) -> Dict[str, Any]:
     """The output of ``eostab compare SCENARIO --format json`` as a dict."""
