@@ -27,6 +27,8 @@ if(EOSTAB_UNITY_BUILD)
                               PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 target_link_libraries(eostab_tests PRIVATE eostab eostab_ctrl GTest::gtest GTest::gtest_main Eigen3::Eigen)
+# bench/bare_loop.hpp: the benchmarks' independent yardstick, checked against the simulator (test_bare_loop.cpp).
+target_include_directories(eostab_tests PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 # Test-only paths into the source tree (the library and program have none).
 target_compile_definitions(eostab_tests PRIVATE
   EOSTAB_CLI_PATH="$<TARGET_FILE:eostab_cli>"
