@@ -25,7 +25,7 @@ using eostab::Scenario;
 using eostab::bare::BarePowers;
 
 /// The form of the fractional powers the simulator's law takes (core/nftsmc.hpp).
-constexpr BarePowers kSimulatorForm = BarePowers::kPow;
+constexpr BarePowers kSimulatorForm = BarePowers::kRoots;
 
 const Scenario& scenario(std::int64_t which) {
   static const Scenario sine = eostab::load_scenario_file(

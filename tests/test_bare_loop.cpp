@@ -5,6 +5,7 @@
 // then the time the simulator spends above it is overhead, not other math.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -59,14 +60,14 @@ void expect_bit_identical(const BareRun& b, const SimResult& r) {
 }  // namespace
 
 // The simulator's law takes its fractional powers as roots and products
-// (issue 26, item 5; core::RootPower): the bare loop's BarePowers::kRoots form,
+// (issue 26, item 5; core::nftsmc_powers): the bare loop's BarePowers::kRoots form,
 // written on its own there, must give the same bits.
 TEST(BareLoop, IsTheSimulatorToTheBitOnTheSineScenario) {
   const Scenario sc = load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/sine-disturbed.toml");
   const ControllerSpec& spec = i_nftsmc_of(sc);
   const SimResult r = simulate(sc, spec);
   ASSERT_FALSE(r.diverged);
-  const BareRun b = run_bare_loop<bare::BarePowers::kPow>(sc, spec);
+  const BareRun b = run_bare_loop<bare::BarePowers::kRoots>(sc, spec);
   expect_bit_identical(b, r);
   // The last sample at t = 20 s, and the run's end state.
   EXPECT_EQ(r.trace.t_s.back(), 20.0);
@@ -79,7 +80,7 @@ TEST(BareLoop, IsTheSimulatorToTheBitOnTheStepDisturbedScenario) {
   const ControllerSpec& spec = i_nftsmc_of(sc);
   const SimResult r = simulate(sc, spec);
   ASSERT_FALSE(r.diverged);
-  const BareRun b = run_bare_loop<bare::BarePowers::kPow>(sc, spec);
+  const BareRun b = run_bare_loop<bare::BarePowers::kRoots>(sc, spec);
   expect_bit_identical(b, r);
   EXPECT_EQ(b.end.theta, r.trace.theta_rad.back());
   EXPECT_EQ(b.end.omega, r.trace.omega_rad_s.back());
@@ -92,16 +93,49 @@ TEST(BareLoop, IsTheSimulatorToTheBitOverTwoHundredSeconds) {
       load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/sine-disturbed.toml", {"duration_s=200"});
   const ControllerSpec& spec = i_nftsmc_of(sc);
   const SimResult r = simulate(sc, spec);
-  const BareRun b = run_bare_loop<bare::BarePowers::kPow>(sc, spec);
+  const BareRun b = run_bare_loop<bare::BarePowers::kRoots>(sc, spec);
   expect_bit_identical(b, r);
 }
 
 // What the loop does not cover is refused, never run as other math.
 TEST(BareLoop, RefusesWhatItDoesNotImplement) {
   const Scenario sc = load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/sine-disturbed.toml");
-  for (const ControllerSpec& c : sc.controllers)
-    if (c.type != "i-nftsmc") EXPECT_THROW((void)bare::params_from(sc, c), std::invalid_argument) << c.type;
-  const Scenario lugre = load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/sine-disturbed.toml",
-                                            {"friction.model=lugre"});
-  EXPECT_THROW((void)bare::params_from(lugre, i_nftsmc_of(lugre)), std::invalid_argument);
+  for (const ControllerSpec& c : sc.controllers) {
+    if (c.type != "i-nftsmc") {
+      EXPECT_THROW((void)bare::params_from(sc, c), std::invalid_argument) << c.type;
+    }
+  }
+  const Scenario plain = load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/sine-disturbed.toml",
+                                            {"friction.model=none"});
+  EXPECT_THROW((void)bare::params_from(plain, i_nftsmc_of(plain)), std::invalid_argument);
+}
+
+// What item 5 changed, recorded: the law's powers as roots and products instead
+// of std::pow move the I-NFTSMC traces by round-off only. The two forms of the
+// bare loop (the old std::pow one and the simulator's) on both scenarios: θ
+// within 1e-12 rad at every logged sample, and the RMS error after the 5 s
+// transient within 1e-9 relative (measured: 3.6e-12 at most, docs/performance.md).
+// The sign switching makes u differ by whole switching steps at the ticks where
+// s is within round-off of 0, so u is compared through θ only.
+TEST(BareLoop, RootsInsteadOfPowMoveTheTracesByRoundOffOnly) {
+  for (const char* file : {"/sine-disturbed.toml", "/step-disturbed.toml"}) {
+    const Scenario sc = load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + file);
+    const ControllerSpec& spec = i_nftsmc_of(sc);
+    const BareRun roots = run_bare_loop<bare::BarePowers::kRoots>(sc, spec);
+    const BareRun pow = run_bare_loop<bare::BarePowers::kPow>(sc, spec);
+    ASSERT_EQ(roots.end.logged, pow.end.logged);
+    double max_dtheta = 0.0, ss_roots = 0.0, ss_pow = 0.0;
+    const std::int64_t r = bare::params_from(sc, spec).r;
+    for (std::int64_t j = 0; j < roots.end.logged; ++j) {
+      const auto k = static_cast<std::size_t>(j);
+      max_dtheta = std::max(max_dtheta, std::fabs(roots.theta[k] - pow.theta[k]));
+      if (static_cast<double>(j * r) * sc.simulation.dt_s >= sc.metrics.transient_s) {
+        ss_roots += roots.err[k] * roots.err[k];
+        ss_pow += pow.err[k] * pow.err[k];
+      }
+    }
+    EXPECT_LE(max_dtheta, 1e-12) << file;
+    EXPECT_GT(ss_pow, 0.0) << file;
+    EXPECT_LE(std::fabs(std::sqrt(ss_roots) - std::sqrt(ss_pow)) / std::sqrt(ss_pow), 1e-9) << file;
+  }
 }

@@ -1,6 +1,7 @@
 // Sign-correct fractional powers and the I-NFTSMC equations (7)-(13).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -169,4 +170,75 @@ TEST(Controller, NeverEmitsNaNForHugeErrors) {
   const double big = std::numeric_limits<double>::max() / 4;
   const Status<double> st = c.step({big, -big}, {0.0, 0.0, 0.0}, 1e-4);
   EXPECT_FALSE(std::isnan(st.u_V));
+}
+
+// Issue 26, item 5: the law's powers as roots and products (nftsmc_powers),
+// against an independent reference: long double powl with the exponent n/d
+// formed in long double (x86-64: a 64-bit significand, so its own error is
+// below 1e-18 relative here). The bound is the error analysis of the roots:
+// each product adds half an ulp, each factor of the root carries the root's
+// error (glibc's cbrt is not correctly rounded: 2.09 eps relative at most over
+// these 6001 points, measured against cbrtl, so 3 eps; the fifth root
+// std::pow(x, fl(1/5)): 1 eps plus the rounding of 1/5 in the exponent,
+// |ln x| |fl(1/q) q - 1| / q relative). eps = 2^-52.
+TEST(RootPowers, NftsmcPowersAgreeWithALongDoubleReference) {
+  const NftsmcParams<double> c = paper_params();  // g/h = 5/3, p/q = 7/5
+  const NftsmcExponents<double> x = exponents(c);
+  constexpr long double kUlp = std::numeric_limits<double>::epsilon();
+  const long double fifth_rounding = std::fabs(static_cast<long double>(1.0 / 5.0) * 5.0L - 1.0L) / 5.0L;
+  double worst_ulps = 0.0;
+  for (int i = -3000; i <= 3000; ++i) {
+    const double mag = std::pow(10.0, i / 100.0);  // 1e-30 .. 1e30
+    for (const double v : {mag, -mag}) {
+      const NftsmcPowers<double> pw = nftsmc_powers(c, x, v, v, true);
+      const long double a = std::fabs(static_cast<long double>(v));
+      const long double root_err_q = kUlp + std::fabs(std::log(a)) * fifth_rounding;
+      struct Case {
+        double got;
+        long double want;
+        int rest;   // factors of the root
+        int whole;  // factors of |x|
+        long double root_err;
+      };
+      const Case cases[] = {{pw.e_gh, std::pow(a, 5.0L / 3.0L), 2, 1, 3 * kUlp},
+                            {pw.e_gh1, std::pow(a, 2.0L / 3.0L), 2, 0, 3 * kUlp},
+                            {pw.ed_pq, std::pow(a, 7.0L / 5.0L), 2, 1, root_err_q},
+                            {pw.ed_pq1, std::pow(a, 2.0L / 5.0L), 2, 0, root_err_q},
+                            {pw.ed_pq2, std::pow(a, 3.0L / 5.0L), 3, 0, root_err_q}};
+      for (const Case& k : cases) {
+        const long double rel = std::fabs(static_cast<long double>(k.got) - k.want) / k.want;
+        const long double bound = k.rest * k.root_err + (k.rest + k.whole) * 0.5L * kUlp;
+        ASSERT_LE(rel, bound) << "|x| = " << a << ", rest " << k.rest;
+        worst_ulps = std::max(worst_ulps, static_cast<double>(rel / kUlp));
+      }
+    }
+  }
+  // Within 1e-30..1e30 every power is within 12 eps of the exact value (measured
+  // 11.7, at |ė| = 1e±30 from the rounding of 1/5; |ln x| is small for physical
+  // errors): far inside the 1e-12 that SignCorrectPowers documents for std::pow.
+  EXPECT_LT(worst_ulps, 12.0);
+}
+
+TEST(RootPowers, ClosedFormsAndZero) {
+  const NftsmcParams<double> c = paper_params();
+  const NftsmcExponents<double> x = exponents(c);
+  // (-8)^(5/3) = -32, |-8|^(2/3) = 4 (cbrt(8) = 2 exactly); 32^(7/5) = 128, 32^(3/5) = 8, 32^(2/5) = 4.
+  const NftsmcPowers<double> pw = nftsmc_powers(c, x, -8.0, 32.0, true);
+  EXPECT_EQ(pw.e_gh, 32.0);
+  EXPECT_EQ(pw.e_gh1, 4.0);
+  EXPECT_EQ(pw.ed_pq, 128.0);
+  EXPECT_EQ(pw.ed_pq2, 8.0);
+  EXPECT_EQ(pw.ed_pq1, 4.0);
+  EXPECT_EQ(nftsmc_surface(c, x, -8.0, 0.0), -8.0 - 32.0 / 3.0);
+  const NftsmcPowers<double> zero = nftsmc_powers(c, x, 0.0, -0.0, true);
+  EXPECT_EQ(zero.e_gh, 0.0);
+  EXPECT_EQ(zero.e_gh1, 0.0);
+  EXPECT_EQ(zero.ed_pq, 0.0);
+  EXPECT_EQ(zero.ed_pq2, 0.0);
+  // Exponents beyond the roots' reach keep std::pow: g/h = 7/3 (g >= 2h).
+  NftsmcParams<double> big = c;
+  big.g = 7;
+  const NftsmcPowers<double> far = nftsmc_powers(big, exponents(big), 2.0, 0.0);
+  EXPECT_EQ(far.e_gh, std::pow(2.0, 7.0 / 3.0));
+  EXPECT_EQ(far.e_gh1, std::pow(2.0, 4.0 / 3.0));
 }

@@ -33,6 +33,30 @@ template <class T>
   return sign(x) * abs_pow(x, r);
 }
 
+/// ρ = |x|^(1/d) of ax = |x| >= 0, d a positive odd integer: ax for d = 1,
+/// std::cbrt for d = 3, std::pow(ax, 1/d) otherwise (issue 26, item 5: one root
+/// per base serves all the powers of that base with denominator d).
+template <class T>
+[[nodiscard]] inline T unit_root(T ax, int d) noexcept {
+  if (d == 1) return ax;
+  if (d == 3) return T(std::cbrt(ax));
+  return T(std::pow(ax, T(1) / T(d)));
+}
+
+/// ρ^k for a small k >= 1, multiplied left to right (ρ·ρ·…·ρ); 1 for k <= 0.
+template <class T>
+[[nodiscard]] inline T int_pow(T root, int k) noexcept {
+  T v = T(1);
+  for (int i = 0; i < k; ++i) v *= root;
+  return v;
+}
+
+/// Powers of one base by roots and products when the numerator's remainder
+/// needs at most this many factors of the root (more: std::pow, so the error
+/// stays a few ulp: each product adds at most half an ulp, the root's error is
+/// multiplied by the remainder; tests/test_core_math.cpp bounds it).
+inline constexpr int kMaxRootFactors = 5;
+
 /// How the discontinuous sgn(s) of a sliding-mode law is realised.
 enum class SwitchingFunction : int {
   kSign = 0,        ///< sgn(s): the paper's law, chattering included

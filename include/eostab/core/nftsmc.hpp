@@ -144,18 +144,74 @@ template <class T>
   return {gh, T(c.g - c.h) / T(c.h), pq, T(c.p - c.q) / T(c.q), T(2 * c.q - c.p) / T(c.q)};
 }
 
-/// s = e + e^(g/h)/α + ė^(p/q)/β   (eq. 7), odd roots sign-correct.
+/// The fractional powers of one tick of eq. (7)-(9): |e|^(g/h), |e|^(g/h-1),
+/// |ė|^(p/q), |ė|^(p/q-1), |ė|^(2-p/q); each 0 at a zero base.
+template <class T>
+struct NftsmcPowers {
+  T e_gh{0};
+  T e_gh1{0};
+  T ed_pq{0};
+  T ed_pq1{0};
+  T ed_pq2{0};
+};
+
+/// The powers as roots and products (issue 26, item 5), from the integers:
+/// with ρ = |e|^(1/h) and ρ' = |ė|^(1/q) (a cbrt for h = 3),
+///   |e|^(g/h-1) = ρ^(g-h),  |e|^(g/h) = |e| |e|^(g/h-1)     (h < g < 2h),
+///   |ė|^(p/q-1) = ρ'^(p-q), |ė|^(p/q) = |ė| |ė|^(p/q-1), |ė|^(2-p/q) = ρ'^(2q-p)
+/// (q < p < 2q always, eq. 7's constraint): one root per base instead of four
+/// std::pow per tick. Numerators beyond kMaxRootFactors, or g >= 2h, keep std::pow
+/// (|ė|^(p/q-1) then only when `with_rate`: eq. 8 needs it, the law does not).
+template <class T>
+[[nodiscard]] inline NftsmcPowers<T> nftsmc_powers(const NftsmcParams<T>& c, const NftsmcExponents<T>& x, T e,
+                                                   T e_dot, bool with_rate = false) noexcept {
+  NftsmcPowers<T> pw;
+  const T ae = std::fabs(e);
+  if (ae > T(0)) {
+    if (c.g < 2 * c.h && c.g - c.h <= kMaxRootFactors) {
+      pw.e_gh1 = int_pow(unit_root(ae, c.h), c.g - c.h);
+      pw.e_gh = ae * pw.e_gh1;
+    } else {
+      pw.e_gh1 = T(std::pow(ae, x.g_over_h_minus_1));
+      pw.e_gh = T(std::pow(ae, x.g_over_h));
+    }
+  }
+  const T aed = std::fabs(e_dot);
+  if (aed > T(0)) {
+    if (c.p - c.q <= kMaxRootFactors && 2 * c.q - c.p <= kMaxRootFactors) {
+      const T root = unit_root(aed, c.q);
+      pw.ed_pq1 = int_pow(root, c.p - c.q);
+      pw.ed_pq = aed * pw.ed_pq1;
+      pw.ed_pq2 = int_pow(root, 2 * c.q - c.p);
+    } else {
+      if (with_rate) pw.ed_pq1 = T(std::pow(aed, x.p_over_q_minus_1));
+      pw.ed_pq = T(std::pow(aed, x.p_over_q));
+      pw.ed_pq2 = T(std::pow(aed, x.two_minus_p_over_q));
+    }
+  }
+  return pw;
+}
+
+/// s = e + e^(g/h)/α + ė^(p/q)/β   (eq. 7), odd roots sign-correct:
+/// sig(x)^r = sign(x)|x|^r, the powers from nftsmc_powers.
+template <class T>
+[[nodiscard]] inline T nftsmc_surface(const NftsmcParams<T>& c, const NftsmcPowers<T>& pw, T e, T e_dot) noexcept {
+  return e + sign(e) * pw.e_gh / c.alpha + sign(e_dot) * pw.ed_pq / c.beta;
+}
+
+/// Eq. (7) from e and ė alone.
 template <class T>
 [[nodiscard]] inline T nftsmc_surface(const NftsmcParams<T>& c, const NftsmcExponents<T>& x, T e, T e_dot) noexcept {
-  return e + sig_pow(e, x.g_over_h) / c.alpha + sig_pow(e_dot, x.p_over_q) / c.beta;
+  return nftsmc_surface(c, nftsmc_powers(c, x, e, e_dot), e, e_dot);
 }
 
 /// ṡ = ė + (g/(αh)) e^(g/h-1) ė + (p/(βq)) ė^(p/q-1) ë   (eq. 8).
 template <class T>
 [[nodiscard]] inline T nftsmc_surface_rate(const NftsmcParams<T>& c, const NftsmcExponents<T>& x, T e, T e_dot,
                                            T e_ddot) noexcept {
-  return e_dot + (T(c.g) / (c.alpha * T(c.h))) * abs_pow(e, x.g_over_h_minus_1) * e_dot +
-         (T(c.p) / (c.beta * T(c.q))) * abs_pow(e_dot, x.p_over_q_minus_1) * e_ddot;
+  const NftsmcPowers<T> pw = nftsmc_powers(c, x, e, e_dot, true);
+  return e_dot + (T(c.g) / (c.alpha * T(c.h))) * pw.e_gh1 * e_dot +
+         (T(c.p) / (c.beta * T(c.q))) * pw.ed_pq1 * e_ddot;
 }
 
 /// σ(D̂) = 0 when D̂ = 0, else 1   (eq. 10), realised as |D̂| > threshold
@@ -166,15 +222,21 @@ template <class T>
 }
 
 /// U = (1/b)[ -(βq/p)(1 + (g/(αh)) e^(g/h-1)) ė^(2-p/q) + ẍd - a x2 - D̂
-///            - (ε + σ(D̂)γ) sgn(s) ]   (eq. 9, first line).
+///            - (ε + σ(D̂)γ) sgn(s) ]   (eq. 9, first line); the powers from nftsmc_powers.
+template <class T>
+[[nodiscard]] inline T nftsmc_law(const NftsmcParams<T>& c, const NftsmcPowers<T>& pw, const Model<T>& m, T e_dot,
+                                  T x2, T xd_ddot, T d_hat, T switching_gain, T s) noexcept {
+  const T equivalent = -(c.beta * T(c.q) / T(c.p)) * (T(1) + (T(c.g) / (c.alpha * T(c.h))) * pw.e_gh1) *
+                       (sign(e_dot) * pw.ed_pq2);
+  const T reaching = switching_gain * switching(c.switching, s, c.boundary_layer);
+  return (equivalent + xd_ddot - m.a_per_s * x2 - d_hat - reaching) / m.b_rad_s2_per_V;
+}
+
+/// Eq. (9) from e and ė alone.
 template <class T>
 [[nodiscard]] inline T nftsmc_law(const NftsmcParams<T>& c, const NftsmcExponents<T>& x, const Model<T>& m, T e,
                                   T e_dot, T x2, T xd_ddot, T d_hat, T switching_gain, T s) noexcept {
-  const T equivalent = -(c.beta * T(c.q) / T(c.p)) *
-                       (T(1) + (T(c.g) / (c.alpha * T(c.h))) * abs_pow(e, x.g_over_h_minus_1)) *
-                       sig_pow(e_dot, x.two_minus_p_over_q);
-  const T reaching = switching_gain * switching(c.switching, s, c.boundary_layer);
-  return (equivalent + xd_ddot - m.a_per_s * x2 - d_hat - reaching) / m.b_rad_s2_per_V;
+  return nftsmc_law(c, nftsmc_powers(c, x, e, e_dot), m, e_dot, x2, xd_ddot, d_hat, switching_gain, s);
 }
 
 /// γ(t+T) for γ' = -kγ + N over one period T, exactly:
@@ -216,7 +278,8 @@ class Nftsmc {
   T step(const Measurement<T>& y, const Reference<T>& r, T d_hat, T dt_s, Status<T>& status) noexcept {
     const T e = y.theta_rad - r.theta_rad;          // e = x1 - xd
     const T e_dot = y.omega_rad_s - r.omega_rad_s;  // ė = x2 - xd'
-    const T s = nftsmc_surface(params_, exps_, e, e_dot);
+    const NftsmcPowers<T> pw = nftsmc_powers(params_, exps_, e, e_dot);
+    const T s = nftsmc_surface(params_, pw, e, e_dot);
     T sigma = T(0);
     T gain = params_.epsilon;
     if (params_.gain_mode == GainMode::kTimeVarying) {
@@ -224,7 +287,7 @@ class Nftsmc {
       sigma = sigma_of(d_hat, params_.sigma_threshold);
       gain += sigma * state_.gamma;  // ε + σ(D̂) γ
     }
-    const T u = nftsmc_law(params_, exps_, model_, e, e_dot, y.omega_rad_s, r.alpha_rad_s2, d_hat, gain, s);
+    const T u = nftsmc_law(params_, pw, model_, e_dot, y.omega_rad_s, r.alpha_rad_s2, d_hat, gain, s);
     status.s = s;
     status.gamma = state_.gamma;
     status.sigma = sigma;
