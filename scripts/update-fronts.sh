@@ -16,7 +16,7 @@ if [[ "${1:-}" != "--docs-only" ]]; then
   out="$(mktemp -d /tmp/eostab-fronts.XXXXXX)"
   trap 'rm -rf "$out"' EXIT
   /usr/bin/time -f "update-fronts: the default pareto run took %e s wall, %U s user CPU" \
-    "$build/eostab" pareto scenarios/step-disturbed.toml --out "$out/run" --no-figures > /dev/null
+    "$build/eostab" pareto scenarios/step-disturbed.toml --out "$out/run" > /dev/null
   mkdir -p scenarios/fronts
   cp "$out/run/pareto.json" scenarios/fronts/step-disturbed.json
 fi
