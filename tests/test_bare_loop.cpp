@@ -62,28 +62,31 @@ void expect_bit_identical(const BareRun& b, const SimResult& r) {
 // The simulator's law takes its fractional powers as roots and products
 // (issue 26, item 5; core::nftsmc_powers): the bare loop's BarePowers::kRoots form,
 // written on its own there, must give the same bits.
-TEST(BareLoop, IsTheSimulatorToTheBitOnTheSineScenario) {
-  const Scenario sc = load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/sine-disturbed.toml");
+namespace {
+
+/// The scenario's I-NFTSMC run by the simulator and by the bare loop: the same
+/// bits at every logged sample and at the end; the run's last sample time.
+double bare_loop_against_the_simulator(const std::string& file) {
+  const Scenario sc = load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/" + file);
   const ControllerSpec& spec = i_nftsmc_of(sc);
   const SimResult r = simulate(sc, spec);
-  ASSERT_FALSE(r.diverged);
+  EXPECT_FALSE(r.diverged);
   const BareRun b = run_bare_loop<bare::BarePowers::kRoots>(sc, spec);
   expect_bit_identical(b, r);
-  // The last sample at t = 20 s, and the run's end state.
-  EXPECT_EQ(r.trace.t_s.back(), 20.0);
+  if (r.trace.t_s.empty()) return 0.0;
   EXPECT_EQ(b.end.theta, r.trace.theta_rad.back());
   EXPECT_EQ(b.end.omega, r.trace.omega_rad_s.back());
+  return r.trace.t_s.back();
+}
+
+}  // namespace
+
+TEST(BareLoop, IsTheSimulatorToTheBitOnTheSineScenario) {
+  EXPECT_EQ(bare_loop_against_the_simulator("sine-disturbed.toml"), 20.0);  // the last sample at t = 20 s
 }
 
 TEST(BareLoop, IsTheSimulatorToTheBitOnTheStepDisturbedScenario) {
-  const Scenario sc = load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/step-disturbed.toml");
-  const ControllerSpec& spec = i_nftsmc_of(sc);
-  const SimResult r = simulate(sc, spec);
-  ASSERT_FALSE(r.diverged);
-  const BareRun b = run_bare_loop<bare::BarePowers::kRoots>(sc, spec);
-  expect_bit_identical(b, r);
-  EXPECT_EQ(b.end.theta, r.trace.theta_rad.back());
-  EXPECT_EQ(b.end.omega, r.trace.omega_rad_s.back());
+  EXPECT_EQ(bare_loop_against_the_simulator("step-disturbed.toml"), 10.0);
 }
 
 // The bench's scenario: the sine one over 200 s (2,000,001 steps), as in the
