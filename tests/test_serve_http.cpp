@@ -286,7 +286,6 @@ TEST_F(ServeHttp, StopWaitsForTheRunningRequestAndReleasesTheWaitingOne) {
   expect_json_error(*second, 503, "busy: the server is stopping");
   EXPECT_FALSE(client().Get("/api/status"));  // nothing listens any more
 }
-}  // namespace
 
 TEST(ServeServer, OnlyALoopbackHostAndAValidPort) {
   ServerOptions o;
@@ -369,3 +368,5 @@ TEST_F(ServeHttp, APreviewALookaheadAndABinaryAnswerOverHttp) {
   expect_json_error(post(with({{"seq", 5}, {"preview", true}, {"lookahead", true}})), 400,
                     "request body: preview and lookahead");
 }
+
+}  // namespace

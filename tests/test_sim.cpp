@@ -12,7 +12,7 @@
 using namespace eostab;
 
 namespace {
-const char* kBase = R"(
+const char* kSimBase = R"(
 name = "t"
 duration_s = 0.2
 [plant]
@@ -25,7 +25,7 @@ control_period_s = 1e-4
 log_period_s = 1e-4
 )";
 
-Scenario scenario(const std::string& extra) { return load_scenario_string(std::string(kBase) + extra, "<test>"); }
+Scenario scenario(const std::string& extra) { return load_scenario_string(std::string(kSimBase) + extra, "<test>"); }
 }  // namespace
 
 TEST(Rk4, FourthOrderOnHarmonicOscillator) {
@@ -175,7 +175,7 @@ TEST(Simulator, ZeroOrderHoldKeepsTheCommandOverTheControlPeriod) {
 }
 
 TEST(Simulator, BitIdenticalRepeatsAndJobCountInvariant) {
-  const Scenario sc = load_scenario_string(std::string(kBase) + R"(
+  const Scenario sc = load_scenario_string(std::string(kSimBase) + R"(
 [[disturbance]]
 type = "sine"
 amplitude_rad_s2 = 0.1
