@@ -7,8 +7,8 @@
 #   1. web/dist (committed, embedded in the binary) is what web/src builds to
 #   2. the browser test (web/test/browser.test.mjs): screenshots and
 #      results.json in $build/browser-artifacts, and the latency table (the
-#      targets asserted only when the machine was idle during the timed moves;
-#      EOSTAB_LATENCY_ASSERT=strict|off overrides, docs/serve.md "Latency")
+#      targets measured and reported, not asserted: EOSTAB_LATENCY_ASSERT=idle
+#      asserts them on an idle machine, =strict always; docs/serve.md "Latency")
 #   3. a short bounded load test (4 clients, 5 s; the 30 s figures are in
 #      docs/performance.md)
 #

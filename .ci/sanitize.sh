@@ -60,7 +60,7 @@ nonfinite_tests+=":NonFinite.*"
 nonfinite_tests+=":NoAlloc.FloatCoreStepAllocatesNothing:NoAlloc.CApiInitAndStepAllocateNothing"
 export EOSTAB_TRAP_FPE="${EOSTAB_TRAP_FPE-*-$nonfinite_tests}"
 echo "sanitize.sh: ASan+UBSan, FP traps in: ${EOSTAB_TRAP_FPE:-<none>}"
-# Nine tests are left to the Release stage, where they run as they are:
+# Ten tests are left to the Release stage, where they run as they are:
 # - the 100-trial statistics of the identification: 95 of 100 within two
 #   standard errors, and the coverage of the white and the Newey-West errors
 #   with white noise, coloured noise and a drift (IdentifyErrors.*), 6-10 s
@@ -79,7 +79,12 @@ echo "sanitize.sh: ASan+UBSan, FP traps in: ${EOSTAB_TRAP_FPE:-<none>}"
 # - `eostab paper --pareto` end to end (PaperReproduction.ParetoSectionRunsParetosDefaults,
 #   3 scenarios x 5 laws x 14 bounds, 13 s of CPU in Release): the paper runs
 #   instrumented in PaperReproduction.WritesEveryOutput and the fronts' engine
-#   in Pareto.*; this one checks which defaults the section passes.
+#   in Pareto.*; this one checks which defaults the section passes;
+# - the limit cycle's amplitude against the closed-form delay
+#   (Margins.LimitCycleAmplitudeAroundTheClosedFormDelay), 0.3 s in Release and
+#   111 s instrumented (the cold CI run of 5f78b68): its sweep of added delays
+#   runs instrumented in CliFreq's --amplitude-delays-s case, and its bisection
+#   in the other Margins.* tests.
 release_only='^(Identify\.RecoversThePlantWithinTwoStandardErrorsIn95Of100Trials'
 release_only+='|IdentifyErrors\.WhiteNoiseBothStandardErrorsAreHonest'
 release_only+='|IdentifyErrors\.ColouredNoiseTheWhiteStandardErrorsAreOptimisticNeweyWestsAreNot'
@@ -87,6 +92,7 @@ release_only+='|IdentifyErrors\.ModelErrorDriftNeweyWestIsNearlyHonestTheWhiteEr
 release_only+='|FreqLinear\.ClosedFormMarginsAreConsistent|FreqLinear\.BisectedMarginsMatchTheClosedForm'
 release_only+='|DelayProfile\.NeverEndsWorseThanTheDelayFreeFitWhereTheLocalSearchDoes'
 release_only+='|Saturation\.GivenOrFoundTheSaturatedSamplesAreMaskedAndBIsRight'
-release_only+='|PaperReproduction\.ParetoSectionRunsParetosDefaults)$'
+release_only+='|PaperReproduction\.ParetoSectionRunsParetosDefaults'
+release_only+='|Margins\.LimitCycleAmplitudeAroundTheClosedFormDelay)$'
 echo "sanitize.sh: left to the Release stage: $release_only"
 ctest --test-dir "$build" --output-on-failure --no-tests=error -j "$jobs" -E "$release_only"
