@@ -433,19 +433,14 @@ std::string jitter_table(const Scenario& sc, const JitterReport& r) {
     }
   std::vector<std::vector<std::string>> rows;
   std::string diverged;
-  const auto num = [](double v, int digits) {
-    char buf[48];
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    return std::string(buf);
-  };
   for (const ControllerJitter& x : r.controllers) {
     if (x.diverged) {
       diverged += x.controller + ": DIVERGED: " + x.message + "\n";
       continue;
     }
-    rows.push_back({x.controller, num(x.rms_urad, 4), num(x.peak_urad, 4), num(x.mean_urad, 4),
-                    num(x.cumulative_rms_urad.empty() ? 0.0 : x.cumulative_rms_urad.back(), 4),
-                    num(100.0 * x.variance_share_below_first_bin, 3)});
+    rows.push_back({x.controller, g(x.rms_urad, 4), g(x.peak_urad, 4), g(x.mean_urad, 4),
+                    g(x.cumulative_rms_urad.empty() ? 0.0 : x.cumulative_rms_urad.back(), 4),
+                    g(100.0 * x.variance_share_below_first_bin, 3)});
   }
   const std::vector<std::string> head{"controller",     "LOS RMS [urad]", "LOS peak [urad]",
                                       "bias [urad]",    "PSD RMS [urad]", "below bin 1 [%]"};
