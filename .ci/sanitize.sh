@@ -60,7 +60,7 @@ nonfinite_tests+=":NonFinite.*"
 nonfinite_tests+=":NoAlloc.FloatCoreStepAllocatesNothing:NoAlloc.CApiInitAndStepAllocateNothing"
 export EOSTAB_TRAP_FPE="${EOSTAB_TRAP_FPE-*-$nonfinite_tests}"
 echo "sanitize.sh: ASan+UBSan, FP traps in: ${EOSTAB_TRAP_FPE:-<none>}"
-# Ten tests are left to the Release stage, where they run as they are:
+# Fifteen tests are left to the Release stage, where they run as they are:
 # - the 100-trial statistics of the identification: 95 of 100 within two
 #   standard errors, and the coverage of the white and the Newey-West errors
 #   with white noise, coloured noise and a drift (IdentifyErrors.*), 6-10 s
@@ -84,7 +84,18 @@ echo "sanitize.sh: ASan+UBSan, FP traps in: ${EOSTAB_TRAP_FPE:-<none>}"
 #   (Margins.LimitCycleAmplitudeAroundTheClosedFormDelay), 0.3 s in Release and
 #   111 s instrumented (the cold CI run of 5f78b68): its sweep of added delays
 #   runs instrumented in CliFreq's --amplitude-delays-s case, and its bisection
-#   in the other Margins.* tests.
+#   in the other Margins.* tests;
+# - five whose subject is the files around the code, not the code (the cold CI
+#   run of 14899f6, instrumented): every log command of the README and docs/
+#   as written (DocsCommands.*, 44 s: the commands' code runs in CliIdentify.*,
+#   ExampleLogs.* and the CLI tests here); the bench log in five export forms
+#   giving the same fit (ExampleLogs.EveryForm..., 34 s: the readers' dialects
+#   and unit conversions run in LogReader.* and the other ExampleLogs.* here,
+#   and fuzz_trace fuzzes the reader); the race of two sweeps resuming one folder
+#   (Hardening2Lock.TwoSweeps..., 25 s: a 2000-run sweep kept running on
+#   purpose; the lock's code runs in the other Hardening2Lock.* tests here);
+#   the two copied-prefix DataDir tests (10 s each, copying the instrumented
+#   program: the data-folder lookup runs in the other DataDir.* tests here).
 release_only='^(Identify\.RecoversThePlantWithinTwoStandardErrorsIn95Of100Trials'
 release_only+='|IdentifyErrors\.WhiteNoiseBothStandardErrorsAreHonest'
 release_only+='|IdentifyErrors\.ColouredNoiseTheWhiteStandardErrorsAreOptimisticNeweyWestsAreNot'
@@ -93,6 +104,10 @@ release_only+='|FreqLinear\.ClosedFormMarginsAreConsistent|FreqLinear\.BisectedM
 release_only+='|DelayProfile\.NeverEndsWorseThanTheDelayFreeFitWhereTheLocalSearchDoes'
 release_only+='|Saturation\.GivenOrFoundTheSaturatedSamplesAreMaskedAndBIsRight'
 release_only+='|PaperReproduction\.ParetoSectionRunsParetosDefaults'
-release_only+='|Margins\.LimitCycleAmplitudeAroundTheClosedFormDelay)$'
+release_only+='|Margins\.LimitCycleAmplitudeAroundTheClosedFormDelay'
+release_only+='|DocsCommands\.EveryLogCommandOfTheReadmeAndTheDocsRunsAsWritten'
+release_only+='|ExampleLogs\.EveryFormOfTheBenchLogIdentifiesTheSameAxis'
+release_only+='|Hardening2Lock\.TwoSweepsResumingOneFolderDoNotBothWrite'
+release_only+='|DataDir\.NoScenariosFoundIsALocatedErrorAndNothingIsWritten|DataDir\.ACopiedPrefixUsesItsOwnScenarios)$'
 echo "sanitize.sh: left to the Release stage: $release_only"
 ctest --test-dir "$build" --output-on-failure --no-tests=error -j "$jobs" -E "$release_only"

@@ -157,4 +157,39 @@ TEST(CiScripts, CiRunsExactlyTheTestCommandAndTheStageListNamesEveryStage) {
   EXPECT_EQ(listed, scripts);
 }
 
+TEST(CiScripts, EveryTestTheSanitizerStageLeavesToTheReleaseStageExistsOnce) {
+  // sanitize.sh's release_only lines: '^(A.B' then '|C.D|E.F' ... ')$'. A
+  // renamed test would otherwise leave a name that excludes nothing.
+  std::string alternatives;
+  for (const std::string& line : lines_of(read_text(kRoot / ".ci" / "sanitize.sh"))) {
+    if (line.rfind("release_only", 0) != 0) continue;
+    const std::size_t q = line.find('\'');
+    ASSERT_NE(q, std::string::npos) << line;
+    alternatives += line.substr(q + 1, line.rfind('\'') - q - 1);
+  }
+  ASSERT_EQ(alternatives.substr(0, 2), "^(");
+  ASSERT_EQ(alternatives.substr(alternatives.size() - 2), ")$");
+  alternatives = alternatives.substr(2, alternatives.size() - 4);
+  std::vector<std::string> names;
+  for (std::size_t b = 0;;) {
+    const std::size_t e = alternatives.find('|', b);
+    std::string n = alternatives.substr(b, e - b);
+    n.erase(std::remove(n.begin(), n.end(), '\\'), n.end());  // the escaped dots
+    names.push_back(n);
+    if (e == std::string::npos) break;
+    b = e + 1;
+  }
+  EXPECT_EQ(names.size(), 15u);
+  const ::testing::UnitTest& unit = *::testing::UnitTest::GetInstance();
+  for (const std::string& n : names) {
+    int found = 0;
+    for (int i = 0; i < unit.total_test_suite_count(); ++i) {
+      const ::testing::TestSuite& suite = *unit.GetTestSuite(i);
+      for (int j = 0; j < suite.total_test_count(); ++j)
+        found += std::string(suite.name()) + "." + suite.GetTestInfo(j)->name() == n;
+    }
+    EXPECT_EQ(found, 1) << n;
+  }
+}
+
 }  // namespace
