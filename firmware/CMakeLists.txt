@@ -56,7 +56,7 @@ set(EOSTAB_REPLAY_TOL_REL "1e-6" CACHE STRING
 set(EOSTAB_FW_LINKER_SCRIPT "${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld")
 
 # The C API over core::Controller<float>: the part a firmware project links.
-add_library(eostab_ctrl_fw STATIC "${EOSTAB_ROOT}/src/c_api/eostab_ctrl.cpp")
+add_library(eostab_ctrl_fw STATIC "${EOSTAB_ROOT}/src/c_api/c_api.cpp")
 target_include_directories(eostab_ctrl_fw PUBLIC "${EOSTAB_ROOT}/include")
 target_compile_options(eostab_ctrl_fw PRIVATE ${EOSTAB_FW_WARNINGS} -fno-exceptions -fno-rtti)
 

@@ -159,7 +159,7 @@ typedef struct eostab_ctrl_params {
 } eostab_ctrl_params;
 
 /* Bytes reserved for the C++ controller; checked by static_assert in
- * src/c_api/eostab_ctrl.cpp against sizeof(eostab::core::Controller<float>). */
+ * src/c_api/c_api.cpp against sizeof(eostab::core::Controller<float>). */
 #define EOSTAB_CTRL_STORAGE_BYTES 512
 
 /* The controller: plain C storage, place it anywhere (static, stack, a struct

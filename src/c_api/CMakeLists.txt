@@ -2,7 +2,7 @@
 # exceptions and RTTI, as on the Cortex-M4F (firmware/), so a C program links
 # it with the C compiler and libm alone. The core is a private (build-time)
 # dependency: C users see only eostab/eostab_ctrl.h.
-add_library(eostab_ctrl STATIC eostab_ctrl.cpp)
+add_library(eostab_ctrl STATIC c_api.cpp)
 add_library(eostab::ctrl ALIAS eostab_ctrl)
 set_target_properties(eostab_ctrl PROPERTIES EXPORT_NAME ctrl)
 target_include_directories(eostab_ctrl PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
