@@ -94,9 +94,7 @@ int compare_command(const CompareOptions& o) {
   ro.keep_traces = false;
   ro.on_done = [&](ControllerRun& r) {
     if (!out) return;
-    io::OutputFile& f = out->open_file(trace_file_name(r));
-    write_trace_csv(r.result.trace, f, &sc);
-    f.close();
+    add_trace_csv(*out, trace_file_name(r), r.result.trace, &sc);
     for (std::size_t i = 0; i < sc.controllers.size(); ++i)
       if (sc.controllers[i].name == r.result.controller) kept[i] = decimate(r.result.trace, kFigurePoints);
   };

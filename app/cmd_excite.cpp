@@ -39,11 +39,15 @@ void parse_band(const std::string& text, ident::ExciteOptions& e) {
 
 int excite_command(ExciteCmdOptions& o) {
   io::FileOutput out(o.out);  // checked and locked before the work; "-" is standard output
+  // FILE.provenance.json beside FILE.csv (none on standard output), checked as early.
+  std::unique_ptr<io::FileOutput> sidecar;
+  if (!out.to_stdout()) sidecar = std::make_unique<io::FileOutput>(provenance_sidecar_name(o.out));
   o.e.signal = o.signal == "multisine" ? ident::ExciteSignal::kMultisine : ident::ExciteSignal::kPrbs;
   parse_band(o.band, o.e);
   const ident::Excitation x = ident::make_excitation(o.e);  // checks every option first
-  out.publish(provenance_csv_comments(provenance("eostab.excitation", 1, ProvenanceInput{})) +
-              ident::excitation_csv(x));
+  // "eostab.excitation" 2: the header first (1: the provenance as '#' lines before it).
+  if (sidecar) sidecar->publish(provenance_sidecar(o.out, provenance("eostab.excitation", 2, ProvenanceInput{})));
+  out.publish(ident::excitation_csv(x));
   // With the CSV on standard output, the report goes to standard error.
   FILE* report = out.to_stdout() ? stderr : stdout;
   if (x.prbs_order > 0) {

@@ -102,13 +102,6 @@ nlohmann::json without_source(nlohmann::json j) {
   return j;
 }
 
-/// A trace CSV without its leading '#' provenance lines.
-std::string without_comments(const std::string& csv) {
-  std::size_t pos = 0;
-  while (pos < csv.size() && csv[pos] == '#') pos = csv.find('\n', pos) + 1;
-  return csv.substr(pos);
-}
-
 TEST(CliVersion, PrintsTheProjectVersion) {
   // The commit part is checked against git in test_package.cpp.
   const TempDir dir;
@@ -168,18 +161,29 @@ TEST(CliRun, WritesMetricsAndTracesThatMatchTheLibrary) {
   // Bit-identical traces: the CLI and the library run the same simulation.
   for (const eostab::ControllerRun& c : lib.runs) {
     const std::string csv = read_text(ws.dir / ("out/step/" + c.result.controller + ".csv"));
-    EXPECT_EQ(without_comments(csv), eostab::trace_to_csv(c.result.trace)) << c.result.controller;
-    // The provenance comes first: format, build, the scenario's hash (the library's own load).
-    EXPECT_EQ(lines_of(csv).front(), "# eostab_version: " + std::string(eostab::version()));
-    EXPECT_NE(csv.find("\n# format: eostab.trace\n# format_version: 2\n"), std::string::npos);
-    EXPECT_NE(csv.find("\n# scenario_hash: " + lib.scenario.hash + "\n"), std::string::npos);
-    EXPECT_EQ(lines_of(without_comments(csv)).front(), eostab::kTraceCsvHeader);
-    EXPECT_EQ(lines_of(without_comments(csv)).size(), 502u);  // header + 501 samples
+    // The header first, so the default readers read it; nothing but the header and the rows.
+    EXPECT_EQ(csv, eostab::trace_to_csv(c.result.trace)) << c.result.controller;
+    EXPECT_EQ(lines_of(csv).front(), eostab::kTraceCsvHeader);
+    EXPECT_EQ(lines_of(csv).size(), 502u);  // header + 501 samples
+    // The provenance beside it: format, build, the scenario's hash (the library's own load).
+    const nlohmann::json side =
+        nlohmann::json::parse(read_text(ws.dir / ("out/step/" + c.result.controller + ".provenance.json")));
+    EXPECT_EQ(side["file"], c.result.controller + ".csv");
+    EXPECT_EQ(side["provenance"]["format"], "eostab.trace");
+    EXPECT_EQ(side["provenance"]["format_version"], 3);
+    EXPECT_EQ(side["provenance"]["eostab_version"], eostab::version());
+    EXPECT_EQ(side["provenance"]["scenario_hash"], lib.scenario.hash);
+    // One writer (provenance()), two files: the block of metrics.json but for the format.
+    nlohmann::json expected = cli["provenance"];
+    expected["format"] = "eostab.trace";
+    expected["format_version"] = 3;
+    EXPECT_EQ(side["provenance"], expected);
   }
   // Atomic writes leave no temporary files behind.
   std::set<std::string> names;
   for (const auto& e : fs::directory_iterator(ws.dir / "out/step")) names.insert(e.path().filename().string());
-  EXPECT_EQ(names, (std::set<std::string>{"firmware-pid.csv", "i-nftsmc.csv", "metrics.json", "smc.csv"}));
+  EXPECT_EQ(names, (std::set<std::string>{"firmware-pid.csv", "firmware-pid.provenance.json", "i-nftsmc.csv",
+                                          "i-nftsmc.provenance.json", "metrics.json", "smc.csv", "smc.provenance.json"}));
 }
 
 TEST(CliRun, SetOverridesChangeTheResultExactlyAsTheLibraryDoes) {
@@ -226,7 +230,7 @@ TEST(CliRun, DivergenceExitsThreeNamesControllerAndTimeAndKeepsTheOthers) {
   EXPECT_EQ(j["controllers"]["weak"]["diverged"], false);
   EXPECT_EQ(j["controllers"]["weak"]["samples"], 501);  // ran to the end
   // The diverged trace is kept up to the divergence.
-  const auto fast = lines_of(without_comments(read_text(ws.dir / "d/fast.csv")));
+  const auto fast = lines_of(read_text(ws.dir / "d/fast.csv"));
   EXPECT_EQ(fast.size(), lib.runs[0].result.trace.size() + 1);
   EXPECT_LT(lib.runs[0].result.trace.t_s.back(), t_div + 1e-12);
   const CliResult cmp = run_cli(ws.dir.path(), {"compare", "diverge.toml"});
@@ -330,7 +334,8 @@ TEST(CliCompare, OutWritesRunOutputsAndOverlayFigures) {
   ASSERT_EQ(r.status, 0) << r.err;
   std::set<std::string> names;
   for (const auto& e : fs::directory_iterator(ws.dir / "cmp")) names.insert(e.path().filename().string());
-  std::set<std::string> expected{"metrics.json", "i-nftsmc.csv", "smc.csv", "firmware-pid.csv"};
+  std::set<std::string> expected{"metrics.json", "i-nftsmc.csv", "smc.csv", "firmware-pid.csv", "i-nftsmc.provenance.json",
+                                 "smc.provenance.json", "firmware-pid.provenance.json"};
   for (const char* fig : {"tracking", "error", "control", "sliding", "observer_error"}) {
     expected.insert(std::string(fig) + ".png");
     expected.insert(std::string(fig) + ".svg");

@@ -16,15 +16,11 @@ using eostab::testing::TempDir;
 using eostab::testing::write_text;
 
 namespace {
-/// A CSV's lines after its leading '#' provenance lines (which must name a format).
+/// A CSV's lines: the header first (no '#' line), its provenance file beside it naming a format.
 std::vector<std::string> data_lines(const std::string& text) {
-  std::vector<std::string> all = lines_of(text);
-  std::size_t k = 0;
-  bool format = false;
-  for (; k < all.size() && !all[k].empty() && all[k][0] == '#'; ++k)
-    if (all[k].rfind("# format: eostab.", 0) == 0) format = true;
-  EXPECT_TRUE(format) << "no provenance lines";
-  return {all.begin() + static_cast<std::ptrdiff_t>(k), all.end()};
+  const std::vector<std::string> all = lines_of(text);
+  EXPECT_FALSE(all.empty() || all.front().rfind('#', 0) == 0) << "a CSV starts with its header";
+  return all;
 }
 /// tests/data/pid-10k.toml and a second, softer PID.
 const std::string kPid = eostab::testing::fixture("pid-10k.toml") + R"(
@@ -46,6 +42,11 @@ TEST(CliFreq, WritesCsvJsonAndBode) {
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> csv = data_lines(read_text(dir / "o/pid.frf.csv"));
   ASSERT_EQ(csv.size(), 6u);
+  const nlohmann::json side = nlohmann::json::parse(read_text(dir / "o/pid.frf.provenance.json"));
+  EXPECT_EQ(side["file"], "pid.frf.csv");
+  EXPECT_EQ(side["provenance"]["format"], "eostab.frf-points");
+  EXPECT_EQ(side["provenance"]["format_version"], 2);
+  EXPECT_EQ(side["provenance"]["scenario_source"], "pid.toml");
   EXPECT_EQ(csv[0], "frequency_hz,gain_db,phase_deg,coherence,thd");
   EXPECT_EQ(csv[1].rfind("0.5,", 0), 0u) << csv[1];
   EXPECT_TRUE(std::filesystem::exists(dir / "o/soft.frf.csv"));
@@ -182,6 +183,12 @@ TEST(CliJitter, TableJsonAndFiguresAndCompareColumns) {
   EXPECT_EQ(data_lines(read_text(dir / "j/pid.los_psd.csv"))[0], "frequency_hz,psd_urad2_per_hz,cumulative_rms_urad");
   EXPECT_EQ(data_lines(read_text(dir / "j/base_psd.csv"))[0],
             "frequency_hz,profile_psd_rad2_s2_per_hz,synthesized_psd_rad2_s2_per_hz");
+  for (const auto& [csv, format] : {std::pair{"pid.los_psd", "eostab.los-psd"}, std::pair{"base_psd", "eostab.base-psd"}}) {
+    const nlohmann::json side = nlohmann::json::parse(read_text(dir / "j" / (std::string(csv) + ".provenance.json")));
+    EXPECT_EQ(side["file"], std::string(csv) + ".csv");
+    EXPECT_EQ(side["provenance"]["format"], format);
+    EXPECT_EQ(side["provenance"]["format_version"], 2);
+  }
   for (const char* f : {"los_psd.png", "los_cumulative_rms.svg", "base_psd.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / "j" / f)) << f;
   EXPECT_NE(r.out.find("wrote j/jitter.json, <controller>.los_psd.csv, base_psd.csv, figures (PNG + SVG)\n"),

@@ -235,7 +235,8 @@ TEST(HardeningSweep, ASummaryThatHitsAFullDiskLeavesThePreviousOneUntouched) {
   } catch (const OutputError& e) {
     msg = e.what();
   }
-  EXPECT_EQ(msg, (disk.path() / "out" / "results.csv").string() + ": write failed: No space left on device");
+  // The summary's first file: results.csv's provenance, staged before results.csv.
+  EXPECT_EQ(msg, (disk.path() / "out" / "results.provenance.json").string() + ": write failed: No space left on device");
   EXPECT_EQ(eostab::testing::snapshot(disk.path()), before);
 }
 

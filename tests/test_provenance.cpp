@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "eostab/io/error.hpp"
 #include "eostab/io/provenance.hpp"
 
 namespace {
@@ -38,6 +39,36 @@ TEST(Provenance, NullsNoOverridesAndOtherKeys) {
                          {"set", json::array()}}));
   EXPECT_EQ(eostab::provenance_from_csv_comments("t_s,theta_rad\n0,0\n"), json::object());
   EXPECT_EQ(eostab::provenance_from_csv_comments(""), json::object());
+}
+
+TEST(Provenance, TheFileBesideACsvIsNamedAfterItAndHoldsTheBlock) {
+  EXPECT_EQ(eostab::provenance_sidecar_name("i-nftsmc.csv"), "i-nftsmc.provenance.json");
+  EXPECT_EQ(eostab::provenance_sidecar_name("step/smc.csv"), "step/smc.provenance.json");
+  EXPECT_EQ(eostab::provenance_sidecar_name("pid.a0.5.frf.csv"), "pid.a0.5.frf.provenance.json");
+  EXPECT_EQ(eostab::provenance_sidecar_name("out/trace"), "out/trace.provenance.json");
+  EXPECT_EQ(eostab::provenance_sidecar_name(".csv"), ".csv.provenance.json");  // no stem: appended
+  eostab::ProvenanceInput in;
+  in.scenario = "step";
+  in.set = {"duration_s=2"};
+  const json block = eostab::provenance("eostab.trace", 3, in);
+  const std::string text = eostab::provenance_sidecar("step/smc.csv", block);
+  EXPECT_EQ(text.back(), '\n');
+  const json doc = json::parse(text);
+  EXPECT_EQ(doc, (json{{"file", "smc.csv"}, {"provenance", block}}));
+  EXPECT_EQ(eostab::provenance_from_sidecar(text, "smc.provenance.json"), block);
+}
+
+TEST(Provenance, AFileThatIsNoProvenanceFileIsALocatedError) {
+  for (const std::string text : {"{\"file\": \"a.csv\"}", "[]", "{\"provenance\": {}}", "{\"provenance\": 3}"}) {
+    try {
+      (void)eostab::provenance_from_sidecar(text, "a.provenance.json");
+      ADD_FAILURE() << text;
+    } catch (const eostab::ScenarioError& e) {
+      EXPECT_EQ(e.file(), "a.provenance.json") << text;
+      EXPECT_EQ(e.key(), "provenance") << text;
+    }
+  }
+  EXPECT_THROW((void)eostab::provenance_from_sidecar("{\"provenance\": ", "b.json"), eostab::ScenarioError);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include "sim.hpp"
 
 #include <array>
+#include <filesystem>
 #include <sstream>
 
 #include "eostab/io/input.hpp"
@@ -320,10 +321,10 @@ void bind_sim(py::module_& m) {
       .def(
           "to_csv",
           [](const PyResult& r) {
-            return trace_to_csv(r.run().result.trace, trace_csv_comments(&r.data->run.scenario));
+            return trace_to_csv(r.run().result.trace);
           },
-          "The trace as the CSV text `eostab run` writes (<controller>.csv): the '#' provenance lines, the header\n"
-          "and the rows.")
+          "The trace as the CSV text `eostab run` writes (<controller>.csv): the header, then the rows (the\n"
+          "provenance goes beside it, in <controller>.provenance.json).")
       .def(
           "to_pandas",
           [](const PyResult& r) {
@@ -437,12 +438,17 @@ void bind_sim(py::module_& m) {
       [](py::handle path, bool as_frame) {
         const std::string p = path_of(path, "path");
         const std::string text = read_text_file(p, io::kTraceCsv);  // the one door in: a regular file, the size limit
+        // The provenance: NAME.provenance.json beside it, or (a trace of format version 2) its '#' lines.
+        const std::string side = provenance_sidecar_name(p);
+        std::error_code ec;
+        const bool has_side = std::filesystem::exists(side, ec);
+        const std::string side_text = has_side ? read_text_file(side, io::kProvenanceFile) : std::string();
         Trace tr;
         nlohmann::json block;
         {
           const py::gil_scoped_release nogil;
           tr = trace_from_csv(text, p);  // the reader of `eostab metrics`: checks and messages
-          block = provenance_from_csv_comments(text);
+          block = has_side ? provenance_from_sidecar(side_text, side) : provenance_from_csv_comments(text);
         }
         // One record per sample, one float64 field per column, in the header's order (80-byte records).
         py::list fields;

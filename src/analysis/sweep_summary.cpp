@@ -131,8 +131,8 @@ json summarize(const json& man_json, const std::string& results, io::OutputTrans
   const std::vector<std::string> vary_keys = man["vary"].get<std::vector<std::string>>();
   const std::size_t env_points = man["envelope_points"].get<std::size_t>();
   // summary.json, summary.md and results.csv: the manifest's input, this build.
-  const json prov = provenance("eostab.sweep-summary", 1,
-                               provenance_input(man_json.contains("provenance") ? man_json["provenance"] : json()));
+  const ProvenanceInput input = provenance_input(man_json.contains("provenance") ? man_json["provenance"] : json());
+  const json prov = provenance("eostab.sweep-summary", 1, input);
   constexpr std::uint64_t kEnvelopeRunCap = 20000;  // envelope percentiles use the first 20,000 runs
 
   std::vector<std::string> metric_names;  // in record order
@@ -149,6 +149,10 @@ json summarize(const json& man_json, const std::string& results, io::OutputTrans
   {
     io::InputFile in(results, io::kSweepJournal);
     std::string line;
+    // results.csv: "eostab.sweep-results" 2, its header first and its block in
+    // results.provenance.json (1: the summary's block as '#' lines before the header).
+    out.write_file(provenance_sidecar_name("results.csv"),
+                   provenance_sidecar("results.csv", provenance("eostab.sweep-results", 2, input)));
     // results.csv is written in the same pass.
     io::OutputFile& csv = out.open_file("results.csv");
     std::string row;
@@ -173,7 +177,7 @@ json summarize(const json& man_json, const std::string& results, io::OutputTrans
               metric_names.push_back(it.key());
         }
         if (!header) {
-          row = provenance_csv_comments(prov) + "run,seed,controller";
+          row = "run,seed,controller";
           for (const std::string& k : vary_keys) row += "," + k;
           row += ",diverged";
           for (const std::string& m : metric_names) row += "," + m;

@@ -156,9 +156,9 @@ json frf_json(const Scenario& sc, const SteppedSineRequest& rq, const std::vecto
 void write_frf_outputs(io::OutputTransaction& tx, const Scenario& sc, const SteppedSineRequest& rq,
                        const std::vector<FrequencyResponse>& rs, bool figures) {
   const bool several = rq.amplitudes.size() > 1;
-  const std::string comments = provenance_csv_comments(provenance("eostab.frf-points", 1, &sc));
+  const nlohmann::json block = provenance(kFrfPointsFormat, kFrfPointsFormatVersion, &sc);
   for (const FrequencyResponse& r : rs)
-    tx.write_file(frf_file_name(r.controller, r.amplitude, several), comments + frf_csv(r.points));
+    write_csv_with_provenance(tx, frf_file_name(r.controller, r.amplitude, several), frf_csv(r.points), block);
   tx.write_file("frf.json", frf_json(sc, rq, rs).dump(2) + "\n");
   if (!figures) return;
   Figure mag, ph;
@@ -337,8 +337,8 @@ void write_margins_outputs(io::OutputTransaction& tx, const Scenario& sc, const 
                            const std::vector<ControllerMargins>& rs, bool figures) {
   for (const ControllerMargins& m : rs)
     if (m.loop_measured)
-      tx.write_file(m.controller + ".loop.csv",
-                    provenance_csv_comments(provenance("eostab.frf-points", 1, &sc)) + frf_csv(m.classical.loop));
+      write_csv_with_provenance(tx, m.controller + ".loop.csv", frf_csv(m.classical.loop),
+                                provenance(kFrfPointsFormat, kFrfPointsFormatVersion, &sc));
   tx.write_file("margins.json", margins_json(sc, rq, rs).dump(2) + "\n");
   if (!figures || !rq.loop_sweep) return;
   Figure mag, ph;
@@ -453,20 +453,18 @@ std::string jitter_table(const Scenario& sc, const JitterReport& r) {
 void write_jitter_outputs(io::OutputTransaction& tx, const Scenario& sc, const JitterReport& r, bool figures) {
   for (const ControllerJitter& x : r.controllers) {
     if (x.diverged) continue;
-    std::string csv = provenance_csv_comments(provenance("eostab.los-psd", 1, &sc)) +
-                      "frequency_hz,psd_urad2_per_hz,cumulative_rms_urad\n";
+    std::string csv = "frequency_hz,psd_urad2_per_hz,cumulative_rms_urad\n";
     for (std::size_t k = 0; k < x.psd.frequency_hz.size(); ++k)
       csv +=
           g(x.psd.frequency_hz[k], 10) + "," + g(x.psd.density[k], 10) + "," + g(x.cumulative_rms_urad[k], 10) + "\n";
-    tx.write_file(x.controller + ".los_psd.csv", csv);
+    write_csv_with_provenance(tx, x.controller + ".los_psd.csv", csv, provenance("eostab.los-psd", kPsdCsvFormatVersion, &sc));
   }
   if (r.base.available) {
-    std::string csv = provenance_csv_comments(provenance("eostab.base-psd", 1, &sc)) +
-                      "frequency_hz,profile_psd_rad2_s2_per_hz,synthesized_psd_rad2_s2_per_hz\n";
+    std::string csv = "frequency_hz,profile_psd_rad2_s2_per_hz,synthesized_psd_rad2_s2_per_hz\n";
     for (std::size_t k = 0; k < r.base.synthesized.frequency_hz.size(); ++k)
       csv += g(r.base.synthesized.frequency_hz[k], 10) + "," + g(r.base.profile_psd[k], 10) + "," +
              g(r.base.synthesized.density[k], 10) + "\n";
-    tx.write_file("base_psd.csv", csv);
+    write_csv_with_provenance(tx, "base_psd.csv", csv, provenance("eostab.base-psd", kPsdCsvFormatVersion, &sc));
   }
   tx.write_file("jitter.json", jitter_json(sc, r).dump(2) + "\n");
   if (!figures) return;

@@ -2,6 +2,9 @@
 
 #include <cstdio>
 
+#include "eostab/io/error.hpp"
+#include "eostab/io/parse.hpp"
+#include "eostab/io/transaction.hpp"
 #include "eostab/version.hpp"
 
 namespace eostab {
@@ -61,6 +64,37 @@ std::string one_line(const nlohmann::json& v) {
   return s;
 }
 }  // namespace
+
+std::string provenance_sidecar_name(std::string_view csv_name) {
+  std::string name(csv_name);
+  constexpr std::string_view kCsv = ".csv";
+  if (name.size() > kCsv.size() && name.compare(name.size() - kCsv.size(), kCsv.size(), kCsv) == 0)
+    name.resize(name.size() - kCsv.size());
+  return name + ".provenance.json";
+}
+
+std::string provenance_sidecar(std::string_view csv_name, const nlohmann::json& block) {
+  const std::size_t slash = csv_name.find_last_of('/');
+  nlohmann::json j;
+  j["file"] = std::string(slash == std::string_view::npos ? csv_name : csv_name.substr(slash + 1));
+  j["provenance"] = block;
+  return j.dump(2) + "\n";
+}
+
+nlohmann::json provenance_from_sidecar(std::string_view text, const std::string& source) {
+  const nlohmann::json j = io::parse_json(text, source);
+  if (!j.is_object() || !j.contains("provenance") || !j["provenance"].is_object() || !j["provenance"].contains("format"))
+    throw ScenarioError(source, 0, 0, "provenance",
+                        "expected a provenance file: an object with \"file\" and a \"provenance\" object holding "
+                        "\"format\" (docs/output-format.md)");
+  return j["provenance"];
+}
+
+void write_csv_with_provenance(io::OutputTransaction& tx, const std::string& name, std::string_view text,
+                               const nlohmann::json& block) {
+  tx.write_file(name, text);
+  tx.write_file(provenance_sidecar_name(name), provenance_sidecar(name, block));
+}
 
 std::string provenance_csv_comments(const nlohmann::json& block) {
   std::string out;

@@ -230,9 +230,7 @@ void add_paper_outputs(const PaperReport& R, io::OutputTransaction& tx) {
     all["scenarios"][R.run_labels.at(i)] = scenario_json(run);
     if (!R.run_is_shipped.at(i)) continue;  // variants: metrics only
     for (const ControllerRun& r : run.runs) {
-      io::OutputFile& f = tx.open_file(run.scenario.name + "/" + trace_file_name(r));
-      write_trace_csv(r.result.trace, f, &run.scenario);
-      f.close();
+      add_trace_csv(tx, run.scenario.name + "/" + trace_file_name(r), r.result.trace, &run.scenario);
     }
   }
   nlohmann::json claims_json = nlohmann::json::array();

@@ -8,13 +8,11 @@
 
 namespace eostab {
 
-std::string trace_csv_comments(const Scenario* sc) {
-  return provenance_csv_comments(provenance(kTraceFormat, kTraceFormatVersion, sc));
-}
+nlohmann::json trace_provenance(const Scenario* sc) { return provenance(kTraceFormat, kTraceFormatVersion, sc); }
 
-void write_trace_csv(const Trace& trace, io::OutputFile& file, const Scenario* sc) {
-  std::string chunk = trace_csv_comments(sc);
-  chunk += kTraceCsvHeader;
+void add_trace_csv(io::OutputTransaction& tx, const std::string& name, const Trace& trace, const Scenario* sc) {
+  io::OutputFile& file = tx.open_file(name);
+  std::string chunk = kTraceCsvHeader;
   chunk += '\n';
   constexpr std::size_t kRows = 4096;
   for (std::size_t i = 0; i < trace.size(); i += kRows) {
@@ -23,18 +21,20 @@ void write_trace_csv(const Trace& trace, io::OutputFile& file, const Scenario* s
     chunk.clear();
   }
   if (!chunk.empty()) file.write(chunk);
+  file.close();
+  tx.write_file(provenance_sidecar_name(name), provenance_sidecar(name, trace_provenance(sc)));
 }
 
 std::string trace_file_name(const ControllerRun& run) { return run.result.controller + ".csv"; }
 
 void add_controller_outputs(const Scenario& sc, const ControllerRun& r, io::OutputTransaction& out) {
-  io::OutputFile& f = out.open_file(trace_file_name(r));
-  write_trace_csv(r.result.trace, f, &sc);
-  f.close();
+  add_trace_csv(out, trace_file_name(r), r.result.trace, &sc);
   // [simulation] measured_log: NAME.measured.csv (a name cannot hold a dot, so it never meets another's NAME.csv)
-  if (sc.simulation.measured_log)
-    out.write_file(r.result.controller + ".measured.csv",
-                   provenance_csv_comments(provenance(kMeasuredFormat, 1, &sc)) + measured_log_to_csv(r.result.measured));
+  if (sc.simulation.measured_log) {
+    const std::string name = r.result.controller + ".measured.csv";
+    out.write_file(name, measured_log_to_csv(r.result.measured));
+    out.write_file(provenance_sidecar_name(name), provenance_sidecar(name, provenance(kMeasuredFormat, kMeasuredFormatVersion, &sc)));
+  }
 }
 
 void add_run_outputs(const ScenarioRun& run, io::OutputTransaction& out) {

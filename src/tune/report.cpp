@@ -378,8 +378,8 @@ void write_tune_outputs(const TuneProblem& pb, const TuneOptions& opt, const Tun
   for (std::size_t i = 0; i < tuned.controllers.size(); ++i)
     if (tuned.controllers[i].name == r.controller) index = i;
   tx.write_file("tuned_params.h", tuned_params_header(tuned, index, comment));
-  tx.write_file("original.csv", trace_to_csv(r.comparison.runs[0].result.trace, trace_csv_comments(&r.comparison.scenario)));
-  tx.write_file("tuned.csv", trace_to_csv(r.comparison.runs[1].result.trace, trace_csv_comments(&r.comparison.scenario)));
+  add_trace_csv(tx, "original.csv", r.comparison.runs[0].result.trace, &r.comparison.scenario);
+  add_trace_csv(tx, "tuned.csv", r.comparison.runs[1].result.trace, &r.comparison.scenario);
   if (figures) {
     // gnuplot writes the files itself: into the staging folder, each one
     // registered with the transaction once it exists.

@@ -73,7 +73,7 @@ TEST(Hostile01Outputs, NothingButARegularFileIsReplaced) {
   // "-": the CSV on standard output, the report on standard error.
   const CliResult dash = run_cli(t.path(), {"excite", "--out", "-", "--duration", "1", "--band", "2:20"});
   EXPECT_EQ(dash.status, 0) << dash.err;
-  EXPECT_NE(dash.out.find("\nt_s,u_V\n0,"), std::string::npos);
+  EXPECT_EQ(dash.out.rfind("t_s,u_V\n0,", 0), 0u);  // the header first, no provenance file
   EXPECT_NE(dash.err.find("-> standard output"), std::string::npos) << dash.err;
   EXPECT_EQ(snapshot(t.path()), before);
   ::close(sock);

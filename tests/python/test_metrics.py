@@ -14,7 +14,7 @@ from conftest import run_cli
 def test_equals_eostab_metrics_on_a_trace_csv(name, controller, cli_runs):
     csv = cli_runs[name] / f"{controller}.csv"
     cli = json.loads(run_cli("metrics", csv, "--format", "json").stdout)["logs"][str(csv)]
-    t = np.loadtxt(csv, delimiter=",", comments="#", skiprows=csv.read_text().count("\n#") + 2)
+    t = np.loadtxt(csv, delimiter=",", skiprows=1)  # the header is the first line
     got = eostab.metrics(t[:, 0], t[:, 1], t[:, 2], omega=t[:, 4], u=t[:, 5], d=t[:, 7], d_hat=t[:, 8])
     assert got == cli
     # the CLI's options, by their Python names
@@ -28,7 +28,7 @@ def test_equals_eostab_metrics_on_a_trace_csv(name, controller, cli_runs):
 @pytest.mark.parametrize("convention", ["eostab", "python-control", "matlab"])
 def test_every_step_option_of_the_cli_by_its_python_name(convention, cli_runs):
     csv = cli_runs["step"] / "smc.csv"
-    t = np.loadtxt(csv, delimiter=",", comments="#", skiprows=csv.read_text().count("\n#") + 2)
+    t = np.loadtxt(csv, delimiter=",", skiprows=1)  # the header is the first line
     # python-control's step_info has no initial value: both refuse one
     y0 = {} if convention == "python-control" else {"initial_value": 0.01}
     flags = ["--convention", convention, "--rise-limits", "0.05,0.95", "--step-time", "0.5", "--final-value", "0.99"]

@@ -38,7 +38,7 @@ def test_the_provenance_is_the_block_metrics_json_holds(cli_run):
     written = json.loads((cli_run / "metrics.json").read_text())["provenance"]
     # One writer (provenance()), two files: only the format differs.
     assert written["format"] == "eostab.metrics"
-    assert provenance == {**written, "format": "eostab.trace", "format_version": 2}
+    assert provenance == {**written, "format": "eostab.trace", "format_version": 3}
     assert provenance["set"] == [SET] and provenance["scenario"] == "step"
     assert provenance["scenario_source"] == str(STEP)
     assert isinstance(provenance["git_dirty"], bool) and provenance["eostab_version"] == eostab.__version__
@@ -54,9 +54,11 @@ def test_as_frame_gives_a_dataframe_with_the_provenance_in_attrs(cli_run):
     assert isinstance(frame, pd.DataFrame) and frame.attrs["provenance"] == provenance == same
     assert list(frame.columns) == list(table.dtype.names) and len(frame) == len(table)
     assert np.array_equal(frame["u_V"].to_numpy(), table["u_V"])
-    # what pandas reads itself with comment='#' (the documented way), the same numbers
-    plain = pd.read_csv(cli_run / "i-nftsmc.csv", comment="#", float_precision="round_trip")
+    # what pandas' and numpy's default readers read themselves (the header is the first line), the same numbers
+    plain = pd.read_csv(cli_run / "i-nftsmc.csv", float_precision="round_trip")
     assert np.array_equal(plain.to_numpy(), frame.to_numpy())
+    named = np.genfromtxt(cli_run / "i-nftsmc.csv", delimiter=",", names=True)
+    assert named.dtype.names == table.dtype.names and np.array_equal(named["theta_rad"], table["theta_rad"])
 
 
 def test_a_result_written_by_to_csv_reads_back(tmp_path):
@@ -65,7 +67,27 @@ def test_a_result_written_by_to_csv_reads_back(tmp_path):
     path.write_text(r.to_csv())
     table, provenance = eostab.read_trace(path)
     assert np.array_equal(table["theta_rad"], r.theta_rad) and np.array_equal(table["gamma_rad_s2"], r.gamma_rad_s2)
-    assert provenance["set"] == [] and provenance["format"] == "eostab.trace"
+    assert provenance == {}  # to_csv() is the CSV alone; its provenance is a file beside it
+
+
+def test_a_trace_of_format_version_2_gives_its_comment_lines_as_the_provenance(cli_run, tmp_path):
+    old = tmp_path / "old.csv"
+    old.write_text("# format: eostab.trace\n# format_version: 2\n# git_dirty: false\n# scenario: null\n"
+                   "# set: a=1\n# set: b=2\n" + (cli_run / "smc.csv").read_text())
+    table, provenance = eostab.read_trace(old)
+    assert provenance == {"format": "eostab.trace", "format_version": 2, "git_dirty": False, "scenario": None,
+                          "set": ["a=1", "b=2"]}
+    same, _ = eostab.read_trace(cli_run / "smc.csv")
+    assert np.array_equal(table, same)
+
+
+def test_a_provenance_file_that_is_not_one_is_a_located_error(cli_run, tmp_path):
+    (tmp_path / "t.csv").write_text((cli_run / "smc.csv").read_text())
+    (tmp_path / "t.provenance.json").write_text('{"file": "t.csv"}\n')
+    with pytest.raises(eostab.ScenarioError) as ei:
+        eostab.read_trace(tmp_path / "t.csv")
+    assert str(ei.value).startswith(str(tmp_path / "t.provenance.json") + ": ")
+    assert "expected a provenance file" in str(ei.value)
 
 
 def test_no_provenance_and_the_version_1_header(tmp_path):

@@ -39,8 +39,8 @@ def test_traces_equal_the_clis_csv_bit_for_bit(name, runs, cli_runs):
     for r in runs[name]:
         csv = (cli_runs[name] / f"{r.controller}.csv").read_text()
         assert r.to_csv() == csv
-        assert csv.startswith("# ") and "\n# format: eostab.trace\n" in csv  # the provenance lines first
-        table = np.loadtxt(io.StringIO(csv[csv.index("t_s,"):]), delimiter=",", skiprows=1)
+        assert csv.startswith("t_s,") and "#" not in csv  # the header first; the provenance is beside it
+        table = np.loadtxt(io.StringIO(csv), delimiter=",", skiprows=1)
         assert table.shape == (r.samples, len(COLUMNS))
         for j, c in enumerate(COLUMNS):
             assert np.array_equal(getattr(r, c), table[:, j]), c  # shortest round-trip text: exact

@@ -4,9 +4,11 @@ provenance rules of docs/output-format.md.
 
 Runs the built binary (run, compare, metrics, sweep, paper, excite, identify)
 in WORKDIR, validates every JSON file (and every results.jsonl line) with
-python3-jsonschema (Draft 2020-12), reads every CSV with pandas'
-comment='#' and checks the column names, and checks that the provenance of
-each file names the format, this build, the scenario's hash and every --set.
+python3-jsonschema (Draft 2020-12), reads every CSV with pandas' read_csv and
+numpy's genfromtxt(names=True) with their defaults and checks the column names,
+validates the NAME.provenance.json beside each CSV, and checks that the
+provenance of each file names the format, this build, the scenario's hash and
+every --set.
 
 Usage: validate_outputs.py EOSTAB_BINARY SCENARIO_DIR SCHEMA_DIR WORKDIR
 """
@@ -18,6 +20,7 @@ import subprocess
 import sys
 
 import jsonschema
+import numpy as np
 import pandas as pd
 
 TRACE_COLUMNS = ["t_s", "theta_rad", "theta_ref_rad", "error_rad", "omega_rad_s", "u_V", "s_rad", "d_rad_s2",
@@ -65,19 +68,21 @@ def run(binary, cwd, *args, status=0):
     return r.stdout
 
 
-def csv_comments(path):
-    """The leading '# key: value' lines as a dict (set: a list)."""
-    out = {"set": []}
+def csv_provenance(store, path):
+    """The block of NAME.provenance.json beside NAME.csv, validated; the CSV
+    itself read by the default readers (its header is its first line)."""
+    side = path[:-len(".csv")] + ".provenance.json"
+    doc = read_json(side)
+    validate(store, "provenance-file", doc, side)
+    ok(doc["file"] == os.path.basename(path), f"{side} names {os.path.basename(path)}")
     with open(path) as f:
-        for line in f:
-            if not line.startswith("#"):
-                break
-            key, _, value = line[1:].strip().partition(": ")
-            if key == "set":
-                out["set"].append(value)
-            else:
-                out[key] = value
-    return out
+        header = f.readline().rstrip("\n").split(",")
+    ok(list(pd.read_csv(path).columns) == header, f"{path}: pandas' read_csv with no option reads its header")
+    names = np.genfromtxt(path, delimiter=",", names=True, max_rows=2).dtype.names
+    # genfromtxt drops the characters a field name cannot hold: the dots of a sweep's varied keys.
+    ok(list(names) == [h.replace(".", "") for h in header],
+       f"{path}: numpy's genfromtxt(names=True) reads its header (got {names})")
+    return doc["provenance"]
 
 
 def read_json(path):
@@ -116,14 +121,14 @@ def main():
     ok(p["set"] == sets, f"metrics.json lists every --set in order (got {p['set']})")
     for c in m["controllers"]:
         path = os.path.join(work, "run", c + ".csv")
-        frame = pd.read_csv(path, comment="#")
+        frame = pd.read_csv(path)
         ok(list(frame.columns) == TRACE_COLUMNS, f"{path}: columns {list(frame.columns)}")
         ok(len(frame) == m["controllers"][c]["samples"], f"{path}: one row per sample")
-        com = csv_comments(path)
-        ok(com["format"] == "eostab.trace" and com["format_version"] == "2", f"{path}: format line")
+        com = csv_provenance(store, path)
+        ok(com["format"] == "eostab.trace" and com["format_version"] == 3, f"{path}: format")
         ok(com["scenario_hash"] == p["scenario_hash"] and com["set"] == sets and com["eostab_version"] == version,
            f"{path}: the trace's provenance matches metrics.json's")
-    print(f"  read: {len(m['controllers'])} trace CSVs with pandas comment='#'")
+    print(f"  read: {len(m['controllers'])} trace CSVs with pandas' and numpy's defaults")
 
     # The same scenario reached with the overrides in another order (same keys) has the same hash.
     run(binary, work, "run", step, "--out", "run2", "--set", sets[1], "--set", sets[0])
@@ -166,9 +171,11 @@ def main():
     validate(store, "sweep-summary", summary, "sw/summary.json")
     ok(summary["provenance"]["scenario_hash"] == man["provenance"]["scenario_hash"],
        "summary.json carries the manifest's scenario hash")
-    frame = pd.read_csv(os.path.join(work, "sw/results.csv"), comment="#")
+    frame = pd.read_csv(os.path.join(work, "sw/results.csv"))
     ok(len(frame) == 4 * len(man["controllers"]), "results.csv: one row per run and controller")
-    ok(csv_comments(os.path.join(work, "sw/results.csv"))["format"] == "eostab.sweep-summary", "results.csv format")
+    rp = csv_provenance(store, os.path.join(work, "sw/results.csv"))
+    ok(rp["format"] == "eostab.sweep-results" and rp["format_version"] == 2, "results.csv format")
+    ok(rp["scenario_hash"] == man["provenance"]["scenario_hash"], "results.csv carries the manifest's scenario hash")
 
     # eostab paper: metrics.json and report.md.
     run(binary, work, "paper", "--out", "paper", "--set", "controller.i-nftsmc.k=1.0")
@@ -180,21 +187,22 @@ def main():
     ok("- format: `eostab.paper`" in report and f"- eostab_version: `{version}`" in report and
        "- set: `controller.i-nftsmc.k=1.0`" in report, "report.md opens with the provenance")
     for path in glob.glob(os.path.join(work, "paper/*/*.csv")):
-        ok(list(pd.read_csv(path, comment="#").columns) == TRACE_COLUMNS, f"{path}: columns")
+        ok(list(pd.read_csv(path).columns) == TRACE_COLUMNS, f"{path}: columns")
+        ok(csv_provenance(store, path)["set"] == ["controller.i-nftsmc.k=1.0"], f"{path}: the --set")
 
     # excite -> a replay bench run with a measured log -> identify: identification.json.
     run(binary, work, "excite", "--out", "ex.csv", "--amplitude", "0.5", "--band", "0.25:20", "--duration", "8",
         "--seed", "3")
-    ok(csv_comments(os.path.join(work, "ex.csv"))["format"] == "eostab.excitation", "ex.csv format line")
-    ok(list(pd.read_csv(os.path.join(work, "ex.csv"), comment="#").columns) == ["t_s", "u_V"], "ex.csv columns")
+    ok(csv_provenance(store, os.path.join(work, "ex.csv"))["format"] == "eostab.excitation", "ex.csv format")
+    ok(list(pd.read_csv(os.path.join(work, "ex.csv")).columns) == ["t_s", "u_V"], "ex.csv columns")
     with open(os.path.join(work, "bench.toml"), "w") as f:
         f.write('name = "bench"\nduration_s = 8.0\nseed = 21\n[sensors]\ngyro_noise_density_rad_s_rtHz = 1e-4\n'
                 'encoder_bits = 16\n[simulation]\ndt_s = 1e-4\ncontrol_period_s = 1e-3\nlog_period_s = 1e-3\n'
                 'measured_log = true\n[[controller]]\ntype = "replay"\nfile = "ex.csv"\n')
     run(binary, work, "run", "bench.toml", "--out", "bench")
     measured = os.path.join(work, "bench/replay.measured.csv")
-    ok(csv_comments(measured)["format"] == "eostab.measured", "measured log format line")
-    ok(list(pd.read_csv(measured, comment="#").columns) == ["t_s", "theta_ref_rad", "theta_rad", "omega_rad_s", "u_V"],
+    ok(csv_provenance(store, measured)["format"] == "eostab.measured", "measured log format")
+    ok(list(pd.read_csv(measured).columns) == ["t_s", "theta_ref_rad", "theta_rad", "omega_rad_s", "u_V"],
        "measured log columns")
     run(binary, work, "identify", "bench/replay.measured.csv", "--out", "id")
     validate(store, "identification", read_json(os.path.join(work, "id/identification.json")),

@@ -14,6 +14,8 @@ inline constexpr int kMetricsFormatVersion = 2;
 inline constexpr const char* kLogMetricsFormat = "eostab.log-metrics";  ///< eostab metrics --format json
 inline constexpr int kLogMetricsFormatVersion = 1;
 inline constexpr const char* kMeasuredFormat = "eostab.measured";  ///< NAME.measured.csv
+/// 2: the header first, the provenance in NAME.measured.provenance.json (1: as "#" lines before it).
+inline constexpr int kMeasuredFormatVersion = 2;
 
 /// The one JSON shape of a controller's (or a log's) metrics, whatever
 /// computed them (run, compare, paper, metrics): (null for undefined step metrics and for

@@ -19,6 +19,12 @@ namespace eostab::freq {
 
 /// The header of every frequency-response CSV.
 inline constexpr const char* kFrfCsvHeader = "frequency_hz,gain_db,phase_deg,coherence,thd";
+/// The response CSVs (frf.csv, loop.csv): "eostab.frf-points" 2, the header first and the
+/// provenance in NAME.provenance.json (1: as "#" lines before the header).
+inline constexpr const char* kFrfPointsFormat = "eostab.frf-points";
+inline constexpr int kFrfPointsFormatVersion = 2;
+/// The PSD CSVs of jitter ("eostab.los-psd", "eostab.base-psd"): 2, laid out as the response CSVs.
+inline constexpr int kPsdCsvFormatVersion = 2;
 
 /// CSV of a response (kFrfCsvHeader, one row per requested frequency, the
 /// measured frequency in the first column); a diverged point is a marked row:

@@ -48,6 +48,7 @@ inline constexpr InputKind kClaimsFile{"a claims file (TOML)", kMaxTomlInputByte
 inline constexpr InputKind kTraceCsv{"a trace CSV", kMaxCsvInputBytes};
 inline constexpr InputKind kBaseRateCsv{"a base-rate profile CSV (t_s,rate_rad_s)", kMaxCsvInputBytes};
 inline constexpr InputKind kParetoResult{"a Pareto result (pareto.json)", kMaxJsonInputBytes};
+inline constexpr InputKind kProvenanceFile{"a provenance file (NAME.provenance.json)", kMaxJsonInputBytes};
 inline constexpr InputKind kSweepManifest{"a sweep manifest (sweep.json)", kMaxJsonInputBytes};
 inline constexpr InputKind kSweepJournal{"a sweep journal (results.jsonl)", kMaxJournalInputBytes};
 

@@ -18,6 +18,10 @@
 
 namespace eostab {
 
+namespace io {
+class OutputTransaction;
+}
+
 /// FNV-1a 64 of `bytes`, continuing from `h` (the offset basis by default).
 [[nodiscard]] std::uint64_t fnv1a64(std::string_view bytes, std::uint64_t h = 0xcbf29ce484222325ULL) noexcept;
 /// "fnv1a64:" followed by the 16 lower-case hex digits of fnv1a64(text).
@@ -37,9 +41,27 @@ struct ProvenanceInput {
 /// The provenance block (a flat JSON object, keys as above).
 [[nodiscard]] nlohmann::json provenance(std::string_view format, int format_version, const ProvenanceInput& in);
 
-/// The block as CSV comment lines, one "# key: value" per key (one "# set:"
-/// line per override), each ending in '\n': what goes before a CSV header
-/// (pandas reads past it with comment='#').
+/// A CSV's provenance file (docs/output-format.md, "Provenance"): the name
+/// of the file beside it, "NAME.csv" -> "NAME.provenance.json" (a folder in
+/// the name is kept; a name without ".csv" gets ".provenance.json" appended).
+/// A CSV eostab writes starts with its header, so that pandas' read_csv and
+/// numpy's genfromtxt(names=True) read it with their defaults; what made it is
+/// in this file.
+[[nodiscard]] std::string provenance_sidecar_name(std::string_view csv_name);
+/// The text of that file: {"file": the CSV's name without its folder,
+/// "provenance": block}, as 2-space JSON with a final newline.
+[[nodiscard]] std::string provenance_sidecar(std::string_view csv_name, const nlohmann::json& block);
+/// The block of a provenance file's text (`source` names it in errors):
+/// throws ScenarioError "SOURCE: ..." when it is not such a file.
+[[nodiscard]] nlohmann::json provenance_from_sidecar(std::string_view text, const std::string& source);
+/// Stages the CSV `name` (`text`: its header, then its rows) and its
+/// provenance file in `tx`: how every writer of a whole CSV writes it.
+void write_csv_with_provenance(io::OutputTransaction& tx, const std::string& name, std::string_view text,
+                               const nlohmann::json& block);
+/// The block as comment lines, one "# key: value" per key (one "# set:" line
+/// per override), each ending in '\n': the header of a scenario file eostab
+/// writes (tuned.toml), and of a CSV of the first layout (before the CSVs
+/// started with their header; eostab's readers still read past them).
 [[nodiscard]] std::string provenance_csv_comments(const nlohmann::json& block);
 /// The inverse of provenance_csv_comments: the block of the '#' lines at the
 /// top of a CSV text (reading stops at the first line that is not a comment).

@@ -5,20 +5,23 @@
 
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "eostab/analysis/run.hpp"
 #include "eostab/io/transaction.hpp"
 
 namespace eostab {
 
-/// The provenance comment lines of a trace CSV made from `sc` (null: none).
-[[nodiscard]] std::string trace_csv_comments(const Scenario* sc);
-/// A trace as CSV (provenance comments, header and rows) into a checked stream, in pieces.
-void write_trace_csv(const Trace& trace, io::OutputFile& file, const Scenario* sc);
+/// The provenance block of a trace CSV made from `sc` (null: none).
+[[nodiscard]] nlohmann::json trace_provenance(const Scenario* sc);
+/// A trace as the CSV `name` of `tx` (header and rows, streamed in pieces)
+/// and its provenance file beside it (io/provenance.hpp).
+void add_trace_csv(io::OutputTransaction& tx, const std::string& name, const Trace& trace, const Scenario* sc);
 /// The file name of a controller's trace: "<controller>.csv".
 [[nodiscard]] std::string trace_file_name(const ControllerRun& run);
 
 /// One controller's files: <controller>.csv, and <controller>.measured.csv
-/// when the scenario asks for measured_log (both with provenance comments).
+/// when the scenario asks for measured_log, each with its provenance file.
 void add_controller_outputs(const Scenario& sc, const ControllerRun& run, io::OutputTransaction& out);
 /// `eostab run` outputs into a transaction: metrics.json and <controller>.csv
 /// (the traces must be kept), and <controller>.measured.csv when the scenario

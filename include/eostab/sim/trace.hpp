@@ -26,19 +26,21 @@ struct Trace {
 };
 
 /// The CSV header written by `eostab run` (one column per Trace member, the
-/// unit in every name). Format "eostab.trace" version 2; version 1 had
-/// s,d,d_hat,gamma without units and is still read.
+/// unit in every name). Format "eostab.trace" version 3: the header is the
+/// first line and the provenance is in NAME.provenance.json beside it;
+/// version 2 had the provenance as '#' lines before the header, version 1 had
+/// s,d,d_hat,gamma without units; both are still read.
 inline constexpr const char* kTraceCsvHeader =
     "t_s,theta_rad,theta_ref_rad,error_rad,omega_rad_s,u_V,s_rad,d_rad_s2,d_hat_rad_s2,gamma_rad_s2";
 inline constexpr const char* kTraceFormat = "eostab.trace";
-inline constexpr int kTraceFormatVersion = 2;
+inline constexpr int kTraceFormatVersion = 3;
 
-/// CSV text of a trace: `comments` (the provenance's "# ..." lines, see
-/// eostab/io/provenance.hpp; may be empty), the header above, then the rows
-/// in the shortest text that reads back to the same double.
+/// CSV text of a trace: `comments` (lines to put first; empty for the files
+/// eostab writes, which start with their header), the header above, then the
+/// rows in the shortest text that reads back to the same double.
 [[nodiscard]] std::string trace_to_csv(const Trace& trace, const std::string& comments = {});
 /// Appends the CSV rows [begin, end) of a trace (no header) to `out`: for
-/// writers that stream a long trace in pieces (eostab::write_trace_csv).
+/// writers that stream a long trace in pieces (eostab::add_trace_csv).
 void append_trace_csv_rows(const Trace& trace, std::size_t begin, std::size_t end, std::string& out);
 /// Every `stride`-th sample and the last one, with stride = ceil(n / max_points)
 /// (the decimation of the figures), for keeping a plot's worth of a long trace.
