@@ -125,7 +125,7 @@ TEST(Params, RangesAndTuningRangesAreTheDeclarations) {
   ASSERT_NE(F, nullptr);
   EXPECT_EQ(F->unit, "rad/s²");
   EXPECT_EQ(F->symbol, "F");
-  EXPECT_EQ(F->label, "initial switching gain F");
+  EXPECT_EQ(F->label, "initial switching gain");
   EXPECT_EQ(F->min, 0.0);
   EXPECT_FALSE(F->min_open);
   EXPECT_TRUE(std::isinf(F->max));

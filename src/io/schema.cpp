@@ -84,6 +84,21 @@ Param integer(std::string key, std::string unit, double def, std::string desc, d
   p.max = hi;
   return p;
 }
+/// The row's display fields (what the page shows: "R — armature resistance [ohm]") and,
+/// for a key that matters only with one value of a choice of its section, "KEY=V1,V2".
+Param shown(Param p, std::string symbol, std::string label, std::string applies_when = "") {
+  p.symbol = std::move(symbol);
+  p.label = std::move(label);
+  p.applies_when = std::move(applies_when);
+  return p;
+}
+/// A key computed from other keys of its section unless the file gives it (`from`:
+/// those keys, comma-separated); the page shows its value read-only.
+Param derived(Param p, std::string from) {
+  p.derived = true;
+  p.derived_from = std::move(from);
+  return p;
+}
 Param type_key(const std::string& family, const std::string& value) {
   Param p = choice("type", types_of(family), value, "selects this " + family + " type (required)");
   p.required = true;
@@ -94,25 +109,27 @@ Param type_key(const std::string& family, const std::string& value) {
 std::vector<Param> motor_keys(bool actual) {
   const std::string suffix = actual ? " of the true plant (defaults to the [plant] value)" : "";
   std::vector<Param> v{
-      positive("resistance_ohm", "ohm", 7.77, "armature resistance R" + suffix),
-      positive("torque_constant_Nm_per_A", "N·m/A", 6.0, "motor torque coefficient Km" + suffix),
-      nonneg("back_emf_V_s_per_rad", "V·s/rad", 1.2, "back-EMF coefficient Ce" + suffix),
-      positive("amplifier_gain", "V/V", 11.0, "PWM power amplifier gain Ku" + suffix),
-      positive("inertia_kg_m2", "kg·m²", 0.6, "load moment of inertia J (the paper's I)" + suffix),
+      shown(positive("resistance_ohm", "ohm", 7.77, "armature resistance R" + suffix), "R", "armature resistance"),
+      shown(positive("torque_constant_Nm_per_A", "N·m/A", 6.0, "motor torque coefficient Km" + suffix), "K_m", "motor torque constant"),
+      shown(nonneg("back_emf_V_s_per_rad", "V·s/rad", 1.2, "back-EMF coefficient Ce" + suffix), "C_e", "back-EMF constant"),
+      shown(positive("amplifier_gain", "V/V", 11.0, "PWM power amplifier gain Ku" + suffix), "K_u", "amplifier gain"),
+      shown(positive("inertia_kg_m2", "kg·m²", 0.6, "load moment of inertia J (the paper's I)" + suffix), "J", "load inertia"),
   };
   // The model of eq. (2) given directly (what `eostab identify` estimates),
   // instead of R, Km, Ce and Ku; the loader checks that the two forms are not mixed.
-  v.push_back(real("a_per_s", "1/s", 0.0,
+  v.push_back(derived(shown(real("a_per_s", "1/s", 0.0,
                    "a of eq. (2) given directly, x2' = a x2 + b U + ...; instead of R, Km, Ce, Ku (J optional: it then "
                    "only converts torques)" +
-                       suffix));
-  v.push_back(real("b_rad_s2_per_V", "rad/s²/V", 0.0,
-                   "b of eq. (2) given directly, nonzero; with a_per_s, instead of R, Km, Ce, Ku" + suffix));
-  v.push_back(real("input_delay_s", "s", 0.0,
+                       suffix), "a", "model pole a"),
+                      "resistance_ohm,torque_constant_Nm_per_A,back_emf_V_s_per_rad,inertia_kg_m2"));
+  v.push_back(derived(shown(real("b_rad_s2_per_V", "rad/s²/V", 0.0,
+                   "b of eq. (2) given directly, nonzero; with a_per_s, instead of R, Km, Ce, Ku" + suffix), "b", "model input gain b"),
+                      "resistance_ohm,torque_constant_Nm_per_A,amplifier_gain,inertia_kg_m2"));
+  v.push_back(shown(real("input_delay_s", "s", 0.0,
                    "pure input delay: the torque follows the applied command this late (rounded to dt_s; the "
                    "controllers do not model it)" +
                        suffix,
-                   0.0, false, 10.0, false));
+                   0.0, false, 10.0, false), "τ_in", "input delay"));
   v[5].default_text = actual ? "[plant] value" : "from R, Km, Ce, J";
   v[6].default_text = actual ? "[plant] value" : "from R, Km, Ku, J";
   if (actual)
@@ -217,10 +234,10 @@ std::vector<Section> build() {
        "top level",
        "scenario identity and length",
        {required(string("name", "", "scenario name (used for output folders)")),
-        string("description", "\"\"", "free text"), required(positive("duration_s", "s", 20.0, "simulated time")),
-        integer("seed", "", 0,
+        string("description", "\"\"", "free text"), required(shown(positive("duration_s", "s", 20.0, "simulated time"), "T_end", "run length")),
+        shown(integer("seed", "", 0,
                 "seed of every random input (gyro noise, random base motion); same seed, bit-identical output", 0,
-                9007199254740992.0)},
+                9007199254740992.0), "", "random seed")},
        {"plant", "friction", "reference", "disturbance", "simulation", "metrics", "controller", "sensors", "actuator",
         "base_motion"}});
   s.push_back({"plant",
@@ -233,8 +250,8 @@ std::vector<Section> build() {
                                              "to this scenario's folder: its [plant] keys, [friction] and [[disturbance]] "
                                              "are used; [plant] keys given here override its [plant] keys")},
                    motor_keys(false),
-                   std::vector<Param>{real("initial_angle_rad", "rad", 0.0, "θ(0)"),
-                                      real("initial_rate_rad_s", "rad/s", 0.0, "θ'(0)")}),
+                   std::vector<Param>{shown(real("initial_angle_rad", "rad", 0.0, "θ(0)"), "θ_0", "initial angle"),
+                                      shown(real("initial_rate_rad_s", "rad/s", 0.0, "θ'(0)"), "ω_0", "initial rate")}),
                {"actual"}});
   s.push_back({"plant.actual",
                "[plant.actual]",
@@ -244,47 +261,47 @@ std::vector<Section> build() {
   s.push_back({"friction",
                "[friction]",
                "bearing/brush friction torque opposing the pitch rate; part of the lumped D",
-               {choice("model", {"none", "coulomb-viscous", "stribeck", "lugre"}, "none", "friction model"),
-                nonneg("coulomb_Nm", "N·m", 0.0, "Coulomb level Tc"),
-                nonneg("static_Nm", "N·m", 0.0, "static (breakaway) level Ts, Stribeck and LuGre"),
-                nonneg("coulomb_rad_s2", "rad/s²", 0.0,
-                       "Coulomb level as an acceleration Tc/J (what `eostab identify` estimates); instead of coulomb_Nm"),
-                nonneg("static_rad_s2", "rad/s²", 0.0,
-                       "static (breakaway) level as an acceleration Ts/J, Stribeck; instead of static_Nm"),
-                positive("stribeck_velocity_rad_s", "rad/s", 0.01, "Stribeck velocity ωs"),
-                nonneg("viscous_Nm_s_per_rad", "N·m·s/rad", 0.0, "viscous coefficient Bv"),
-                nonneg("smoothing_rad_s", "rad/s", 1e-3, "φ of tanh(ω/φ) replacing sgn(ω); 0 = discontinuous sign"),
-                positive("lugre_stiffness_Nm_per_rad", "N·m/rad", 1e4, "LuGre bristle stiffness σ0"),
-                nonneg("lugre_damping_Nm_s_per_rad", "N·m·s/rad", 100.0, "LuGre bristle damping σ1")},
+               {shown(choice("model", {"none", "coulomb-viscous", "stribeck", "lugre"}, "none", "friction model"), "", "friction model"),
+                shown(nonneg("coulomb_Nm", "N·m", 0.0, "Coulomb level Tc"), "T_c", "Coulomb torque", "model=coulomb-viscous,stribeck,lugre"),
+                shown(nonneg("static_Nm", "N·m", 0.0, "static (breakaway) level Ts, Stribeck and LuGre"), "T_s", "static (breakaway) torque", "model=stribeck,lugre"),
+                shown(nonneg("coulomb_rad_s2", "rad/s²", 0.0,
+                       "Coulomb level as an acceleration Tc/J (what `eostab identify` estimates); instead of coulomb_Nm"), "T_c/J", "Coulomb level as an acceleration", "model=coulomb-viscous,stribeck,lugre"),
+                shown(nonneg("static_rad_s2", "rad/s²", 0.0,
+                       "static (breakaway) level as an acceleration Ts/J, Stribeck; instead of static_Nm"), "T_s/J", "static level as an acceleration", "model=stribeck,lugre"),
+                shown(positive("stribeck_velocity_rad_s", "rad/s", 0.01, "Stribeck velocity ωs"), "ω_s", "Stribeck velocity", "model=stribeck,lugre"),
+                shown(nonneg("viscous_Nm_s_per_rad", "N·m·s/rad", 0.0, "viscous coefficient Bv"), "B_v", "viscous coefficient", "model=coulomb-viscous,stribeck,lugre"),
+                shown(nonneg("smoothing_rad_s", "rad/s", 1e-3, "φ of tanh(ω/φ) replacing sgn(ω); 0 = discontinuous sign"), "φ", "sign smoothing", "model=coulomb-viscous,stribeck"),
+                shown(positive("lugre_stiffness_Nm_per_rad", "N·m/rad", 1e4, "LuGre bristle stiffness σ0"), "σ_0", "bristle stiffness", "model=lugre"),
+                shown(nonneg("lugre_damping_Nm_s_per_rad", "N·m·s/rad", 100.0, "LuGre bristle damping σ1"), "σ_1", "bristle damping", "model=lugre")},
                {}});
   const auto ref_common = [](const std::string& type) {
     return std::vector<Param>{type_key("reference", type),
-                              real("offset_rad", "rad", 0.0, "constant added to the reference"),
-                              nonneg("start_time_s", "s", 0.0, "the reference starts moving here")};
+                              shown(real("offset_rad", "rad", 0.0, "constant added to the reference"), "θ_off", "offset"),
+                              shown(nonneg("start_time_s", "s", 0.0, "the reference starts moving here"), "t_0", "start time")};
   };
   s.push_back({"reference.step",
                "[reference] type = \"step\"",
                "x_d = offset + amplitude for t >= start",
-               cat(ref_common("step"), std::vector<Param>{real("amplitude_rad", "rad", 1.0, "step height")}),
+               cat(ref_common("step"), std::vector<Param>{shown(real("amplitude_rad", "rad", 1.0, "step height"), "A", "step height")}),
                {}});
   s.push_back({"reference.sine",
                "[reference] type = \"sine\"",
                "x_d = offset + amplitude sin(ω (t - start) + phase)",
-               cat(ref_common("sine"), std::vector<Param>{real("amplitude_rad", "rad", 1.0, "amplitude"),
-                                                          required(positive("frequency_rad_s", "rad/s", 0.5, "ω")),
-                                                          real("phase_rad", "rad", 0.0, "phase")}),
+               cat(ref_common("sine"), std::vector<Param>{shown(real("amplitude_rad", "rad", 1.0, "amplitude"), "A", "amplitude"),
+                                                          required(shown(positive("frequency_rad_s", "rad/s", 0.5, "ω"), "ω", "angular frequency")),
+                                                          shown(real("phase_rad", "rad", 0.0, "phase"), "φ", "phase")}),
                {}});
   s.push_back({"reference.square",
                "[reference] type = \"square\"",
                "steps of amplitude at start + j hold_s: x_d = offset + amplitude for even j, offset for odd j (and "
                "before start); a step response repeated, e.g. for gain_schedule",
-               cat(ref_common("square"), std::vector<Param>{real("amplitude_rad", "rad", 1.0, "step height"),
-                                                            positive("hold_s", "s", 1.0, "time between steps")}),
+               cat(ref_common("square"), std::vector<Param>{shown(real("amplitude_rad", "rad", 1.0, "step height"), "A", "step height"),
+                                                            shown(positive("hold_s", "s", 1.0, "time between steps"), "T_h", "hold time")}),
                {}});
   s.push_back({"reference.ramp",
                "[reference] type = \"ramp\"",
                "x_d = offset + slope (t - start) for t >= start",
-               cat(ref_common("ramp"), std::vector<Param>{required(real("slope_rad_s", "rad/s", 0.1, "slope"))}),
+               cat(ref_common("ramp"), std::vector<Param>{required(shown(real("slope_rad_s", "rad/s", 0.1, "slope"), "v", "slope"))}),
                {}});
   s.push_back(
       {"reference.chirp",
@@ -292,17 +309,17 @@ std::vector<Section> build() {
        "x_d = offset + A sin φ(t - start), the frequency sweeping f0 -> f1 over sweep_duration_s (then held at f1); "
        "ẋd, ẍd analytic (signal::Chirp)",
        cat(ref_common("chirp"),
-           std::vector<Param>{real("amplitude_rad", "rad", 1.0, "amplitude A"),
-                              required(positive("f0_hz", "Hz", 0.1, "start frequency; below the control Nyquist rate")),
-                              required(positive("f1_hz", "Hz", 10.0, "end frequency; below the control Nyquist rate")),
-                              required(positive("sweep_duration_s", "s", 10.0, "time to sweep from f0 to f1")),
-                              choice("sweep", {"logarithmic", "linear"}, "logarithmic",
-                                     "logarithmic: f = f0 (f1/f0)^(t/T); linear: f = f0 + (f1 - f0) t/T")}),
+           std::vector<Param>{shown(real("amplitude_rad", "rad", 1.0, "amplitude A"), "A", "amplitude"),
+                              required(shown(positive("f0_hz", "Hz", 0.1, "start frequency; below the control Nyquist rate"), "f_0", "start frequency")),
+                              required(shown(positive("f1_hz", "Hz", 10.0, "end frequency; below the control Nyquist rate"), "f_1", "end frequency")),
+                              required(shown(positive("sweep_duration_s", "s", 10.0, "time to sweep from f0 to f1"), "T_sw", "sweep duration")),
+                              shown(choice("sweep", {"logarithmic", "linear"}, "logarithmic",
+                                     "logarithmic: f = f0 (f1/f0)^(t/T); linear: f = f0 + (f1 - f0) t/T"), "", "sweep law")}),
        {}});
   {
-    Param rms = nonneg("rms_rad", "rad", 0.1, "RMS of the multisine (give rms_rad or amplitude_rad)");
+    Param rms = shown(nonneg("rms_rad", "rad", 0.1, "RMS of the multisine (give rms_rad or amplitude_rad)"), "σ", "RMS");
     rms.default_text = "0.1 unless amplitude_rad";
-    Param peak = positive("amplitude_rad", "rad", 1.0, "peak max|x_d - offset| over a period, instead of rms_rad");
+    Param peak = shown(positive("amplitude_rad", "rad", 1.0, "peak max|x_d - offset| over a period, instead of rms_rad"), "A", "peak amplitude");
     peak.default_text = "unused";
     s.push_back(
         {"reference.multisine",
@@ -311,97 +328,97 @@ std::vector<Section> build() {
          "log-spaced in [f_lo, f_hi], low-crest phases (signal::schroeder_multisine); periodic with period_s",
          cat(ref_common("multisine"),
              std::vector<Param>{
-                 required(positive("f_lo_hz", "Hz", 0.1, "lowest line (at least 1/period_s)")),
-                 required(positive("f_hi_hz", "Hz", 10.0, "highest line, below the control Nyquist rate")),
-                 integer("lines", "", 10, "number of lines (nearest grid lines, duplicates dropped)", 1, 1000),
-                 required(positive("period_s", "s", 10.0, "period; the lines lie on multiples of 1/period_s")), rms,
+                 required(shown(positive("f_lo_hz", "Hz", 0.1, "lowest line (at least 1/period_s)"), "f_lo", "lowest line")),
+                 required(shown(positive("f_hi_hz", "Hz", 10.0, "highest line, below the control Nyquist rate"), "f_hi", "highest line")),
+                 shown(integer("lines", "", 10, "number of lines (nearest grid lines, duplicates dropped)", 1, 1000), "n", "number of lines"),
+                 required(shown(positive("period_s", "s", 10.0, "period; the lines lie on multiples of 1/period_s"), "T_p", "period")), rms,
                  peak}),
          {}});
   }
   const auto dist_common = [](const std::string& type) {
-    return std::vector<Param>{type_key("disturbance", type), nonneg("start_time_s", "s", 0.0, "zero before this time")};
+    return std::vector<Param>{type_key("disturbance", type), shown(nonneg("start_time_s", "s", 0.0, "zero before this time"), "t_0", "start time")};
   };
   s.push_back({"disturbance.sine",
                "[[disturbance]] type = \"sine\"",
                "acceleration A sin(ω t + φ) added to x2' [rad/s²]",
-               cat(dist_common("sine"), std::vector<Param>{required(real("amplitude_rad_s2", "rad/s²", 0.1, "A")),
-                                                           required(nonneg("frequency_rad_s", "rad/s", 3.14159, "ω")),
-                                                           real("phase_rad", "rad", 0.0, "φ")}),
+               cat(dist_common("sine"), std::vector<Param>{required(shown(real("amplitude_rad_s2", "rad/s²", 0.1, "A"), "A", "amplitude")),
+                                                           required(shown(nonneg("frequency_rad_s", "rad/s", 3.14159, "ω"), "ω", "angular frequency")),
+                                                           shown(real("phase_rad", "rad", 0.0, "φ"), "φ", "phase")}),
                {}});
   s.push_back({"disturbance.constant",
                "[[disturbance]] type = \"constant\"",
                "constant acceleration added to x2' [rad/s²]",
-               cat(dist_common("constant"), std::vector<Param>{required(real("value_rad_s2", "rad/s²", 0.0, "value"))}),
+               cat(dist_common("constant"), std::vector<Param>{required(shown(real("value_rad_s2", "rad/s²", 0.0, "value"), "D_0", "value"))}),
                {}});
   s.push_back(
       {"disturbance.torque-sine",
        "[[disturbance]] type = \"torque-sine\"",
        "torque Td = A sin(ω t + φ), entering eq. (1) as -Td/J",
-       cat(dist_common("torque-sine"), std::vector<Param>{required(real("amplitude_Nm", "N·m", 0.0, "A")),
-                                                          required(nonneg("frequency_rad_s", "rad/s", 0.0, "ω")),
-                                                          real("phase_rad", "rad", 0.0, "φ")}),
+       cat(dist_common("torque-sine"), std::vector<Param>{required(shown(real("amplitude_Nm", "N·m", 0.0, "A"), "A", "torque amplitude")),
+                                                          required(shown(nonneg("frequency_rad_s", "rad/s", 0.0, "ω"), "ω", "angular frequency")),
+                                                          shown(real("phase_rad", "rad", 0.0, "φ"), "φ", "phase")}),
        {}});
   s.push_back({"disturbance.torque-constant",
                "[[disturbance]] type = \"torque-constant\"",
                "constant torque Td, entering eq. (1) as -Td/J",
-               cat(dist_common("torque-constant"), std::vector<Param>{required(real("value_Nm", "N·m", 0.0, "Td"))}),
+               cat(dist_common("torque-constant"), std::vector<Param>{required(shown(real("value_Nm", "N·m", 0.0, "Td"), "T_d", "torque"))}),
                {}});
   s.push_back(
       {"simulation",
        "[simulation]",
        "solver and sampling",
-       {positive("dt_s", "s", 1e-4, "fixed integration step"),
-        positive("control_period_s", "s", 1e-4,
-                 "controller period (command held between ticks, ZOH); a multiple of dt_s"),
-        positive("log_period_s", "s", 1e-3, "trace sample period; a multiple of dt_s"),
-        choice("integrator", {"rk4", "euler"}, "rk4", "fixed-step integrator"),
-        positive("divergence_bound_rad", "rad", 1e3,
-                 "|θ| beyond this (or a non-finite state) stops the run as diverged"),
-        integer("computation_delay_samples", "control periods", 0,
-                "computation delay: the command computed at a control tick is applied this many ticks later", 0, 64),
-        boolean("measured_log", false,
+       {shown(positive("dt_s", "s", 1e-4, "fixed integration step"), "Δt", "integration step"),
+        shown(positive("control_period_s", "s", 1e-4,
+                 "controller period (command held between ticks, ZOH); a multiple of dt_s"), "T", "control period"),
+        shown(positive("log_period_s", "s", 1e-3, "trace sample period; a multiple of dt_s"), "T_log", "log period"),
+        shown(choice("integrator", {"rk4", "euler"}, "rk4", "fixed-step integrator"), "", "integrator"),
+        shown(positive("divergence_bound_rad", "rad", 1e3,
+                 "|θ| beyond this (or a non-finite state) stops the run as diverged"), "θ_max", "divergence bound"),
+        shown(integer("computation_delay_samples", "control periods", 0,
+                "computation delay: the command computed at a control tick is applied this many ticks later", 0, 64), "n_c", "computation delay"),
+        shown(boolean("measured_log", false,
                 "`eostab run` also writes <controller>.measured.csv (t_s,theta_ref_rad,theta_rad,omega_rad_s,u_V): "
                 "what the controller measured and commanded at each log tick, sensor noise, quantization and delays "
-                "included (a simulated bench log for `eostab identify`)")},
+                "included (a simulated bench log for `eostab identify`)"), "", "measured log")},
        {}});
   s.push_back(
       {"sensors",
        "[sensors]",
        "what the controller measures (docs/sweeps.md, realism): ideal θ and ω unless set",
-       {nonneg("encoder_counts_per_rev", "counts/rev", 0.0,
-               "angle quantization q = 2π/counts, θ_m = q·round(θ/q); 0 = ideal"),
-        integer("encoder_bits", "bits", 0, "alternative to encoder_counts_per_rev: counts = 2^bits; 0 = unused", 0, 40),
-        nonneg("gyro_noise_density_rad_s_rtHz", "rad/s/√Hz", 0.0,
-               "gyro white-noise density N_d; sample σ = N_d·√(1/control_period_s)"),
-        real("gyro_bias_rad_s", "rad/s", 0.0, "constant gyro bias b"),
-        integer("sample_delay_samples", "control periods", 0,
-                "the measurement reaches the controller this many control ticks late", 0, 64),
-        choice("rate_source", {"gyro", "encoder"}, "gyro",
-               "rate the controller sees: the gyro, or the low-pass-filtered difference of the encoder angle"),
-        positive("rate_filter_cutoff_hz", "Hz", 200.0,
-                 "cutoff f_c of the first-order filter on the encoder difference (rate_source = encoder)")},
+       {shown(nonneg("encoder_counts_per_rev", "counts/rev", 0.0,
+               "angle quantization q = 2π/counts, θ_m = q·round(θ/q); 0 = ideal"), "N_enc", "encoder resolution"),
+        shown(integer("encoder_bits", "bits", 0, "alternative to encoder_counts_per_rev: counts = 2^bits; 0 = unused", 0, 40), "", "encoder bits"),
+        shown(nonneg("gyro_noise_density_rad_s_rtHz", "rad/s/√Hz", 0.0,
+               "gyro white-noise density N_d; sample σ = N_d·√(1/control_period_s)"), "N_d", "gyro noise density"),
+        shown(real("gyro_bias_rad_s", "rad/s", 0.0, "constant gyro bias b"), "b_g", "gyro bias"),
+        shown(integer("sample_delay_samples", "control periods", 0,
+                "the measurement reaches the controller this many control ticks late", 0, 64), "n_s", "sample delay"),
+        shown(choice("rate_source", {"gyro", "encoder"}, "gyro",
+               "rate the controller sees: the gyro, or the low-pass-filtered difference of the encoder angle"), "", "rate source"),
+        shown(positive("rate_filter_cutoff_hz", "Hz", 200.0,
+                 "cutoff f_c of the first-order filter on the encoder difference (rate_source = encoder)"), "f_c", "rate filter cutoff", "rate_source=encoder")},
        {}});
   s.push_back(
       {"actuator",
        "[actuator]",
        "power amplifier: PWM resolution and saturation |U| <= U_max applied in the plant; ideal unless set",
-       {nonneg("saturation_V", "V", 0.0, "amplifier saturation U_max; 0 = none"),
-        integer("pwm_bits", "bits", 0,
-                "PWM resolution over ±U_max, step U_max/2^(bits-1); 0 = ideal (needs saturation_V > 0)", 0, 24)},
+       {shown(nonneg("saturation_V", "V", 0.0, "amplifier saturation U_max; 0 = none"), "U_max", "amplifier saturation"),
+        shown(integer("pwm_bits", "bits", 0,
+                "PWM resolution over ±U_max, step U_max/2^(bits-1); 0 = ideal (needs saturation_V > 0)", 0, 24), "", "PWM resolution")},
        {}});
   s.push_back({"base_motion",
                "[base_motion]",
                "carrier (UAV) pitch rate ω_base(t), coupling through the bearing friction (which opposes ω - ω_base)",
-               {choice("profile", {"none", "sine", "random", "csv", "psd"}, "none",
+               {shown(choice("profile", {"none", "sine", "random", "csv", "psd"}, "none",
                        "base-rate profile; psd: a power spectral density synthesised with seeded random phases "
-                       "(docs/freq.md)"),
-                real("amplitude_rad_s", "rad/s", 0.0, "sine: A of A sin(ω t + φ)"),
-                nonneg("frequency_rad_s", "rad/s", 0.0, "sine: ω"), real("phase_rad", "rad", 0.0, "sine: φ"),
-                nonneg("rms_rad_s", "rad/s", 0.0, "random: standard deviation σ of the Gauss-Markov rate"),
-                positive("bandwidth_hz", "Hz", 1.0, "random: bandwidth f_b, correlation time 1/(2π f_b)"),
-                positive("sample_period_s", "s", 1e-3,
+                       "(docs/freq.md)"), "", "base-rate profile"),
+                shown(real("amplitude_rad_s", "rad/s", 0.0, "sine: A of A sin(ω t + φ)"), "A", "base-rate amplitude", "profile=sine"),
+                shown(nonneg("frequency_rad_s", "rad/s", 0.0, "sine: ω"), "ω", "base-rate frequency", "profile=sine"), shown(real("phase_rad", "rad", 0.0, "sine: φ"), "φ", "base-rate phase", "profile=sine"),
+                shown(nonneg("rms_rad_s", "rad/s", 0.0, "random: standard deviation σ of the Gauss-Markov rate"), "σ", "base-rate RMS", "profile=random"),
+                shown(positive("bandwidth_hz", "Hz", 1.0, "random: bandwidth f_b, correlation time 1/(2π f_b)"), "f_b", "base-rate bandwidth", "profile=random"),
+                shown(positive("sample_period_s", "s", 1e-3,
                          "random, psd: generation period (linear interpolation between); psd: the profile must end "
-                         "below 1/(2 sample_period_s)"),
+                         "below 1/(2 sample_period_s)"), "T_s", "generation period", "profile=random,psd"),
                 string("file", "\"\"",
                        "csv: path (relative to the scenario file) with header t_s,rate_rad_s; psd: header "
                        "frequency_hz,psd_rad2_s2_per_hz (base rate) or frequency_hz,psd_rad2_per_hz (base angle)")},
@@ -409,17 +426,17 @@ std::vector<Section> build() {
   s.push_back({"metrics",
                "[metrics]",
                "how the metrics are computed",
-               {real("settling_band", "", 0.02, "settling band as a fraction of the step size", 0.0, true, 1.0, true),
-                positive("convergence_threshold_rad", "rad", 1e-3, "|e| threshold of convergence_time_s"),
-                nonneg("transient_s", "s", 5.0,
-                       "window excluded from the steady-state metrics (rms/max error, observer error)"),
-                nonneg("los_window_s", "s", 0.0,
+               {shown(real("settling_band", "", 0.02, "settling band as a fraction of the step size", 0.0, true, 1.0, true), "", "settling band"),
+                shown(positive("convergence_threshold_rad", "rad", 1e-3, "|e| threshold of convergence_time_s"), "", "convergence threshold"),
+                shown(nonneg("transient_s", "s", 5.0,
+                       "window excluded from the steady-state metrics (rms/max error, observer error)"), "T_tr", "transient window"),
+                shown(nonneg("los_window_s", "s", 0.0,
                        "LOS jitter metrics (los_rms_urad, los_peak_urad, los_mean_urad) over the last los_window_s "
-                       "of the run; 0 = not computed"),
-                positive("hf_cutoff_hz", "Hz", 100.0,
+                       "of the run; 0 = not computed"), "T_los", "LOS jitter window"),
+                shown(positive("hf_cutoff_hz", "Hz", 100.0,
                          "cut-off f_c of the first-order high-pass (Tustin, prewarped) whose output RMS is u_hf_rms_V, "
                          "from every control tick; below 1/(2 control_period_s); unset on a loop slower than 500 Hz: "
-                         "a fifth of the control rate")},
+                         "a fifth of the control rate"), "f_hf", "high-pass cutoff of u_hf_rms")},
                {}});
   for (const core::LawInfo& law : core::kLaws) s.push_back(controller_section(law));
   return s;
@@ -518,6 +535,7 @@ nlohmann::json to_json(const Param& p) {
                    {"group", p.group},
                    {"applies_when", p.applies_when},
                    {"derived", p.derived},
+                   {"derived_from", p.derived_from},
                    {"scale", p.log_scale ? "log" : "linear"}};
   if (p.type == Type::kChoice) j["choices"] = p.choices;
   j["tune"] = p.tunable() ? nlohmann::json{{"low", p.tune_low}, {"high", p.tune_high}, {"default", p.tuned}}

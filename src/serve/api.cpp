@@ -361,6 +361,7 @@ std::string simulate_response(const PageRun& run, const SimulateRequest& req, co
   }
   out += "]";
   if (!req.preview) out += ",\"best\":" + dump(best_per_metric(run.runs));
+  out += ",\"derived\":" + dump(derived_json(run.scenario));
   for (auto it = extra.begin(); it != extra.end(); ++it) out += "," + dump(it.key()) + ":" + dump(it.value());
   if (!binary) return out + "}";
 

@@ -4,6 +4,8 @@
 // the table behind `eostab list`; the page has no list of keys of its own.
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <utility>
 
 #include <toml++/toml.h>
 
@@ -11,6 +13,7 @@
 #include "eostab/version.hpp"
 #include "eostab/io/schema.hpp"
 #include "eostab/serve/api.hpp"
+#include "eostab/serve/tuner.hpp"
 
 namespace eostab::serve {
 
@@ -42,8 +45,29 @@ const toml::table* table_at(const toml::table* parent, const char* key) {
 /// One group of sliders: the keys of `sec` (numbers, choices, booleans) with
 /// the values of `t` (nullptr: the section is absent, all defaults).
 /// `inherited` gives the value of a key the section inherits ([plant.actual]).
+/// `derived`: the values of the section's derived keys (derived_json()), by
+/// override key; `direct`: the file gives them (a and b of an identified model),
+/// so the keys they derive from do not apply.
 json group_json(const std::string& id, const std::string& title, const std::string& kind, const Section& sec,
-                const std::string& prefix, const toml::table* t, const toml::table* inherited = nullptr) {
+                const std::string& prefix, const toml::table* t, const toml::table* inherited = nullptr,
+                const json& derived = json::object(), bool direct = false) {
+  // The current text of a choice key of this section (the file's, else its default).
+  const auto choice_value = [&](const std::string& key) -> std::string {
+    const Param* c = schema::find(sec, key);
+    if (c == nullptr) return "";
+    const toml::node* n = t != nullptr ? t->get(key) : nullptr;
+    if (n == nullptr && inherited != nullptr) n = inherited->get(key);
+    return n != nullptr && n->is_string() ? *n->value<std::string>() : c->default_text;
+  };
+  // The keys a derived key is computed from (they do not apply when the file gives it).
+  std::vector<std::string> sources;
+  for (const Param& p : sec.params)
+    if (p.derived)
+      for (std::size_t a = 0; a < p.derived_from.size();) {
+        const std::size_t b = std::min(p.derived_from.find(',', a), p.derived_from.size());
+        sources.push_back(p.derived_from.substr(a, b - a));
+        a = b + 1;
+      }
   json params = json::array();
   for (const Param& p : sec.params) {
     if (p.type == Type::kString || p.key == "type") continue;  // names, files and types are the file's
@@ -51,6 +75,27 @@ json group_json(const std::string& id, const std::string& title, const std::stri
     json e = param_json(p);
     e["set"] = prefix + "." + p.key;
     e["in_file"] = n != nullptr;
+    // Whether the key matters now (schema::applies with the section's choices)
+    // and, for a conditional key, the choice it follows, so the page hides and
+    // shows it as that choice changes.
+    e["applies"] = schema::applies(p, choice_value);
+    if (!p.applies_when.empty()) {
+      const std::size_t eq = p.applies_when.find('=');
+      json values = json::array();
+      for (std::size_t a = eq + 1; a <= p.applies_when.size();) {
+        const std::size_t b = std::min(p.applies_when.find(',', a), p.applies_when.size());
+        values.push_back(p.applies_when.substr(a, b - a));
+        a = b + 1;
+      }
+      e["applies_if"] = {{"set", prefix + "." + p.applies_when.substr(0, eq)}, {"values", std::move(values)}};
+    } else {
+      e["applies_if"] = nullptr;
+    }
+    if (direct && std::find(sources.begin(), sources.end(), p.key) != sources.end()) e["applies"] = false;
+    // A derived key the file does not give: its value as the simulator computes
+    // it, shown read-only (the page updates it from each answer's "derived").
+    const bool read_only = p.derived && !direct && derived.contains(prefix + "." + p.key);
+    e["read_only"] = read_only;
     if (p.type == Type::kChoice) {
       e["value"] = n != nullptr && n->is_string() ? *n->value<std::string>() : p.default_text;
     } else if (p.type == Type::kBool) {
@@ -58,6 +103,7 @@ json group_json(const std::string& id, const std::string& title, const std::stri
     } else {
       std::optional<double> v = number_of(n);
       if (!v && inherited != nullptr) v = number_of(inherited->get(p.key));
+      if (read_only) v = derived[prefix + "." + p.key].get<double>();
       const double value = v.value_or(p.default_value);
       e["value"] = value;
       e["slider"] = slider_json(p, value);
@@ -138,6 +184,22 @@ nlohmann::json schema_json(const Limits& limits) {
               {"version", eostab::version()}};
 }
 
+nlohmann::json derived_json(const Scenario& sc) {
+  json out = json::object();
+  for (const auto& [path, m] : {std::pair<const char*, const MotorConstants*>{"plant", &sc.nominal},
+                                std::pair<const char*, const MotorConstants*>{"plant.actual", &sc.actual}}) {
+    if (m->direct) continue;  // the file gives a and b: nothing is derived
+    for (const Param& p : schema::section(path).params) {
+      if (!p.derived) continue;
+      // eq. (2), MotorConstants::a_per_s() and b_rad_s2_per_V(): what the simulator runs
+      if (p.key == "a_per_s") out[std::string(path) + "." + p.key] = m->a_per_s();
+      else if (p.key == "b_rad_s2_per_V") out[std::string(path) + "." + p.key] = m->b_rad_s2_per_V();
+      else throw std::logic_error("derived_json: no derivation of " + std::string(path) + "." + p.key);
+    }
+  }
+  return out;
+}
+
 nlohmann::json parameters_json(const ScenarioInput& in, const Limits& limits) {
   // The whole text is validated first (the overrides are the page's, checked
   // with each simulation): after this the text parses and every table is known.
@@ -152,22 +214,32 @@ nlohmann::json parameters_json(const ScenarioInput& in, const Limits& limits) {
   for (std::size_t i = 0; i < sc.controllers.size(); ++i) {
     const ControllerSpec& c = sc.controllers[i];
     const toml::table* t = ctrls != nullptr && i < ctrls->size() ? ctrls->get(i)->as_table() : nullptr;
-    groups.push_back(group_json("controller." + c.name, c.name, "controller", schema::section("controller." + c.type),
-                                "controller." + c.name, t));
+    json g = group_json("controller." + c.name, c.name, "controller", schema::section("controller." + c.type),
+                        "controller." + c.name, t);
+    // Where the response / robustness sliders start (eostab/serve/tuner.hpp), or null.
+    if (c.type != "replay" && has_tuner(c.params.kind)) {
+      const TunerSetting ts = tuner_setting(c.params);
+      g["tuner"] = {{"omega_rad_s", ts.omega_rad_s}, {"robustness", ts.robustness}};
+    } else {
+      g["tuner"] = nullptr;
+    }
+    groups.push_back(std::move(g));
   }
   const toml::table* plant = table_at(&root, "plant");
-  groups.push_back(group_json("plant", "plant", "plant", schema::section("plant"), "plant", plant));
+  const json derived = derived_json(sc);
+  groups.push_back(
+      group_json("plant", "plant", "plant", schema::section("plant"), "plant", plant, nullptr, derived, sc.nominal.direct));
   if (const toml::table* actual = table_at(plant, "actual"))
-    groups.push_back(
-        group_json("plant.actual", "true plant", "plant", schema::section("plant.actual"), "plant.actual", actual, plant));
+    groups.push_back(group_json("plant.actual", "true plant", "plant", schema::section("plant.actual"), "plant.actual",
+                                actual, plant, derived, sc.actual.direct));
   groups.push_back(
       group_json("friction", "friction", "plant", schema::section("friction"), "friction", table_at(&root, "friction")));
-  const char* ref_type = sc.reference.kind == ReferenceKind::kSine   ? "sine"
-                         : sc.reference.kind == ReferenceKind::kRamp ? "ramp"
-                                                                     : "step";
-  groups.push_back(group_json("reference", std::string("reference (") + ref_type + ")", "reference",
-                              schema::section(std::string("reference.") + ref_type), "reference",
-                              table_at(&root, "reference")));
+  // The reference's section by the file's `type` (every reference type has one).
+  const toml::table* ref_table = table_at(&root, "reference");
+  const toml::node* ref_node = ref_table != nullptr ? ref_table->get("type") : nullptr;
+  const std::string ref_type = ref_node != nullptr && ref_node->is_string() ? *ref_node->value<std::string>() : "step";
+  groups.push_back(group_json("reference", "reference (" + ref_type + ")", "reference",
+                              schema::section("reference." + ref_type), "reference", ref_table));
   const toml::node* dn = root.get("disturbance");
   const toml::array* dists = dn != nullptr ? dn->as_array() : nullptr;
   for (std::size_t i = 0; dists != nullptr && i < dists->size(); ++i) {

@@ -44,11 +44,11 @@ struct AdrcParams {
 template <class V, class T>
 constexpr void describe(V& v, AdrcParams<T>& p) {
   v.number(EOSTAB_FIELD(p, omega_c_rad_s),
-           Key{.key = "omega_c", .unit = "rad/s", .symbol = "ω_c", .label = "controller bandwidth ω_c",
+           Key{.key = "omega_c", .unit = "rad/s", .symbol = "ω_c", .label = "controller bandwidth",
                .description = "both closed-loop poles of the PD (A1) at -ω_c", .min = 0, .min_bound = Bound::kOpen,
                .scale = Scale::kLog, .tune_low = 0.5, .tune_high = 50, .tuned = true});
   v.number(EOSTAB_FIELD(p, omega_o_rad_s),
-           Key{.key = "omega_o", .unit = "rad/s", .symbol = "ω_o", .label = "observer bandwidth ω_o",
+           Key{.key = "omega_o", .unit = "rad/s", .symbol = "ω_o", .label = "observer bandwidth",
                .description = "all three ESO poles at -ω_o, (A4); usually 3 to 10 ω_c", .min = 0,
                .min_bound = Bound::kOpen, .scale = Scale::kLog, .tune_low = 2, .tune_high = 500, .tuned = true});
   v.number(EOSTAB_FIELD(p, b0_scale),

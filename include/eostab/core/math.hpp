@@ -81,7 +81,7 @@ constexpr void describe_switching(V& v, SwitchingFunction& switching, T& boundar
   v.number(boundary_layer, "boundary_layer",
            Key{.key = "boundary_layer",
                .symbol = "φ",
-               .label = "boundary layer φ",
+               .label = "boundary layer",
                .description = "φ of sat(s/φ) and tanh(s/φ)",
                .min = 0,
                .min_bound = Bound::kOpen,

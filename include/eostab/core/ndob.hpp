@@ -47,7 +47,7 @@ inline constexpr Choice<ObserverDiscretization> kObserverDiscretizationChoices[]
 template <class V, class T>
 constexpr void describe(V& v, NdobParams<T>& p) {
   v.number(EOSTAB_FIELD(p, gain_per_s),
-           Key{.key = "observer_gain", .unit = "1/s", .symbol = "l", .label = "observer gain l",
+           Key{.key = "observer_gain", .unit = "1/s", .symbol = "l", .label = "observer gain",
                .description = "NDOB gain l of eq. (3)", .min = 0, .min_bound = Bound::kOpen,
                .applies_when = "observer=ndob", .scale = Scale::kLog, .tune_low = 5, .tune_high = 1000});
   v.choice(EOSTAB_FIELD(p, discretization),
@@ -57,7 +57,7 @@ constexpr void describe(V& v, NdobParams<T>& p) {
                .applies_when = "observer=ndob"},
            kObserverDiscretizationChoices);
   v.number(EOSTAB_FIELD(p, rate_filter_hz),
-           Key{.key = "observer_rate_filter_hz", .unit = "Hz", .symbol = "f_Q", .label = "observer Q-filter f_Q",
+           Key{.key = "observer_rate_filter_hz", .unit = "Hz", .symbol = "f_Q", .label = "observer Q-filter bandwidth",
                .description = "beyond the paper: bandwidth f_Q of a first-order low-pass (Q-filter) on the observer's "
                               "rate and command inputs, against gyro noise (docs/reproduction.md); 0 = off",
                .min = 0, .min_bound = Bound::kClosed, .applies_when = "observer=ndob"});

@@ -57,40 +57,40 @@ inline constexpr Choice<GainSchedule> kGainScheduleChoices[] = {{"from-start", G
 template <class V, class T>
 constexpr void describe(V& v, NftsmcParams<T>& p, bool time_varying = true) {
   v.number(EOSTAB_FIELD(p, alpha),
-           Key{.key = "alpha", .symbol = "α", .label = "surface gain α", .description = "α of the surface, eq. (7)",
+           Key{.key = "alpha", .symbol = "α", .label = "surface divisor of e^(g/h)", .description = "α of the surface, eq. (7)",
                .min = 0, .min_bound = Bound::kOpen, .scale = Scale::kLog, .tune_low = 0.5, .tune_high = 20,
                .tuned = true});
   v.number(EOSTAB_FIELD(p, beta),
-           Key{.key = "beta", .symbol = "β", .label = "surface gain β", .description = "β of the surface, eq. (7)",
+           Key{.key = "beta", .symbol = "β", .label = "surface divisor of ė^(p/q)", .description = "β of the surface, eq. (7)",
                .min = 0, .min_bound = Bound::kOpen, .scale = Scale::kLog, .tune_low = 1, .tune_high = 50,
                .tuned = true});
-  v.odd(EOSTAB_FIELD(p, g), Key{.key = "g", .symbol = "g", .label = "exponent numerator g",
+  v.odd(EOSTAB_FIELD(p, g), Key{.key = "g", .symbol = "g", .label = "exponent of e, numerator",
                                 .description = "positive odd integer, g/h > p/q, eq. (7)", .min = 1,
                                 .min_bound = Bound::kClosed, .max = 1000001, .max_bound = Bound::kClosed});
-  v.odd(EOSTAB_FIELD(p, h), Key{.key = "h", .symbol = "h", .label = "exponent denominator h",
+  v.odd(EOSTAB_FIELD(p, h), Key{.key = "h", .symbol = "h", .label = "exponent of e, denominator",
                                 .description = "positive odd integer, eq. (7)", .min = 1, .min_bound = Bound::kClosed,
                                 .max = 1000001, .max_bound = Bound::kClosed});
-  v.odd(EOSTAB_FIELD(p, p), Key{.key = "p", .symbol = "p", .label = "exponent numerator p",
+  v.odd(EOSTAB_FIELD(p, p), Key{.key = "p", .symbol = "p", .label = "exponent of ė, numerator",
                                 .description = "positive odd integer, 1 < p/q < 2, eq. (7)", .min = 1,
                                 .min_bound = Bound::kClosed, .max = 1000001, .max_bound = Bound::kClosed});
-  v.odd(EOSTAB_FIELD(p, q), Key{.key = "q", .symbol = "q", .label = "exponent denominator q",
+  v.odd(EOSTAB_FIELD(p, q), Key{.key = "q", .symbol = "q", .label = "exponent of ė, denominator",
                                 .description = "positive odd integer, eq. (7)", .min = 1, .min_bound = Bound::kClosed,
                                 .max = 1000001, .max_bound = Bound::kClosed});
   v.number(EOSTAB_FIELD(p, epsilon),
-           Key{.key = "epsilon", .unit = "rad/s²", .symbol = "ε", .label = "constant switching gain ε",
+           Key{.key = "epsilon", .unit = "rad/s²", .symbol = "ε", .label = "constant switching gain",
                .description = "constant switching gain ε of eq. (9)", .min = 0, .min_bound = Bound::kOpen,
                .scale = Scale::kLog, .tune_low = 0.2, .tune_high = 20, .tuned = true});
   if (time_varying) {
     v.number(EOSTAB_FIELD(p, k_per_s),
-             Key{.key = "k", .unit = "1/s", .symbol = "k", .label = "decay rate k of γ",
+             Key{.key = "k", .unit = "1/s", .symbol = "k", .label = "decay rate of γ",
                  .description = "decay rate k of γ' = -kγ + N, eq. (9)", .min = 0, .min_bound = Bound::kOpen,
                  .scale = Scale::kLog, .tune_low = 0.1, .tune_high = 10, .tuned = true});
     v.number(EOSTAB_FIELD(p, n_rad_s3),
-             Key{.key = "N", .unit = "rad/s³", .symbol = "N", .label = "gain input N",
+             Key{.key = "N", .unit = "rad/s³", .symbol = "N", .label = "input of γ'",
                  .description = "input N of γ' = -kγ + N, eq. (9)", .min = 0, .min_bound = Bound::kClosed,
                  .tune_low = 0, .tune_high = 20, .tuned = true});
     v.number(EOSTAB_FIELD(p, f_rad_s2),
-             Key{.key = "F", .unit = "rad/s²", .symbol = "F", .label = "initial switching gain F",
+             Key{.key = "F", .unit = "rad/s²", .symbol = "F", .label = "initial switching gain",
                  .description = "initial gain γ(0) = F, eq. (9)", .min = 0, .min_bound = Bound::kClosed,
                  .tune_low = 0, .tune_high = 20, .tuned = true});
     v.number(EOSTAB_FIELD(p, sigma_threshold),

@@ -57,7 +57,7 @@ constexpr void describe(V& v, PidParams<T>& p) {
            Key{.key = "rate_limit_rad_s", .unit = "rad/s", .symbol = "ω_max", .label = "rate command limit",
                .description = "|rate command| limit, 0 = none", .min = 0, .min_bound = Bound::kClosed});
   v.number(EOSTAB_FIELD(p, derivative_filter_s),
-           Key{.key = "derivative_filter_s", .unit = "s", .symbol = "τ_d", .label = "derivative filter τ_d",
+           Key{.key = "derivative_filter_s", .unit = "s", .symbol = "τ_d", .label = "derivative filter time constant",
                .description = "time constant of the derivative filter", .min = 0, .min_bound = Bound::kClosed});
   v.flag(EOSTAB_FIELD(p, rate_feedforward),
          Key{.key = "rate_feedforward", .symbol = "", .label = "rate feed-forward",

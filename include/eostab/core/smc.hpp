@@ -27,15 +27,15 @@ struct SmcParams {
 template <class V, class T>
 constexpr void describe(V& v, SmcParams<T>& p) {
   v.number(EOSTAB_FIELD(p, c_per_s),
-           Key{.key = "c", .unit = "1/s", .symbol = "c", .label = "surface slope c", .description = "surface slope c",
+           Key{.key = "c", .unit = "1/s", .symbol = "c", .label = "surface slope", .description = "surface slope",
                .min = 0, .min_bound = Bound::kOpen, .scale = Scale::kLog, .tune_low = 0.2, .tune_high = 20,
                .tuned = true});
   v.number(EOSTAB_FIELD(p, switching_gain),
-           Key{.key = "switching_gain", .unit = "rad/s²", .symbol = "K", .label = "switching gain K",
-               .description = "switching gain K", .min = 0, .min_bound = Bound::kOpen, .scale = Scale::kLog,
+           Key{.key = "switching_gain", .unit = "rad/s²", .symbol = "K", .label = "switching gain",
+               .description = "switching gain", .min = 0, .min_bound = Bound::kOpen, .scale = Scale::kLog,
                .tune_low = 0.1, .tune_high = 20, .tuned = true});
   v.number(EOSTAB_FIELD(p, reaching_rate_per_s),
-           Key{.key = "reaching_rate", .unit = "1/s", .symbol = "λ", .label = "reaching rate λ",
+           Key{.key = "reaching_rate", .unit = "1/s", .symbol = "λ", .label = "reaching rate",
                .description = "λ of the exponential reaching term -λ s", .min = 0, .min_bound = Bound::kClosed,
                .tune_low = 0, .tune_high = 50, .tuned = true});
   describe_switching(v, p.switching, p.boundary_layer);

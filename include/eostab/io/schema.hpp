@@ -42,6 +42,7 @@ struct Param {
   std::string group;          ///< the C API sub-struct of the member ("nftsmc"); "" at the top level
   std::string applies_when;   ///< "" (always) or "KEY=V1,V2": only then does the key matter
   bool derived{false};        ///< computed from other keys unless given (a, b from R, Km, Ce, Ku, J)
+  std::string derived_from;   ///< those keys, comma-separated ("resistance_ohm,torque_constant_Nm_per_A,...")
   bool log_scale{false};      ///< a slider's and a search's natural scale
   double tune_low{0};         ///< default tuning range, tune_low < tune_high when tunable
   double tune_high{0};
@@ -75,7 +76,7 @@ struct Section {
 [[nodiscard]] std::vector<std::string> types_of(std::string_view family);
 /// One key as JSON: key, type, unit, description, default, required, range
 /// (text), min, max (null when unbounded), min_open, max_open, choices, label,
-/// symbol, member, group, applies_when, derived, scale ("linear"/"log") and
+/// symbol, member, group, applies_when, derived, derived_from, scale ("linear"/"log") and
 /// tune (null, or {low, high, default: whether pareto tunes it}).
 [[nodiscard]] nlohmann::json to_json(const Param& p);
 /// The whole table (`eostab list --format json`): {"format": "eostab.keys",

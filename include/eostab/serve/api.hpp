@@ -125,6 +125,14 @@ void check_limits(const Scenario& sc, const Limits& limits);
 /// range: log scale for a positive real, docs/serve.md).
 [[nodiscard]] nlohmann::json parameters_json(const ScenarioInput& in, const Limits& limits);
 
+/// The values of the derived keys (schema::Param::derived: the plant's a and b
+/// when computed from R, Km, Ce, Ku and J), by override key ("plant.a_per_s"),
+/// computed by the simulator's own functions (MotorConstants::a_per_s(),
+/// b_rad_s2_per_V(), eq. 2); a plant whose file gives a and b has none.
+/// /api/parameters shows them read-only; every /api/simulate answer carries
+/// them as "derived", for the scenario with its overrides.
+[[nodiscard]] nlohmann::json derived_json(const Scenario& sc);
+
 /// The slider of one key, given its current value: {"min", "max", "scale": "log"|"linear", "step"}.
 [[nodiscard]] nlohmann::json slider_json(const schema::Param& p, double value);
 
