@@ -6,6 +6,7 @@
 // the Content-Type check (415), then the handler, whose exceptions become JSON
 // errors with their status.
 #include "eostab/serve/server.hpp"
+#include "eostab/serve/tuner.hpp"
 
 #include <netinet/in.h>
 #include <sys/socket.h>
@@ -204,6 +205,11 @@ void Server::Impl::add_routes() {
                     }});
   routes.push_back({"POST", "/api/simulate", true,
                     [this](const httplib::Request& req, httplib::Response& res) { simulate(req, res); }});
+  routes.push_back({"POST", "/api/tuner", true, [this](const httplib::Request& req, httplib::Response& res) {
+                      send_json(res, 200,
+                                tuner_json(parse_body(req.body), options.limits)
+                                    .dump(-1, ' ', false, json::error_handler_t::replace));
+                    }});
   routes.push_back({"POST", "/api/export", true, [this](const httplib::Request& req, httplib::Response& res) {
                       const ScenarioInput in = parse_scenario_input(parse_body(req.body), options.limits);
                       send_json(res, 200,
