@@ -16,6 +16,7 @@ import { Plots, colourOf, setStyles } from "./plots.js";
 import { formatMetric, renderMetrics } from "./metrics.js";
 import { decodeView, encodeView } from "./url-state.js";
 import { decodeAnswer } from "./binary.js";
+import { FrequencyTab } from "./freq.js";
 
 const $ = (id) => document.getElementById(id);
 const client = "page-" + crypto.randomUUID();
@@ -49,12 +50,39 @@ const state = {
   latencies: [], // {kind: "preview" | "exact", seq, ms, simulate_ms, request_ms, decode_ms, draw_ms, reused, ...}
   lastKey: null, // the key the last parameter change was of
   ahead: { enabled: true, timer: 0, seq: 0, sent: 0, done: 0, ready: new Set(), running: false },
+  history: { states: [[]], at: 0 }, // the undo history: override lists, the current one at `at`
+  tuner: { seq: 0 }, // the last /api/tuner request sent
   plotWidth: 0, // the points asked for in the last request
   resizePending: false, // a window resize waits out its 200 ms
 };
 
-const controls = new Controls($("controls"), onParamChange);
+const controls = new Controls($("controls"), onParamChange, { onCommit: commit, onTune: tune });
 const plots = new Plots($("plots"), onWindow);
+const freqTab = new FrequencyTab($("freq"), (path, body) => post(path, body), () => ({
+  scenario: state.text,
+  source: state.source,
+  overrides: overrideList(state.good),
+}));
+
+/** Shows the time plots or the frequency tab; the plots' width is measured again on the way back. */
+function showTab(which) {
+  const freq = which === "freq";
+  $("freq").hidden = !freq;
+  $("plots").hidden = freq;
+  document.querySelector("#results .hint").hidden = freq;
+  $("tab-time").classList.toggle("active", !freq);
+  $("tab-freq").classList.toggle("active", freq);
+  $("tab-time").setAttribute("aria-selected", String(!freq));
+  $("tab-freq").setAttribute("aria-selected", String(freq));
+  if (freq) freqTab.draw();
+  else {
+    plots.measure();
+    if (plots.width() !== state.plotWidth) {
+      plots.resize();
+      simulate();
+    }
+  }
+}
 
 function overrideList(map = state.overrides) {
   return [...map].map(([k, v]) => `${k}=${v}`);
@@ -218,6 +246,7 @@ async function show(res, seq, sent, tInput, kind, fromStore = false) {
     state.lastPreview = res.json;
   }
   state.last = res.json;
+  controls.showDerived(res.json.derived);
   if (seq > state.errorSeq) {
     controls.clearErrors();
     banner("");
@@ -349,6 +378,84 @@ function onParamChange(key, text, origin, tInput) {
   simulate(tInput, { preview: true });
 }
 
+// ---- undo / redo: the history of the overrides -------------------------------
+
+function historyButtons() {
+  const h = state.history;
+  $("undo").disabled = h.at === 0;
+  $("redo").disabled = h.at === h.states.length - 1;
+}
+
+/** Records the current overrides as one step of the history (a released slider, a key press, a field, a tuner move). */
+function commit() {
+  const h = state.history;
+  const now = overrideList();
+  if (JSON.stringify(now) === JSON.stringify(h.states[h.at])) return;
+  h.states.splice(h.at + 1);
+  h.states.push(now);
+  h.at = h.states.length - 1;
+  historyButtons();
+}
+
+/** Shows and simulates the history's step `at`. */
+function travel(at) {
+  const h = state.history;
+  if (at < 0 || at >= h.states.length || at === h.at) return;
+  h.at = at;
+  const target = new Map(h.states[at].map((o) => [o.slice(0, o.indexOf("=")), o.slice(o.indexOf("=") + 1)]));
+  for (const key of new Set([...state.overrides.keys(), ...target.keys()])) {
+    if (target.has(key)) controls.show(key, target.get(key));
+    else controls.reset(key, false);
+  }
+  state.overrides = target;
+  state.lastKey = null;
+  syncTuners();
+  historyButtons();
+  simulate(performance.now(), { preview: true });
+}
+
+const undo = () => travel(state.history.at - 1);
+const redo = () => travel(state.history.at + 1);
+
+// ---- the tuner: response / robustness, mapped onto a law's gains by the server ---------
+
+/** Asks the server for the gains of (ω, ρ) and applies them as overrides (docs/serve.md, "The tuner"). */
+async function tune(name, omega, robustness, origin) {
+  const seq = ++state.tuner.seq;
+  const res = await post("/api/tuner", {
+    scenario: state.text,
+    source: state.source,
+    overrides: overrideList(),
+    controller: name,
+    omega_rad_s: omega,
+    robustness,
+  });
+  if (seq !== state.tuner.seq && origin !== "commit") return; // a newer position of the slider follows
+  if (res.status !== 200) {
+    banner(res.json.error);
+    return;
+  }
+  for (const o of res.json.overrides) {
+    const eq = o.indexOf("=");
+    const key = o.slice(0, eq);
+    state.overrides.set(key, o.slice(eq + 1));
+    controls.show(key, o.slice(eq + 1));
+  }
+  state.lastKey = null;
+  if (origin === "commit") commit();
+  simulate(performance.now(), { preview: true });
+}
+
+/** After an undo or a load: the tuner sliders where the current gains put them. */
+async function syncTuners() {
+  const res = await post("/api/parameters", { scenario: state.text, source: state.source, overrides: overrideList() });
+  if (res.status !== 200) return;
+  for (const g of res.json.groups) {
+    const t = g.tuner && controls.tuners.get(g.id.slice("controller.".length));
+    if (t) t.set(g.tuner.omega_rad_s, g.tuner.robustness);
+  }
+}
+
 async function onWindow(window) {
   state.window = window;
   await refreshReference();
@@ -415,6 +522,9 @@ async function loadScenario({ text, source, overrides = [], window = null }) {
   cancelAhead();
   setStyles(res.json.styles);
   controls.build(res.json.groups, colourOf);
+  freqTab.setControllers(res.json.groups.filter((g) => g.kind === "controller").map((g) => g.title));
+  state.history = { states: [[...overrides]], at: 0 };
+  historyButtons();
   for (const o of overrides) {
     const eq = o.indexOf("=");
     if (eq <= 0) continue;
@@ -516,6 +626,24 @@ async function boot() {
     loadScenario({ text: state.text, source: state.source, window: null }),
   );
   $("banner").querySelector("button").addEventListener("click", () => banner(""));
+  $("tab-time").addEventListener("click", () => showTab("time"));
+  $("tab-freq").addEventListener("click", () => showTab("freq"));
+  $("freq-run").addEventListener("click", () => freqTab.compute());
+  $("freq-cancel").addEventListener("click", () => freqTab.cancel());
+  $("freq-controller").addEventListener("change", () => freqTab.clear());
+  $("undo").addEventListener("click", undo);
+  $("redo").addEventListener("click", redo);
+  // Ctrl+Z / Ctrl+Shift+Z (and Ctrl+Y); a text field keeps its own undo.
+  document.addEventListener("keydown", (ev) => {
+    if (!(ev.ctrlKey || ev.metaKey) || ev.altKey) return;
+    const t = ev.target;
+    if (t && t.tagName === "INPUT" && t.type === "text" && !t.readOnly) return;
+    const k = ev.key.toLowerCase();
+    if (k === "z" && !ev.shiftKey) undo();
+    else if ((k === "z" && ev.shiftKey) || k === "y") redo();
+    else return;
+    ev.preventDefault();
+  });
   // Only a change of the plots' width asks for new points: a window that grows taller (or a
   // full-page screenshot, which resizes the viewport to the page's height) re-simulates nothing.
   let resizeTimer = 0;
@@ -560,6 +688,8 @@ window.eostab = {
   settled: () => state.inFlight === 0 && state.applied === state.seq && !state.resizePending,
   redrawn: () => plots.redrawnCount(),
   redraw: () => draw(), // draws the last answer again, until painted (timing it without the server)
+  history: () => ({ at: state.history.at, length: state.history.states.length }),
+  frequency: () => ({ points: freqTab.points, running: !!freqTab.run }),
   lookahead: (on) => {
     state.ahead.enabled = on;
     if (on) scheduleAhead();

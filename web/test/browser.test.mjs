@@ -49,6 +49,9 @@
 //  9. load a scenario file from disk into the page
 // 10. freeze a reference, change a parameter: grey curves stay; zoom into a
 //     window by dragging across a plot; screenshots
+// 11. readable (issue 24): labels from the declarations, the keys that do not
+//     apply hidden, a and b derived; undo/redo restore the values and the
+//     plots, Shift+arrow moves ten steps; the tuner's response slider
 import { spawn, spawnSync } from "node:child_process";
 import { mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync, writeFileSync, copyFileSync } from "node:fs";
 import { cpus, tmpdir } from "node:os";
@@ -294,7 +297,7 @@ try {
   const names = await page.$$eval("#metrics-table thead th[data-controller]", (t) => t.map((x) => x.dataset.controller));
   check(JSON.stringify(names) === JSON.stringify(["i-nftsmc", "nftsmc-fixed", "smc"]), `controllers shown: ${names}`);
   // The sliders come from the key table: every numeric key of the I-NFTSMC section has one.
-  const sliders = await page.$$eval('[data-group="controller.i-nftsmc"] input[type=range]', (s) => s.length);
+  const sliders = await page.$$eval('[data-group="controller.i-nftsmc"] .param input[type=range]', (s) => s.length);
   const schema = await page.evaluate(() => window.eostab.state.schema);
   const numeric = schema.sections
     .find((s) => s.path === "controller.i-nftsmc")
@@ -563,6 +566,99 @@ try {
     mkdirSync(join(repo, "docs", "images"), { recursive: true });
     copyFileSync(join(artifacts, "2-reference.png"), join(repo, "docs", "images", "serve.png"));
   }
+
+  step("readable: labels from the declarations, keys that do not apply hidden, a and b derived");
+  const rp = await context.newPage();
+  rp.on("pageerror", (e) => consoleErrors.push(String(e)));
+  await rp.setViewportSize({ width: 1280, height: 800 });
+  await rp.goto(server.url);
+  await settled(rp);
+  const fRow = rp.locator(`[data-set="${F}"]`);
+  const fLabel = await fRow.locator("label").textContent();
+  check(fLabel === "F — initial switching gain [rad/s²]", `F's label: "${fLabel}"`);
+  check(await fRow.locator("label").isVisible(), "F's label is visible");
+  check((await fRow.getAttribute("title")).startsWith("initial gain γ(0) = F"), "the description is the tooltip");
+  const cut = await rp.$$eval(".param:not([hidden]) label", (ls) => ls.filter((l) => l.scrollWidth > l.clientWidth + 1).length);
+  check(cut === 0, `no label is cut (${cut})`);
+  const rLabel = await rp.locator('[data-set="plant.resistance_ohm"] label').textContent();
+  check(rLabel === "R — armature resistance [ohm]", `R's label: "${rLabel}"`);
+  // sine-disturbed.toml: Coulomb-viscous friction, sign switching, from-start gain schedule
+  for (const k of ["friction.lugre_stiffness_Nm_per_rad", "friction.lugre_damping_Nm_s_per_rad", "friction.static_Nm",
+    "controller.i-nftsmc.boundary_layer", "controller.i-nftsmc.rearm_surface"])
+    check(await rp.locator(`[data-set="${k}"]`).isHidden(), `${k} is hidden`);
+  for (const k of ["friction.coulomb_Nm", "friction.viscous_Nm_s_per_rad", "controller.i-nftsmc.observer_gain"])
+    check(await rp.locator(`[data-set="${k}"]`).isVisible(), `${k} is shown`);
+  const aRow = rp.locator('[data-set="plant.a_per_s"]');
+  const aValue = Number(await aRow.locator("input.num").inputValue());
+  check(Math.abs(aValue - -7.2 / 4.662) < 1e-5, `a is derived: ${aValue} = -Km Ce/(J R) = ${-7.2 / 4.662}`);
+  check((await aRow.locator("input.num").getAttribute("readonly")) !== null && (await aRow.locator("input[type=range]").count()) === 0,
+    "a is read-only, without a slider");
+  console.log(`   "${fLabel}", "${rLabel}"; a = ${aValue} (derived); LuGre keys hidden`);
+
+  step("undo and redo restore the values and the plots; Shift+arrow moves ten steps");
+  const fSlider = fRow.locator("input[type=range]");
+  const fField = fRow.locator("input.num");
+  const snap = async () => rp.evaluate(() => ({ fp: window.eostab.fingerprint(), seq: window.eostab.state.seq }));
+  const waitDrawn = async (b) => rp.waitForFunction((x) => window.eostab.settled() && window.eostab.state.applied > x.seq, b, { timeout: 30000 });
+  const s0 = await snap();
+  const v0 = await fField.inputValue();
+  await fSlider.focus();
+  const pos0 = Number(await fSlider.inputValue());
+  await rp.keyboard.press("ArrowRight");
+  await waitDrawn(s0);
+  const s1 = await snap();
+  const v1 = await fField.inputValue();
+  check(v1 !== v0 && s1.fp !== s0.fp, `F moved ${v0} -> ${v1} and the plots changed`);
+  await rp.keyboard.press("Shift+ArrowRight");
+  await waitDrawn(s1);
+  const pos2 = Number(await fSlider.inputValue());
+  check(pos2 === pos0 + 11, `Shift+ArrowRight moves ten positions (${pos0} -> ${pos2})`);
+  const s2 = await snap();
+  check((await rp.evaluate(() => window.eostab.history())).length === 3, "each key press is one step of the history");
+  await rp.click("#undo");
+  await waitDrawn(s2);
+  const s3 = await snap();
+  check((await fField.inputValue()) === v1 && s3.fp === s1.fp, "undo: F and the plots as after the first press");
+  await fSlider.focus();
+  await rp.keyboard.press("Control+z");
+  await waitDrawn(s3);
+  const s4 = await snap();
+  check((await fField.inputValue()) === v0 && s4.fp === s0.fp, `Ctrl+Z: F back to ${v0}, the plots back to the first run`);
+  check(await rp.isDisabled("#undo"), "nothing left to undo");
+  await rp.keyboard.press("Control+Shift+z");
+  await waitDrawn(s4);
+  const s5 = await snap();
+  check((await fField.inputValue()) === v1 && s5.fp === s1.fp, "Ctrl+Shift+Z: redo");
+  // A list is a step too, and a key it governs appears and goes with it.
+  await rp.selectOption('[data-set="controller.i-nftsmc.switching"] select', "tanh");
+  check(await rp.locator('[data-set="controller.i-nftsmc.boundary_layer"]').isVisible(), "tanh switching shows φ");
+  await waitDrawn(s5);
+  const s6 = await snap();
+  await rp.click("#undo");
+  await waitDrawn(s6);
+  check(await rp.locator('[data-set="controller.i-nftsmc.boundary_layer"]').isHidden(), "undo: sign switching again, φ hidden");
+  console.log(`   F ${v0} -> ${v1}, undo/redo restore the fingerprints; Shift moves 10 positions`);
+
+  step("the tuner: the SMC's response slider sets c = λ = ω and l = m(ρ) ω");
+  const s7 = await snap();
+  const resp = rp.locator('[data-tuner="smc"] input[aria-label="smc response slider"]');
+  await resp.focus();
+  await rp.keyboard.press("Shift+ArrowRight");
+  await rp.waitForFunction(() => window.eostab.state.overrides.has("controller.smc.c"), null, { timeout: 30000 });
+  await waitDrawn(s7);
+  const tuned = await rp.evaluate(() => Object.fromEntries(window.eostab.state.overrides));
+  const rhoText = await rp.locator('[data-tuner="smc"] output').nth(1).textContent();
+  const rho = Number(rhoText.replace(/^ρ = /, ""));
+  const c = Number(tuned["controller.smc.c"]);
+  check(c > 4.5 && tuned["controller.smc.reaching_rate"] === tuned["controller.smc.c"], `c = λ = ω (${c})`);
+  const l = Number(tuned["controller.smc.observer_gain"]);
+  check(Math.abs(l - (10 - 7 * rho) * c) < 1e-5 * l, `l = (10 - 7ρ) ω: ${l} with ρ = ${rho}`);
+  check((await rp.locator('[data-set="controller.smc.c"] input.num').inputValue()) === tuned["controller.smc.c"], "the c field shows it");
+  await rp.mouse.move(5, 5);
+  await rp.screenshot({ path: join(artifacts, "4-readable.png") });
+  if (process.env.EOSTAB_DOCS_SCREENSHOT === "1") copyFileSync(join(artifacts, "4-readable.png"), join(repo, "docs", "images", "serve-after.png"));
+  await rp.close();
+  console.log(`   ω = c = ${c} rad/s, ρ = ${rho}, l = ${l}`);
 
   step("a narrower window: the plots ask for points at their new width, from the cached runs");
   const wide = await page.evaluate(() => ({ seq: window.eostab.state.seq, width: window.eostab.state.plotWidth }));
