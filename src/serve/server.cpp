@@ -6,6 +6,7 @@
 // the Content-Type check (415), then the handler, whose exceptions become JSON
 // errors with their status.
 #include "eostab/serve/server.hpp"
+#include "eostab/serve/frequency.hpp"
 #include "eostab/serve/tuner.hpp"
 
 #include <netinet/in.h>
@@ -161,6 +162,7 @@ struct Server::Impl {
   std::string handle(const std::string& request, const detail::Peer& peer, bool& close);
   void dispatch(const httplib::Request& req, httplib::Response& res);
   void simulate(const httplib::Request& req, httplib::Response& res);
+  void frequency(const httplib::Request& req, httplib::Response& res);
 };
 
 void Server::Impl::add_routes() {
@@ -210,11 +212,34 @@ void Server::Impl::add_routes() {
                                 tuner_json(parse_body(req.body), options.limits)
                                     .dump(-1, ' ', false, json::error_handler_t::replace));
                     }});
+  routes.push_back({"POST", "/api/frequency", true,
+                    [this](const httplib::Request& req, httplib::Response& res) { frequency(req, res); }});
+  routes.push_back({"POST", "/api/frequency-margins", true, [](const httplib::Request& req, httplib::Response& res) {
+                      send_json(res, 200,
+                                frequency_margins_json(parse_body(req.body))
+                                    .dump(-1, ' ', false, json::error_handler_t::replace));
+                    }});
   routes.push_back({"POST", "/api/export", true, [this](const httplib::Request& req, httplib::Response& res) {
                       const ScenarioInput in = parse_scenario_input(parse_body(req.body), options.limits);
                       send_json(res, 200,
                                 export_json(in, options.limits).dump(-1, ' ', false, json::error_handler_t::replace));
                     }});
+}
+
+/// One point of the frequency tab: simulated under the same limit as a run
+/// (an anonymous turn of the gate: no queue, counted against --max-simulations).
+void Server::Impl::frequency(const httplib::Request& req, httplib::Response& res) {
+  const json body = parse_body(req.body);
+  const SimulationGate::Decision d = gate.enter("", 0);
+  if (d.outcome == SimulationGate::Outcome::kBusy) {
+    res.set_header("Retry-After", "1");
+    throw ApiError(503, "busy: " + d.reason + "; retry later");
+  }
+  struct Leave {
+    SimulationGate& g;
+    ~Leave() { g.leave(""); }
+  } leave{gate};
+  send_json(res, 200, frequency_point_json(body, options.limits).dump(-1, ' ', false, json::error_handler_t::replace));
 }
 
 void Server::Impl::simulate(const httplib::Request& req, httplib::Response& res) {
