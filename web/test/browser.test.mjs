@@ -51,7 +51,8 @@
 //     window by dragging across a plot; screenshots
 // 11. readable (issue 24): labels from the declarations, the keys that do not
 //     apply hidden, a and b derived; undo/redo restore the values and the
-//     plots, Shift+arrow moves ten steps; the tuner's response slider
+//     plots, Shift+arrow moves ten steps; the tuner's response slider; the
+//     frequency tab (every point, the margins, cancel)
 import { spawn, spawnSync } from "node:child_process";
 import { mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync, writeFileSync, copyFileSync } from "node:fs";
 import { cpus, tmpdir } from "node:os";
@@ -570,7 +571,7 @@ try {
   step("readable: labels from the declarations, keys that do not apply hidden, a and b derived");
   const rp = await context.newPage();
   rp.on("pageerror", (e) => consoleErrors.push(String(e)));
-  await rp.setViewportSize({ width: 1280, height: 800 });
+  await rp.setViewportSize({ width: 1200, height: 700 }); // docs/images/serve-after.png: under 150 kB
   await rp.goto(server.url);
   await settled(rp);
   const fRow = rp.locator(`[data-set="${F}"]`);
@@ -654,11 +655,53 @@ try {
   const l = Number(tuned["controller.smc.observer_gain"]);
   check(Math.abs(l - (10 - 7 * rho) * c) < 1e-5 * l, `l = (10 - 7ρ) ω: ${l} with ρ = ${rho}`);
   check((await rp.locator('[data-set="controller.smc.c"] input.num').inputValue()) === tuned["controller.smc.c"], "the c field shows it");
+  // The derived a follows R: each answer carries the simulator's a and b for its overrides.
+  const s8 = await snap();
+  const rField = rp.locator('[data-set="plant.resistance_ohm"] input.num');
+  await rField.fill("3.885");
+  await rField.press("Enter");
+  await waitDrawn(s8);
+  const a2 = Number(await aRow.locator("input.num").inputValue());
+  check(Math.abs(a2 - -7.2 / (0.6 * 3.885)) < 1e-5, `R = 3.885 ohm: a = ${a2} = -Km Ce/(J R) = ${-7.2 / (0.6 * 3.885)}`);
+  const s9 = await snap();
+  await rp.click("#undo");
+  await waitDrawn(s9);
   await rp.mouse.move(5, 5);
   await rp.screenshot({ path: join(artifacts, "4-readable.png") });
   if (process.env.EOSTAB_DOCS_SCREENSHOT === "1") copyFileSync(join(artifacts, "4-readable.png"), join(repo, "docs", "images", "serve-after.png"));
-  await rp.close();
   console.log(`   ω = c = ${c} rad/s, ρ = ${rho}, l = ${l}`);
+
+  step("the frequency tab: Bode of the closed and the broken loop, coherence, margins; cancel");
+  await rp.click("#tab-freq");
+  check(await rp.locator("#plots").isHidden(), "the time plots hide behind the frequency tab");
+  await rp.selectOption("#freq-controller", "smc");
+  await rp.click("#freq-run");
+  await rp.waitForFunction(() => !window.eostab.frequency().running && document.querySelector("#freq-margins").textContent !== "",
+    null, { timeout: 120000 });
+  const fr = await rp.evaluate(() => {
+    const f = window.eostab.frequency();
+    const bar = document.querySelector("#freq-progress");
+    return { closed: f.points.closed.length, broken: f.points.broken.length, value: bar.value, max: bar.max,
+      margins: document.querySelector("#freq-margins").textContent, status: document.querySelector("#freq-status").textContent,
+      coherence: f.points.broken.map((p) => p.coherence) };
+  });
+  check(fr.closed === 16 && fr.broken === 16 && fr.value === fr.max && fr.max === 32, `every point measured (${fr.closed} + ${fr.broken}, bar ${fr.value}/${fr.max})`);
+  check(/phase margin/.test(fr.margins), `the margins: "${fr.margins}"`);
+  check(fr.coherence.every((x) => x >= 0 && x <= 1), "coherence in [0, 1]");
+  await rp.locator("#results").screenshot({ path: join(artifacts, "5-frequency.png") });
+  if (process.env.EOSTAB_DOCS_SCREENSHOT === "1") copyFileSync(join(artifacts, "5-frequency.png"), join(repo, "docs", "images", "serve-frequency.png"));
+  results.frequency = { status: fr.status, margins: fr.margins };
+  console.log(`   ${fr.status}: ${fr.margins}`);
+  await rp.click("#freq-run");
+  await rp.waitForFunction(() => document.querySelector("#freq-progress").value >= 2, null, { timeout: 60000 });
+  await rp.click("#freq-cancel");
+  await rp.waitForFunction(() => !window.eostab.frequency().running, null, { timeout: 60000 });
+  const cancelled = await rp.evaluate(() => ({ value: document.querySelector("#freq-progress").value,
+    status: document.querySelector("#freq-status").textContent }));
+  check(cancelled.value < 32 && /cancelled after/.test(cancelled.status), `cancel stops between points (${cancelled.status})`);
+  await rp.click("#tab-time");
+  check(await rp.locator("#plots").isVisible(), "back to the time plots");
+  await rp.close();
 
   step("a narrower window: the plots ask for points at their new width, from the cached runs");
   const wide = await page.evaluate(() => ({ seq: window.eostab.state.seq, width: window.eostab.state.plotWidth }));
