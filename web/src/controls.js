@@ -127,7 +127,7 @@ export class Controls {
     const entry = { name, ws, rs, omega, rho };
     const text = () => {
       const w = omega.toValue(ws.value);
-      wt.textContent = `τ = 1/ω = ${Number((1 / w).toPrecision(3))} s`;
+      wt.textContent = `τ = 1/ω = ${Number((1 / w).toPrecision(3))} s (ω = ${w} rad/s)`;
       rt.textContent = `ρ = ${rho.toValue(rs.value)}`;
     };
     entry.set = (w, r) => {
