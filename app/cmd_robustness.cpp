@@ -73,33 +73,7 @@ int robustness_command(const RobustnessOptions& o) {
       with_flags(flags, [&] { return observer_error_with_filter(noisy, o.rate_filter_hz); });
 
   if (o.format == "json") {
-    nlohmann::json j;
-    j["scenario"] = sc.name;
-    j["delay"] = nlohmann::json::array();
-    for (const DelaySearchResult& d : delays)
-      j["delay"].push_back({{"controller", d.controller},
-                            {"diverges_at_zero", d.diverges_at_zero},
-                            {"found", d.found},
-                            {"delay_at_divergence_s",
-                             d.found ? nlohmann::json(d.delay_at_divergence_s) : nlohmann::json(nullptr)},
-                            {"last_stable_s", d.last_stable_s},
-                            {"resolution_s", d.resolution_s},
-                            {"runs", d.runs},
-                            {"why", d.why}});
-    j["observer_error"] = nlohmann::json::array();
-    for (const ObserverErrorRow& r : obs)
-      j["observer_error"].push_back({{"controller", r.controller},
-                                     {"rate_filter_hz", r.rate_filter_hz},
-                                     {"rms_rad_s2", std::isfinite(r.rms_rad_s2) ? nlohmann::json(r.rms_rad_s2)
-                                                                                 : nlohmann::json(nullptr)},
-                                     {"peak_rad_s2", std::isfinite(r.peak_rad_s2) ? nlohmann::json(r.peak_rad_s2)
-                                                                                   : nlohmann::json(nullptr)},
-                                     {"ok", r.ok}});
-    j["divergence"] = {{"error_bound_rad", o.error_bound_rad},
-                       {"after_s", sc.metrics.transient_s},
-                       {"definition", "the smallest added delay at which the run diverges or max |e| after after_s "
-                                      "exceeds error_bound_rad (not a linear delay margin)"}};
-    j["noise"] = {{"gyro_noise_density_rad_s_rtHz", o.gyro_noise}, {"control_period_s", o.noise_control_s}};
+    const nlohmann::json j = robustness_json(sc, delays, obs, o.error_bound_rad, o.gyro_noise, o.noise_control_s);
     io::write_stdout(j.dump(2) + "\n");
     return 0;
   }

@@ -1,7 +1,12 @@
 // eostab Python bindings: conversions, exception types, GIL and Ctrl-C helpers.
 #include "common.hpp"
 
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <optional>
+#include <thread>
 #include <cstdint>
 #include <sstream>
 #include <string_view>
@@ -338,6 +343,53 @@ std::string path_of(py::handle p, const char* argument) {
 bool python_keep_going() {
   const py::gil_scoped_acquire gil;
   return PyErr_CheckSignals() == 0;
+}
+
+void check_progress(py::handle progress) {
+  if (!progress.is_none() && PyCallable_Check(progress.ptr()) == 0)
+    throw py::type_error("progress: expected a callable taking one dict, or None (got " +
+                         std::string(py::str(py::type::handle_of(progress).attr("__name__"))) + ")");
+}
+
+void run_released(const std::function<void()>& work, py::handle progress, const std::function<py::dict()>& status,
+                  std::atomic<bool>& cancel) {
+  check_progress(progress);
+  std::exception_ptr error;
+  std::optional<py::error_already_set> python_error;  // destroyed with the GIL held
+  {
+    const py::gil_scoped_release nogil;
+    std::mutex mu;
+    std::condition_variable cv;
+    bool done = false;
+    std::thread worker([&] {
+      try {
+        work();
+      } catch (...) {
+        error = std::current_exception();
+      }
+      const std::lock_guard<std::mutex> lock(mu);
+      done = true;
+      cv.notify_all();
+    });
+    for (bool last = false; !last;) {
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        last = cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return done; });
+      }
+      if (python_error) continue;  // stopping: only wait for the work
+      const py::gil_scoped_acquire gil;
+      try {
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+        if (!progress.is_none()) progress(status());
+      } catch (py::error_already_set& e) {
+        python_error.emplace(std::move(e));
+        cancel.store(true);
+      }
+    }
+    worker.join();
+  }
+  if (python_error) throw std::move(*python_error);
+  if (error) std::rethrow_exception(error);
 }
 
 void raise_interrupted(const char* what) {

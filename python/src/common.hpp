@@ -7,6 +7,10 @@
 // uses.
 #pragma once
 
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <initializer_list>
 #include <memory>
 #include <string>
 #include <vector>
@@ -31,6 +35,9 @@ void bind_analysis(py::module_& m);  // analysis.cpp: metrics, Sweep, sweep, mer
 void bind_core(py::module_& m);      // core.cpp: Controller, ControllerStatus
 void bind_io(py::module_& m);        // io.cpp: keys (the scenario key table)
 void bind_report(py::module_& m);    // report.cpp: paper
+void bind_ident(py::module_& m);     // ident.cpp: identify, excite (Identification, Excitation)
+void bind_freq(py::module_& m);      // freq.cpp: freq, margins, jitter (FrequencyResponse, Margins, Jitter)
+void bind_tune(py::module_& m);      // tune.cpp: tune, theory, robustness (TuneResult, ...)
 
 // ---- conversions ---------------------------------------------------------------
 
@@ -58,6 +65,11 @@ void bind_report(py::module_& m);    // report.cpp: paper
 /// files only, the kind's size limit, the CLI's messages).
 [[nodiscard]] std::string read_text_file(const std::string& path, const io::InputKind& kind = io::kScenarioFile);
 
+/// The program's data folder (scenarios/, log-formats/) found from the
+/// module's own file, as the program finds it from its executable;
+/// ScenarioError ending with `remedy` when there is none.
+[[nodiscard]] std::filesystem::path module_data_dir(const char* remedy);
+
 /// The path of a str or os.PathLike argument; TypeError otherwise.
 [[nodiscard]] std::string path_of(py::handle p, const char* argument);
 
@@ -67,6 +79,42 @@ void bind_report(py::module_& m);    // report.cpp: paper
 /// GIL: takes the GIL, runs the signal handlers, and returns false when one
 /// raised (KeyboardInterrupt is then the pending Python error).
 [[nodiscard]] bool python_keep_going();
+
+/// Runs `work` (the engine call) on a thread of its own with the GIL
+/// released. Meanwhile the calling thread, every 100 ms, takes the GIL, runs
+/// Python's signal handlers and calls progress(status()) when `progress` is
+/// not None (status() builds the dict, with the GIL held); once more when the
+/// work is done. When either raises (KeyboardInterrupt from Ctrl-C or from
+/// the callback), `cancel` is set (the engine's stop hook), the work is
+/// awaited, and that Python error is raised. An exception of the work is
+/// rethrown otherwise.
+void run_released(const std::function<void()>& work, py::handle progress, const std::function<py::dict()>& status,
+                  std::atomic<bool>& cancel);
+
+/// A progress= argument: None or a callable (TypeError naming `progress` otherwise).
+void check_progress(py::handle progress);
+
+/// A library option's field (OptionError::key(), or the CLI flag an engine's
+/// own check names, e.g. "--delay-max") and the Python argument of the same
+/// meaning.
+struct ArgOf {
+  const char* field;
+  const char* argument;
+};
+/// Runs `body`; an InputError whose key or location is a field of `table`
+/// is raised as ValueError "ARGUMENT: what was expected (got ...)", the
+/// argument named as Python calls it (the check is the library's own).
+template <class F>
+auto with_arguments(std::initializer_list<ArgOf> table, F&& body) -> decltype(body()) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    for (const ArgOf& a : table)
+      if (e.key() == a.field || (e.line() == 0 && e.file() == a.field))
+        throw py::value_error(std::string(a.argument) + ": " + e.message());
+    throw;
+  }
+}
 
 /// After an engine call that returned early because python_keep_going said
 /// so: raises the pending Python error (KeyboardInterrupt), or RuntimeError.

@@ -14,4 +14,7 @@ PYBIND11_MODULE(_eostab, m) {
   eostab::python::bind_analysis(m);
   eostab::python::bind_core(m);
   eostab::python::bind_report(m);
+  eostab::python::bind_ident(m);
+  eostab::python::bind_freq(m);
+  eostab::python::bind_tune(m);
 }

@@ -34,6 +34,19 @@ py::object opt_number(bool has, double v) { return has ? py::object(py::float_(v
 
 }  // namespace
 
+std::filesystem::path module_data_dir(const char* remedy) {
+  // The module's own folder: the build tree's locator, the wheel's data/
+  // (pip install), or the cmake --install layout.
+  const fs::path module_file(py::module_::import("eostab._eostab").attr("__file__").cast<std::string>());
+  fs::path data = data_dir_from(module_file.parent_path(), "data");
+  if (data.empty()) data = data_dir_from(module_file.parent_path(), EOSTAB_PY_TO_DATA_DIR);
+  if (data.empty())
+    throw ScenarioError(module_file.parent_path().string(), 0, 0, "",
+                        "no scenarios/ from the module's folder (neither the build tree's locator, data/ nor " +
+                            std::string(EOSTAB_PY_TO_DATA_DIR) + "); " + remedy);
+  return data;
+}
+
 void bind_report(py::module_& m) {
   m.def(
       "paper",
@@ -43,16 +56,7 @@ void bind_report(py::module_& m) {
                                 std::to_string(jobs) + ")");
         PaperOptions po;
         if (scenario_dir.is_none()) {
-          // The module's own folder: the build tree's locator, the wheel's data/
-          // (pip install), or the cmake --install layout.
-          const fs::path module_file(py::module_::import("eostab._eostab").attr("__file__").cast<std::string>());
-          fs::path data = data_dir_from(module_file.parent_path(), "data");
-          if (data.empty()) data = data_dir_from(module_file.parent_path(), EOSTAB_PY_TO_DATA_DIR);
-          if (data.empty())
-            throw ScenarioError(module_file.parent_path().string(), 0, 0, "",
-                                "no scenarios/ from the module's folder (neither the build tree's locator, data/ "
-                                "nor " + std::string(EOSTAB_PY_TO_DATA_DIR) + "); pass scenario_dir");
-          po.scenario_dir = (data / "scenarios").string();
+          po.scenario_dir = (module_data_dir("pass scenario_dir") / "scenarios").string();
         } else {
           po.scenario_dir = path_of(scenario_dir, "scenario_dir");
         }

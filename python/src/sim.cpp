@@ -174,6 +174,14 @@ PyScenario scenario_arg(py::handle s) {
   return out;
 }
 
+PyScenario scenario_with_set(py::handle scenario, py::handle set) {
+  PyScenario sc = scenario_arg(scenario);
+  if (set.is_none()) return sc;
+  std::vector<std::string> ov = sc.overrides;
+  for (std::string& s : overrides_of(set)) ov.push_back(std::move(s));
+  return make_scenario(sc.text, sc.source, ov);
+}
+
 void bind_sim(py::module_& m) {
   py::class_<PyScenario> scn(m, "Scenario", kScenarioDoc);
   scn.def_static(

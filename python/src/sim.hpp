@@ -27,6 +27,10 @@ struct PyScenario {
 /// A Scenario argument: an eostab.Scenario, or a path that is loaded.
 [[nodiscard]] PyScenario scenario_arg(py::handle s);
 
+/// The scenario argument with `set` (the CLI's --set: a mapping or KEY=VALUE
+/// strings) applied after its own overrides.
+[[nodiscard]] PyScenario scenario_with_set(py::handle scenario, py::handle set);
+
 /// What a Run and its Results share (kept alive by every array viewing it).
 struct RunData {
   ScenarioRun run;

@@ -126,4 +126,37 @@ std::vector<ObserverErrorRow> observer_error_with_filter(const Scenario& sc, dou
   return out;
 }
 
+nlohmann::json robustness_json(const Scenario& sc, const std::vector<DelaySearchResult>& delays,
+                               const std::vector<ObserverErrorRow>& obs, double error_bound_rad,
+                               double gyro_noise_density_rad_s_rtHz, double noise_control_period_s) {
+  nlohmann::json j;
+  j["scenario"] = sc.name;
+  j["delay"] = nlohmann::json::array();
+  for (const DelaySearchResult& d : delays)
+    j["delay"].push_back({{"controller", d.controller},
+                          {"diverges_at_zero", d.diverges_at_zero},
+                          {"found", d.found},
+                          {"delay_at_divergence_s",
+                           d.found ? nlohmann::json(d.delay_at_divergence_s) : nlohmann::json(nullptr)},
+                          {"last_stable_s", d.last_stable_s},
+                          {"resolution_s", d.resolution_s},
+                          {"runs", d.runs},
+                          {"why", d.why}});
+  j["observer_error"] = nlohmann::json::array();
+  for (const ObserverErrorRow& r : obs)
+    j["observer_error"].push_back({{"controller", r.controller},
+                                   {"rate_filter_hz", r.rate_filter_hz},
+                                   {"rms_rad_s2", std::isfinite(r.rms_rad_s2) ? nlohmann::json(r.rms_rad_s2)
+                                                                               : nlohmann::json(nullptr)},
+                                   {"peak_rad_s2", std::isfinite(r.peak_rad_s2) ? nlohmann::json(r.peak_rad_s2)
+                                                                                 : nlohmann::json(nullptr)},
+                                   {"ok", r.ok}});
+  j["divergence"] = {{"error_bound_rad", error_bound_rad},
+                     {"after_s", sc.metrics.transient_s},
+                     {"definition", "the smallest added delay at which the run diverges or max |e| after after_s "
+                                    "exceeds error_bound_rad (not a linear delay margin)"}};
+  j["noise"] = {{"gyro_noise_density_rad_s_rtHz", gyro_noise_density_rad_s_rtHz}, {"control_period_s", noise_control_period_s}};
+  return j;
+}
+
 }  // namespace eostab

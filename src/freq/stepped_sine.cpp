@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "eostab/analysis/run.hpp"
 #include "eostab/freq/harmonic.hpp"
 #include "eostab/sim/simulator.hpp"
 #include "common.hpp"
@@ -429,9 +430,12 @@ std::vector<FrequencyResponse> stepped_sine(const Scenario& sc, const SteppedSin
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return tasks[a].f < tasks[b].f; });
   detail::parallel_for(order.size(), rq.jobs, [&](std::size_t k) {
+    if (rq.cancel != nullptr && rq.cancel->load()) return;
     const Task& t = tasks[order[k]];
     *t.slot = measure_frequency(sc, *t.controller, rq.input, rq.output, t.amplitude, t.f, rq.settings);
+    if (rq.points_done != nullptr) ++*rq.points_done;
   });
+  if (rq.cancel != nullptr && rq.cancel->load()) throw RunCancelled("the frequency sweep was cancelled");
   for (FrequencyResponse& r : out) unwrap_phases(r.points);
   return out;
 }

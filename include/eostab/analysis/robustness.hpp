@@ -9,6 +9,8 @@
 //    Q-filter (observer_rate_filter_hz).
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -76,5 +78,12 @@ struct ObserverErrorRow {
 /// the two rows per controller (off first). Controllers without an observer
 /// (PID, observer = "none") are skipped.
 [[nodiscard]] std::vector<ObserverErrorRow> observer_error_with_filter(const Scenario& sc, double filter_hz);
+
+/// The JSON of `eostab robustness --format json` (and of the Python module's
+/// robustness()): the delays, the observer rows, the definition of divergence
+/// (error_bound_rad after [metrics] transient_s) and the noise settings.
+[[nodiscard]] nlohmann::json robustness_json(const Scenario& sc, const std::vector<DelaySearchResult>& delays,
+                                             const std::vector<ObserverErrorRow>& observer, double error_bound_rad,
+                                             double gyro_noise_density_rad_s_rtHz, double noise_control_period_s);
 
 }  // namespace eostab

@@ -9,6 +9,7 @@
 // result does not depend on the thread count. docs/freq.md has the method.
 #pragma once
 
+#include <atomic>
 #include <complex>
 #include <cstdint>
 #include <optional>
@@ -124,6 +125,12 @@ struct SteppedSineRequest {
   std::vector<double> isolation_hz;      ///< extra frequencies measured exactly (used for base-rate isolation)
   SweepSettings settings{};
   unsigned jobs{0};  ///< 0 = one thread per core
+  /// Stop hook (may be null): once set, the points not yet started are
+  /// skipped and stepped_sine() throws RunCancelled. The points measured are
+  /// the same with or without it.
+  const std::atomic<bool>* cancel{nullptr};
+  /// Counts the points measured so far (may be null), for a progress display.
+  std::atomic<std::size_t>* points_done{nullptr};
 };
 
 /// The integration steps a request may run (every point of every amplitude
