@@ -30,7 +30,7 @@ python=/usr/bin/python3
 
 need=()
 for pkg in g++ cmake make ccache libtomlplusplus-dev libcli11-dev nlohmann-json3-dev pybind11-dev python3-dev \
-  python3-pytest python3-numpy python3-pandas python3-matplotlib python3-distributed python3-nbclient \
+  python3-pytest python3-numpy python3-pandas python3-matplotlib python3-scipy python3-distributed python3-nbclient \
   python3-nbconvert python3-ipykernel mypy parallel python3-pip python3-setuptools python3-wheel python3-venv; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || need+=("$pkg")
 done

@@ -17,6 +17,7 @@ _SetArg = Union[None, Mapping[str, Any], Sequence[str]]
 _ShardArg = Union[None, str, Tuple[int, int]]
 _ArrayLike = npt.ArrayLike
 _FloatArray = npt.NDArray[np.float64]
+_ComplexArray = npt.NDArray[np.complex128]
 
 class ScenarioError(ValueError):
     """A scenario (or a value in one) that is not valid, with the CLI's one-line message
@@ -397,3 +398,481 @@ def paper(
     """The paper's reproduction as ``eostab paper`` runs it: {claims: [{claim, section, scenario,
     unit, paper, ours, difference, holds, reason, basis}], held, total, any_diverged, runs, report_markdown,
     out_dir}. out: keep the files there (None: a temporary folder, removed)."""
+
+# ---- identify, excite, freq, margins, jitter, tune, theory, robustness (docs/python.md#cli-parity) ----
+
+class Excitation:
+    """The result of eostab.excite: the command t_s, u_V to play on the axis."""
+
+    @property
+    def t_s(self) -> _FloatArray: ...
+    @property
+    def u_V(self) -> _FloatArray: ...
+    @property
+    def period_s(self) -> float: ...
+    @property
+    def periods(self) -> int: ...
+    @property
+    def band_lo_hz(self) -> float: ...
+    @property
+    def band_hi_hz(self) -> float: ...
+    @property
+    def prbs_order(self) -> int: ...
+    @property
+    def hold_samples(self) -> int: ...
+    @property
+    def crest_factor(self) -> float: ...
+    @property
+    def rms_V(self) -> float: ...
+    def to_csv(self) -> str: ...
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame (pandas imported when called)."""
+
+class FrequencyResponse:
+    """One controller's stepped-sine response at one amplitude (a row of frf.json). The arrays
+    are per point, in the order of the requested frequencies; `response` is the complex
+    first-harmonic ratio output/input (|response| = 10**(gain_db/20), angle = phase_deg)."""
+
+    @property
+    def controller(self) -> str: ...
+    @property
+    def amplitude(self) -> float: ...
+    @property
+    def input(self) -> str: ...
+    @property
+    def output(self) -> str: ...
+    @property
+    def frequency_hz(self) -> _FloatArray: ...
+    @property
+    def requested_hz(self) -> _FloatArray: ...
+    @property
+    def gain_db(self) -> _FloatArray: ...
+    @property
+    def phase_deg(self) -> _FloatArray: ...
+    @property
+    def coherence(self) -> _FloatArray: ...
+    @property
+    def thd(self) -> _FloatArray: ...
+    @property
+    def response(self) -> _ComplexArray: ...
+    @property
+    def input_phasor(self) -> _ComplexArray: ...
+    @property
+    def output_phasor(self) -> _ComplexArray: ...
+    @property
+    def status(self) -> List[str]: ...
+    @property
+    def isolation_response(self) -> _ComplexArray: ...
+    @property
+    def isolation_hz(self) -> _FloatArray: ...
+    @property
+    def figures(self) -> Dict[str, Any]: ...
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame (pandas imported when called)."""
+
+class FrequencySweep:
+    """The result of eostab.freq: one FrequencyResponse per controller and amplitude."""
+
+    @property
+    def responses(self) -> List[FrequencyResponse]: ...
+    @property
+    def controllers(self) -> List[str]: ...
+    @property
+    def input(self) -> str: ...
+    @property
+    def output(self) -> str: ...
+    @property
+    def frequencies_hz(self) -> _FloatArray: ...
+    def __getitem__(self, controller: str) -> FrequencyResponse: ...
+    def __len__(self) -> int: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame (pandas imported when called)."""
+
+class Identification:
+    """The result of eostab.identify: the axis model w' = a w + b u(t - delay) - f(w) + d0
+    (docs/identify.md). parameters/std map each estimated key (a_per_s, b_rad_s2_per_V,
+    coulomb_rad_s2, ..., delay_s) to its value and Newey-West standard error."""
+
+    @property
+    def parameters(self) -> Dict[str, Any]: ...
+    @property
+    def std(self) -> Dict[str, Any]: ...
+    @property
+    def std_white(self) -> Dict[str, Any]: ...
+    @property
+    def units(self) -> Dict[str, Any]: ...
+    @property
+    def at_bound(self) -> List[str]: ...
+    @property
+    def a_per_s(self) -> float: ...
+    @property
+    def b_rad_s2_per_V(self) -> float: ...
+    @property
+    def delay_s(self) -> float: ...
+    @property
+    def fitted(self) -> str: ...
+    @property
+    def noise_rate_rad_s(self) -> float: ...
+    @property
+    def noise_angle_rad(self) -> float: ...
+    @property
+    def estimation_rate_pct(self) -> float: ...
+    @property
+    def validation_rate_pct(self) -> float: ...
+    @property
+    def estimation_angle_pct(self) -> float: ...
+    @property
+    def validation_angle_pct(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def residuals(self) -> int: ...
+    @property
+    def condition_number(self) -> float: ...
+    @property
+    def warnings(self) -> List[str]: ...
+    @property
+    def correlation(self) -> List[List[float]]: ...
+    @property
+    def logs(self) -> List[LogFit]: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def to_toml(self) -> str: ...
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame (pandas imported when called)."""
+    def to_lti(self, output: str = "rate") -> Any:
+        """scipy.signal.lti of b/(s - a) (output="rate") or b/(s (s - a)) ("angle")."""
+
+class Jitter:
+    """The result of eostab.jitter (jitter.json as typed fields)."""
+
+    @property
+    def window_s(self) -> float: ...
+    @property
+    def controllers(self) -> List[str]: ...
+    def __getitem__(self, controller: str) -> Dict[str, Any]: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def table(self) -> str: ...
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame (pandas imported when called)."""
+
+class LogFit:
+    """The fit of one log of an identification: measured and simulated channels."""
+
+    @property
+    def source(self) -> str: ...
+    @property
+    def validation_only(self) -> bool: ...
+    @property
+    def sample_period_s(self) -> float: ...
+    @property
+    def split(self) -> int: ...
+    @property
+    def t_s(self) -> _FloatArray: ...
+    @property
+    def measured_rate_rad_s(self) -> _FloatArray: ...
+    @property
+    def simulated_rate_rad_s(self) -> _FloatArray: ...
+    @property
+    def measured_angle_rad(self) -> _FloatArray: ...
+    @property
+    def simulated_angle_rad(self) -> _FloatArray: ...
+    @property
+    def estimation_rate_pct(self) -> float: ...
+    @property
+    def validation_rate_pct(self) -> float: ...
+    @property
+    def estimation_angle_pct(self) -> float: ...
+    @property
+    def validation_angle_pct(self) -> float: ...
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame (pandas imported when called)."""
+
+class Margins:
+    """The result of eostab.margins (margins.json as typed fields)."""
+
+    @property
+    def controllers(self) -> List[str]: ...
+    def __getitem__(self, controller: str) -> Dict[str, Any]: ...
+    def loop(self, controller: str) -> _ComplexArray: ...
+    def loop_frequency_hz(self, controller: str) -> _FloatArray: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def table(self) -> str: ...
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame (pandas imported when called)."""
+
+class Robustness:
+    """The result of eostab.robustness."""
+
+    @property
+    def delays(self) -> object: ...
+    @property
+    def observer_error(self) -> object: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame (pandas imported when called)."""
+
+class Theory:
+    """The result of eostab.theory (theory.json as a dict, the tables as text)."""
+
+    @property
+    def violations(self) -> int: ...
+    @property
+    def controllers(self) -> List[str]: ...
+    @property
+    def skipped(self) -> List[str]: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def table(self) -> str: ...
+    def markdown(self) -> str: ...
+
+class TuneResult:
+    """The result of eostab.tune (tune.json as typed fields)."""
+
+    @property
+    def status(self) -> str: ...
+    @property
+    def stop(self) -> str: ...
+    @property
+    def controller(self) -> str: ...
+    @property
+    def best(self) -> Dict[str, Any]: ...
+    @property
+    def original(self) -> Dict[str, Any]: ...
+    @property
+    def best_objective(self) -> float: ...
+    @property
+    def original_objective(self) -> float: ...
+    @property
+    def best_constraints(self) -> _FloatArray: ...
+    @property
+    def best_overrides(self) -> List[str]: ...
+    @property
+    def verified(self) -> bool: ...
+    @property
+    def evaluations(self) -> int: ...
+    @property
+    def seconds(self) -> float: ...
+    @property
+    def warnings(self) -> List[str]: ...
+    @property
+    def history_objective(self) -> _FloatArray: ...
+    @property
+    def history_feasible(self) -> List[bool]: ...
+    def to_toml(self) -> str: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def summary(self) -> str: ...
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame (pandas imported when called)."""
+
+def excite(
+    *,
+    signal: str = 'prbs',
+    amplitude_V: float = 0.5,
+    mean_V: float = 0.0,
+    band_hz: Tuple[float, float] = (0.1,
+    20.0),
+    duration_s: float = 60.0,
+    sample_rate_hz: float = 1000.0,
+    periods: int = 1,
+    lines: int = 0,
+    seed: int = 0,
+    limit_V: float = 0.0,
+) -> Excitation:
+    """An excitation command (PRBS or multisine) as `eostab excite` writes it (--amplitude -> amplitude_V,
+    --band LOW:HIGH -> band_hz=(LOW, HIGH), ...). Returns an Excitation (t_s, u_V arrays, to_csv())."""
+
+def freq(
+    scenario: Union[_PathLike, Scenario],
+    *,
+    input: str = 'reference',
+    output: str = 'angle',
+    from_hz: float = 0.1,
+    to_hz: float = 50.0,
+    points: int = 30,
+    frequencies_hz: Optional[_ArrayLike] = None,
+    amplitudes: Union[float, _ArrayLike] = 0.01,
+    isolation_hz: Union[float, _ArrayLike] = [1.0, 5.0, 10.0, 20.0],
+    controllers: Union[None,
+    str,
+    Sequence[str]] = None,
+    settle_min_s: float = 3.0,
+    settle_periods: int = 2,
+    measure_periods: int = 4,
+    measure_min_s: float = 1.0,
+    settle_tolerance: float = 0.01,
+    max_settle_doublings: int = 2,
+    harmonics: int = 10,
+    keep_scenario_inputs: bool = False,
+    set: _SetArg = None,
+    jobs: int = 0,
+    out: Optional[_PathLike] = None,
+    figures: bool = False,
+    progress: Optional[Callable[[Dict[str, Any]], Any]] = None,
+) -> FrequencySweep:
+    """Stepped-sine frequency response of every controller, as `eostab freq` (docs/freq.md): one
+    simulation per frequency (and amplitude) on the scenario's real loop. The options are the
+    command's (--from-hz -> from_hz, --amplitude -> amplitudes, --controller -> controllers, ...);
+    out writes the command's files (frf.json, <controller>.frf.csv, with figures=True the Bode
+    figure). The GIL is released; progress({done, total, elapsed_s}) is called about every 0.1 s;
+    Ctrl-C (or a progress callback raising) stops the sweep with KeyboardInterrupt."""
+
+def identify(
+    logs: Union[_PathLike,
+    Sequence[_PathLike]],
+    *,
+    validate: Union[None,
+    _PathLike,
+    Sequence[_PathLike]] = None,
+    time_column: Optional[str] = None,
+    command_column: Optional[str] = None,
+    rate_column: Optional[str] = None,
+    angle_column: Optional[str] = None,
+    time_unit: Optional[str] = None,
+    command_unit: Optional[str] = None,
+    rate_unit: Optional[str] = None,
+    angle_unit: Optional[str] = None,
+    friction: str = 'coulomb',
+    friction_smoothing_rad_s: float = 0.001,
+    offset: bool = False,
+    delay: bool = False,
+    delay_max_s: float = 0.05,
+    estimation_fraction: Optional[float] = None,
+    fit: str = 'auto',
+    inertia_kg_m2: Optional[float] = None,
+    max_iterations: int = 200,
+    substeps: int = 0,
+    max_jitter: float = 0.01,
+    delay_search: str = 'profile',
+    saturation_V: Optional[float] = None,
+    saturation_detect: bool = True,
+    log_format: Optional[_PathLike] = None,
+    delimiter: Optional[str] = None,
+    decimal: Optional[str] = None,
+    where: Union[None,
+    str,
+    Sequence[str]] = None,
+    join: Union[None,
+    _PathLike,
+    Sequence[_PathLike]] = None,
+    join_time: Optional[str] = None,
+    resample_hz: Optional[float] = None,
+    command_scale_V_per_unit: Optional[float] = None,
+    command_offset_V: Optional[float] = None,
+    quaternion: Optional[Sequence[str]] = None,
+    axis: Optional[str] = None,
+    out: Optional[_PathLike] = None,
+    figures: bool = False,
+    progress: Optional[Callable[[Dict[str, Any]], Any]] = None,
+) -> Identification:
+    """Identify the axis model from recorded logs (a path or a list), as `eostab identify`: the options
+    are its flags (--rate COL -> rate_column, --inertia -> inertia_kg_m2, --no-saturation-detect ->
+    saturation_detect=False, --angle none -> angle_column="", the log reader's --log-format ...
+    --axis alike). out writes identification.json and identified.toml (figures=True: the fit figures).
+    Returns an Identification; to_lti() gives the identified plant for scipy.signal."""
+
+def jitter(
+    scenario: Union[_PathLike, Scenario],
+    *,
+    window_s: float = 0.0,
+    segment: int = 0,
+    segment_s: float = 0.0,
+    controllers: Union[None,
+    str,
+    Sequence[str]] = None,
+    set: _SetArg = None,
+    jobs: int = 0,
+    out: Optional[_PathLike] = None,
+    figures: bool = False,
+) -> Jitter:
+    """Line-of-sight jitter of every controller (RMS, PSD, cumulative RMS), as `eostab jitter`."""
+
+def margins(
+    scenario: Union[_PathLike, Scenario],
+    *,
+    controllers: Union[None,
+    str,
+    Sequence[str]] = None,
+    probe_step_rad: float = 0.01,
+    probe_duration_s: float = 12.0,
+    sustain_ratio: float = 0.9,
+    floor_fraction: float = 0.001,
+    max_gain: float = 1000.0,
+    gain_tolerance: float = 0.001,
+    max_delay_s: float = 1.0,
+    loop: bool = True,
+    loop_from_hz: float = 0.1,
+    loop_to_hz: float = 0.0,
+    loop_points: int = 40,
+    injection_V: float = 1.0,
+    coherence_threshold: float = 0.95,
+    amplitude_delays_s: Union[None, float, _ArrayLike] = None,
+    set: _SetArg = None,
+    jobs: int = 0,
+    out: Optional[_PathLike] = None,
+    figures: bool = False,
+    progress: Optional[Callable[[Dict[str, Any]], Any]] = None,
+) -> Margins:
+    """Gain margin, delay at the limit cycle and the loop's GM/PM of every controller, as `eostab margins`
+    (--no-loop -> loop=False, --max-gain -> max_gain, ...). out writes margins.json and the loop CSVs.
+    The GIL is released; progress({elapsed_s}) about every 0.1 s; Ctrl-C raises KeyboardInterrupt when
+    the search returns (the margins search has no stop hook)."""
+
+def robustness(
+    scenario: Union[_PathLike, Scenario],
+    *,
+    delay_max_s: float = 0.05,
+    error_bound_rad: float = 0.1,
+    rate_filter_hz: float = 10.0,
+    gyro_noise_density_rad_s_rtHz: float = 0.0001,
+    noise_control_period_s: float = 0.001,
+    set: _SetArg = None,
+) -> Robustness:
+    """Delay at divergence and the observer's error with a rate filter, as `eostab robustness`
+    (--delay-max -> delay_max_s, --gyro-noise -> gyro_noise_density_rad_s_rtHz, ...)."""
+
+def theory(
+    scenario: Union[_PathLike, Scenario],
+    *,
+    errors_rad: Optional[_ArrayLike] = None,
+    max_duration_s: float = 120.0,
+    set: _SetArg = None,
+    jobs: int = 0,
+    out: Optional[_PathLike] = None,
+) -> Theory:
+    """The finite-time bounds of the surface-(7) controllers against simulation, as `eostab theory`
+    (--errors -> errors_rad, a sequence; --max-duration -> max_duration_s)."""
+
+def tune(
+    scenario: Union[_PathLike, Scenario],
+    *,
+    params: Union[str,
+    Sequence[str],
+    Mapping[str,
+    Optional[Tuple[Any, ...]]]],
+    objective: str,
+    constraints: Union[None,
+    str,
+    Sequence[str]] = None,
+    controller: str = '',
+    robust: Optional[_PathLike] = None,
+    robust_runs: int = 0,
+    robust_statistic: str = 'p95',
+    seed: int = 1,
+    evaluations: int = 300,
+    time_limit_s: float = 0.0,
+    starts: int = 4,
+    global_method: str = 'isres',
+    local_method: str = 'cobyla',
+    global_fraction: float = 0.6,
+    set: _SetArg = None,
+    jobs: int = 0,
+    out: Optional[_PathLike] = None,
+    figures: bool = False,
+    progress: Optional[Callable[[Dict[str, Any]], Any]] = None,
+) -> TuneResult:
+    """Tune one controller's parameters as `eostab tune` (docs/tune.md): params are --param texts
+    ("F=0:10", "k=0.1:10:log", "F") or a dict {KEY: (LOW, HIGH[, "log"]) or None}; --constraint ->
+    constraints, --global/--local -> global_method/local_method, --robust SWEEP -> robust. out writes
+    the command's files. The GIL is released; progress({evaluations, budget, elapsed_s, best_objective,
+    best_violation}) about every 0.1 s; Ctrl-C (or a progress callback raising) stops the search with
+    KeyboardInterrupt. No feasible candidate raises ValueError with the command's message."""

@@ -75,11 +75,13 @@ def test_the_installed_package_is_the_venvs():
     assert Path(os.getcwd()).resolve() != ROOT and not Path(os.getcwd()).resolve().is_relative_to(ROOT)
     # numpy is required; pandas and Dask are extras (to_pandas, eostab.dask).
     assert importlib.metadata.requires("eostab") == ["numpy", "distributed ; extra == 'dask'",
-                                                    "pandas ; extra == 'pandas'"]
+                                                    "pandas ; extra == 'pandas'", "matplotlib ; extra == 'plot'",
+                                                    "scipy ; extra == 'scipy'"]
     # Nothing of the build tree: no locator naming the checkout.
     assert not (here.parent / "eostab-data-dir.txt").exists()
     files = {Path(f).as_posix() for f in importlib.metadata.files("eostab")}
-    for f in ("eostab/__init__.py", "eostab/_pythonic.py", "eostab/dask.py", "eostab/_eostab.pyi", "eostab/py.typed"):
+    for f in ("eostab/__init__.py", "eostab/_pythonic.py", "eostab/_results.py", "eostab/dask.py", "eostab/_eostab.pyi",
+              "eostab/py.typed"):
         assert f in files, f
     assert any(re.fullmatch(r"eostab/_eostab\.cpython-\d+-.*\.so", f) for f in files)
 

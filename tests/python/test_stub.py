@@ -11,7 +11,7 @@ import eostab
 import eostab._eostab as ext
 
 STUB = Path(eostab.__file__).with_name("_eostab.pyi")
-ALIASES = {"_PathLike", "_SetArg", "_ShardArg", "_ArrayLike", "_FloatArray"}  # typing helpers of the stub only
+ALIASES = {"_PathLike", "_SetArg", "_ShardArg", "_ArrayLike", "_FloatArray", "_ComplexArray"}  # typing helpers of the stub only
 
 
 def stub_tree():
@@ -54,7 +54,11 @@ def stub_params(fn):
 
 
 def module_params(obj):
-    """[(name, default)] from pybind11's signature line "name(a: T, *, b: T = 0) -> R"."""
+    """[(name, default)] from pybind11's signature line "name(a: T, *, b: T = 0) -> R"; a method written
+    in Python (eostab/_results.py: to_dataframe, to_lti) from its own signature."""
+    if getattr(obj, "__module__", None) == "eostab._results":
+        return [(n, None if p.default is inspect.Parameter.empty else p.default)
+                for n, p in inspect.signature(obj).parameters.items() if n != "self"]
     doc = obj.__doc__ or ""
     first = doc.strip().splitlines()[0]
     m = re.match(r"^[\w.]+\((.*)\)\s*->", first)
