@@ -77,10 +77,10 @@ set_target_properties(_eostab PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${EOSTAB_PY_PA
 
 # The pure-Python files, copied next to the extension (configure_file reruns
 # CMake when one of them changes, so the build folder never holds a stale copy).
-foreach(f __init__.py _pythonic.py _results.py dask.py _eostab.pyi py.typed)
+foreach(f __init__.py _pythonic.py _results.py dask.py plot.py _eostab.pyi py.typed)
   configure_file(${CMAKE_CURRENT_SOURCE_DIR}/eostab/${f} ${EOSTAB_PY_PACKAGE_DIR}/${f} COPYONLY)
 endforeach()
 
 install(TARGETS _eostab LIBRARY DESTINATION ${EOSTAB_PYTHON_INSTALL_DIR}/eostab COMPONENT python)
-install(FILES eostab/__init__.py eostab/_pythonic.py eostab/_results.py eostab/dask.py eostab/_eostab.pyi eostab/py.typed
+install(FILES eostab/__init__.py eostab/_pythonic.py eostab/_results.py eostab/dask.py eostab/plot.py eostab/_eostab.pyi eostab/py.typed
         DESTINATION ${EOSTAB_PYTHON_INSTALL_DIR}/eostab COMPONENT python)

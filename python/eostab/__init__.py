@@ -9,7 +9,8 @@ The Python interface over the same C++ engine as the ``eostab`` command line
     r = run["i-nftsmc"]
     r.metrics["settling_time_s"], r.t_s, r.theta_rad     # numpy views of the trace
 
-``eostab.dask`` runs sweeps on a Dask cluster (imported on demand).
+``eostab.dask`` runs sweeps on a Dask cluster, ``eostab.plot`` draws the CLI's figures
+with matplotlib (both imported on demand).
 """
 
 import sys as _sys
@@ -45,6 +46,7 @@ from ._eostab import (  # noqa: E402
     LogFit,
     Margins,
     OutputError,
+    ParetoResult,
     Result,
     Robustness,
     Run,
@@ -55,6 +57,7 @@ from ._eostab import (  # noqa: E402
     Theory,
     TuneResult,
     compare,
+    controller_style,
     controller_types,
     excite,
     freq,
@@ -66,6 +69,7 @@ from ._eostab import (  # noqa: E402
     merge,
     metrics,
     paper,
+    pareto,
     read_trace,
     robustness,
     simulate,
@@ -87,6 +91,7 @@ __all__ = [
     "LogFit",
     "Margins",
     "OutputError",
+    "ParetoResult",
     "Result",
     "Robustness",
     "Run",
@@ -97,6 +102,7 @@ __all__ = [
     "Theory",
     "TuneResult",
     "compare",
+    "controller_style",
     "controller_types",
     "excite",
     "freq",
@@ -109,6 +115,7 @@ __all__ = [
     "merge",
     "metrics",
     "paper",
+    "pareto",
     "read_trace",
     "robustness",
     "simulate",
@@ -124,10 +131,10 @@ _DONE = object()
 
 def __getattr__(name: str) -> _Any:
     # eostab.dask on first use: `import eostab` itself needs no Dask.
-    if name == "dask":
+    if name in ("dask", "plot"):
         import importlib
 
-        return importlib.import_module(".dask", __name__)
+        return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'eostab' has no attribute {name!r}")
 
 

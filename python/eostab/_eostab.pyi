@@ -876,3 +876,56 @@ def tune(
     the command's files. The GIL is released; progress({evaluations, budget, elapsed_s, best_objective,
     best_violation}) about every 0.1 s; Ctrl-C (or a progress callback raising) stops the search with
     KeyboardInterrupt. No feasible candidate raises ValueError with the command's message."""
+
+class ParetoResult:
+    """The result of eostab.pareto (pareto.json as typed fields)."""
+
+    @property
+    def objective(self) -> str: ...
+    @property
+    def added_laws(self) -> List[str]: ...
+    @property
+    def fronts(self) -> List[Dict[str, Any]]:
+        """One dict per front: controller, type, effort (peak, rms, chattering, joint), metric,
+        and per point bound, objective and effort_value (NaN where not feasible), feasible."""
+    @property
+    def evaluations(self) -> int: ...
+    def to_dict(self) -> Dict[str, Any]:
+        """pareto.json of `eostab pareto` as a dict (the same builder)."""
+    def to_csv(self) -> str:
+        """pareto.csv of `eostab pareto`: one row per front point."""
+    def markdown(self) -> str:
+        """pareto.md (what `eostab pareto` prints)."""
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame (pandas imported when called)."""
+
+def pareto(
+    scenario: Union[_PathLike, Scenario],
+    *,
+    objective: str = '',
+    peak_V: Optional[_ArrayLike] = None,
+    rms_V: Optional[_ArrayLike] = None,
+    chattering_V_s: Optional[_ArrayLike] = None,
+    joint: Optional[Sequence[Union[str, Tuple[float, float, float]]]] = None,
+    controllers: Union[None, str, Sequence[str]] = None,
+    params: Union[None, str, Sequence[str], Mapping[str, Union[str, Sequence[str]]]] = None,
+    add_laws: Union[None, str, Sequence[str]] = None,
+    seed: int = 1,
+    evaluations: int = 200,
+    starts: int = 2,
+    set: _SetArg = None,
+    jobs: int = 0,
+    out: Optional[_PathLike] = None,
+    figures: bool = False,
+    progress: Optional[Callable[[Dict[str, Any]], Any]] = None,
+) -> ParetoResult:
+    """Bounded-effort fronts as `eostab pareto` (docs/pareto.md): --peak/--rms/--chattering LIST ->
+    peak_V/rms_V/chattering_V_s (sequences), --joint P:R:T -> joint=[(P, R, T), ...], --param
+    NAME.KEY=... -> params (texts, or {NAME: [KEY=LOW:HIGH, ...]}), --add-law -> add_laws (a list; []
+    adds none). The GIL is released; progress({elapsed_s}) about every 0.1 s; Ctrl-C (or a progress
+    callback raising) stops it with KeyboardInterrupt (the engine's cancel hook)."""
+
+def controller_style(name: str) -> Dict[str, Any]:
+    """The colour ("#rrggbb") and gnuplot dash (1 solid, 2 dashed, 3 dotted, 4 dash-dot, 5 dash-dot-dot)
+    of a controller name in every figure of the CLI (include/eostab/io/style.hpp); "reference" is
+    the reference's."""

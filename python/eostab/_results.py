@@ -155,6 +155,20 @@ def _robustness_to_dataframe(self: Any) -> Any:
     return _rows_frame(self.delays, "controller", "Robustness.to_dataframe()")
 
 
+def _pareto_to_dataframe(self: Any) -> Any:
+    """One row per front point: controller, type, effort, metric, bound, objective, effort_value,
+    feasible (the leading columns of pareto.csv)."""
+    pd = _require("pandas", "ParetoResult.to_dataframe()")
+    frames = []
+    for f in self.fronts:
+        n = len(f["bound"])
+        frames.append(pd.DataFrame({"controller": [f["controller"]] * n, "type": [f["type"]] * n,
+                                    "effort": [f["effort"]] * n, "metric": [f["metric"]] * n, "bound": f["bound"],
+                                    "objective": f["objective"], "effort_value": f["effort_value"],
+                                    "feasible": f["feasible"]}))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+
+
 def _method(cls: Any, name: str, fn: Any) -> None:
     """fn as cls.name, named so (help(), and Python's own TypeError: "Identification.to_lti() got an
     unexpected keyword argument 'x'")."""
@@ -180,3 +194,4 @@ def install(module: Any) -> None:
     _method(module.Jitter, "to_dataframe", _jitter_to_dataframe)
     _method(module.TuneResult, "to_dataframe", _tune_to_dataframe)
     _method(module.Robustness, "to_dataframe", _robustness_to_dataframe)
+    _method(module.ParetoResult, "to_dataframe", _pareto_to_dataframe)

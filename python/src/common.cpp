@@ -1,6 +1,7 @@
 // eostab Python bindings: conversions, exception types, GIL and Ctrl-C helpers.
 #include "common.hpp"
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -343,6 +344,24 @@ std::string path_of(py::handle p, const char* argument) {
 bool python_keep_going() {
   const py::gil_scoped_acquire gil;
   return PyErr_CheckSignals() == 0;
+}
+
+std::string flags_as_arguments(std::string text, std::initializer_list<ArgOf> table) {
+  for (const ArgOf& a : table) {
+    const std::string_view flag(a.field);
+    if (flag.size() < 3 || flag.substr(0, 2) != "--") continue;
+    for (std::size_t at = text.find(flag); at != std::string::npos; at = text.find(flag, at)) {
+      const std::size_t end = at + flag.size();
+      // a whole flag only: "--delay" is not the start of "--delay-max"
+      if (end < text.size() && (std::isalnum(static_cast<unsigned char>(text[end])) != 0 || text[end] == '-')) {
+        at = end;
+        continue;
+      }
+      text.replace(at, flag.size(), a.argument);
+      at += std::string_view(a.argument).size();
+    }
+  }
+  return text;
 }
 
 void check_progress(py::handle progress) {

@@ -38,6 +38,7 @@ void bind_report(py::module_& m);    // report.cpp: paper
 void bind_ident(py::module_& m);     // ident.cpp: identify, excite (Identification, Excitation)
 void bind_freq(py::module_& m);      // freq.cpp: freq, margins, jitter (FrequencyResponse, Margins, Jitter)
 void bind_tune(py::module_& m);      // tune.cpp: tune, theory, robustness (TuneResult, ...)
+void bind_pareto(py::module_& m);    // pareto.cpp: pareto (ParetoResult), controller_style
 
 // ---- conversions ---------------------------------------------------------------
 
@@ -101,9 +102,13 @@ struct ArgOf {
   const char* field;
   const char* argument;
 };
+/// `text` with each CLI flag of `table` ("--duration") written as its argument ("duration_s").
+[[nodiscard]] std::string flags_as_arguments(std::string text, std::initializer_list<ArgOf> table);
+
 /// Runs `body`; an InputError whose key or location is a field of `table`
 /// is raised as ValueError "ARGUMENT: what was expected (got ...)", the
-/// argument named as Python calls it (the check is the library's own).
+/// argument named as Python calls it (the check is the library's own), and
+/// the flags of the table its remedy names written as their arguments.
 template <class F>
 auto with_arguments(std::initializer_list<ArgOf> table, F&& body) -> decltype(body()) {
   try {
@@ -111,7 +116,7 @@ auto with_arguments(std::initializer_list<ArgOf> table, F&& body) -> decltype(bo
   } catch (const InputError& e) {
     for (const ArgOf& a : table)
       if (e.key() == a.field || (e.line() == 0 && e.file() == a.field))
-        throw py::value_error(std::string(a.argument) + ": " + e.message());
+        throw py::value_error(std::string(a.argument) + ": " + flags_as_arguments(e.message(), table));
     throw;
   }
 }

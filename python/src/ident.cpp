@@ -64,14 +64,10 @@ constexpr std::initializer_list<ArgOf> kLogArgs{
 
 std::vector<std::string> strings_arg(py::handle v, const char* what) {
   if (v.is_none()) return {};
-  if (PyUnicode_Check(v.ptr())) return {v.cast<std::string>()};
-  try {
-    std::vector<std::string> out;
-    for (py::handle x : v) out.push_back(path_of(x, what));
-    return out;
-  } catch (const py::error_already_set&) {
-    throw;
-  }
+  if (PyUnicode_Check(v.ptr()) || PyObject_HasAttrString(v.ptr(), "__fspath__") == 1) return {path_of(v, what)};
+  std::vector<std::string> out;
+  for (py::handle x : v) out.push_back(path_of(x, what));
+  return out;
 }
 
 io::log::LogRequest identify_request(py::handle time_column, py::handle command_column, py::handle rate_column,

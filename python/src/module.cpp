@@ -17,4 +17,5 @@ PYBIND11_MODULE(_eostab, m) {
   eostab::python::bind_ident(m);
   eostab::python::bind_freq(m);
   eostab::python::bind_tune(m);
+  eostab::python::bind_pareto(m);
 }

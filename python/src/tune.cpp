@@ -199,7 +199,10 @@ PyTheory theory_py(py::handle scenario, py::handle errors_rad, double max_durati
   theory::TheoryOptions opt;
   if (!errors_rad.is_none()) {  // the CLI's check of --errors, on the same text
     std::string text;
-    for (double e : real_vector(errors_rad, "errors_rad")) text += (text.empty() ? "" : ",") + num(e);
+    for (double e : real_vector(errors_rad, "errors_rad")) {
+      if (!text.empty()) text.push_back(',');
+      text.append(num(e));
+    }
     opt.grid_errors_rad = io::parse_number_list("errors_rad", text, -100.0, 100.0, 64);
   }
   opt.overrides = sc.overrides;

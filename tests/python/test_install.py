@@ -80,7 +80,8 @@ def test_the_installed_package_is_the_venvs():
     # Nothing of the build tree: no locator naming the checkout.
     assert not (here.parent / "eostab-data-dir.txt").exists()
     files = {Path(f).as_posix() for f in importlib.metadata.files("eostab")}
-    for f in ("eostab/__init__.py", "eostab/_pythonic.py", "eostab/_results.py", "eostab/dask.py", "eostab/_eostab.pyi",
+    for f in ("eostab/__init__.py", "eostab/_pythonic.py", "eostab/_results.py", "eostab/dask.py", "eostab/plot.py",
+              "eostab/_eostab.pyi",
               "eostab/py.typed"):
         assert f in files, f
     assert any(re.fullmatch(r"eostab/_eostab\.cpython-\d+-.*\.so", f) for f in files)
