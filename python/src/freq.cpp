@@ -236,6 +236,7 @@ PyFrfSweep freq_py(py::handle scenario, const std::string& input, const std::str
                    double measure_min_s, double settle_tolerance, int max_settle_doublings, int harmonics,
                    bool keep_scenario_inputs, py::handle set, int jobs, py::handle out, bool figures,
                    py::handle progress) {
+  if (!out.is_none()) io::forget_reads();  // a writing call is a command of its own (io/input.hpp)
   auto data = std::make_shared<FrfData>();
   data->scenario = scenario_with_set(scenario, set);
   const Scenario& sc = *data->scenario.scenario;
@@ -294,7 +295,6 @@ PyFrfSweep freq_py(py::handle scenario, const std::string& input, const std::str
   rq.points_done = nullptr;
   if (dir) {
     const py::gil_scoped_release nogil;
-    io::forget_reads();
     io::OutputTransaction tx(*dir);
     freq::write_frf_outputs(tx, sc, rq, data->responses, figures);
     tx.commit();
@@ -337,6 +337,7 @@ PyMargins margins_py(py::handle scenario, py::handle controllers, double probe_s
                      double max_delay_s, bool loop, double loop_from_hz, double loop_to_hz, int loop_points,
                      double injection_V, double coherence_threshold, py::handle amplitude_delays_s, py::handle set,
                      int jobs, py::handle out, bool figures, py::handle progress) {
+  if (!out.is_none()) io::forget_reads();  // a writing call is a command of its own (io/input.hpp)
   auto data = std::make_shared<MarginsData>();
   data->scenario = scenario_with_set(scenario, set);
   const Scenario& sc = *data->scenario.scenario;
@@ -376,7 +377,6 @@ PyMargins margins_py(py::handle scenario, py::handle controllers, double probe_s
                cancel);
   if (dir) {
     const py::gil_scoped_release nogil;
-    io::forget_reads();
     io::OutputTransaction tx(*dir);
     freq::write_margins_outputs(tx, sc, rq, data->results, figures);
     tx.commit();
@@ -397,6 +397,7 @@ struct PyJitter {
 
 PyJitter jitter_py(py::handle scenario, double window_s, std::size_t segment, double segment_s, py::handle controllers,
                    py::handle set, int jobs, py::handle out, bool figures) {
+  if (!out.is_none()) io::forget_reads();  // a writing call is a command of its own (io/input.hpp)
   auto data = std::make_shared<JitterData>();
   data->scenario = scenario_with_set(scenario, set);
   if (jobs < 0) throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " + std::to_string(jobs) + ")");
@@ -415,7 +416,6 @@ PyJitter jitter_py(py::handle scenario, double window_s, std::size_t segment, do
                  });
   if (dir) {
     const py::gil_scoped_release nogil;
-    io::forget_reads();
     io::OutputTransaction tx(*dir);
     freq::write_jitter_outputs(tx, sc, data->report, figures);
     tx.commit();

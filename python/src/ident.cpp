@@ -157,6 +157,7 @@ PyIdent identify_py(py::handle logs_arg, py::handle validate_arg, py::handle tim
                     py::handle join, py::handle join_time, py::handle resample_hz, py::handle command_scale_V_per_unit,
                     py::handle command_offset_V, py::handle quaternion, py::handle axis, py::handle out, bool figures,
                     py::handle progress) {
+  if (!out.is_none()) io::forget_reads();  // a writing call is a command of its own (io/input.hpp)
   const std::vector<std::string> logs = strings_arg(logs_arg, "logs");
   const std::vector<std::string> validation = strings_arg(validate_arg, "validate");
   if (logs.empty()) throw py::value_error("logs: expected at least one CSV log");
@@ -239,7 +240,6 @@ PyIdent identify_py(py::handle logs_arg, py::handle validate_arg, py::handle tim
                  {"validation_logs", validation}};
   if (dir) {
     const py::gil_scoped_release nogil;
-    io::forget_reads();
     io::OutputTransaction tx(*dir);
     tx.write_file("identification.json", ident::identification_json(data->result, data->extra).dump(2) + "\n");
     tx.write_file("identified.toml", ident::identified_toml(data->result));

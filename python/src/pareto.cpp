@@ -62,6 +62,7 @@ PyPareto pareto_py(py::handle scenario, const std::string& objective, py::handle
                    int jobs, py::handle out, bool figures, py::handle progress) {
   check_progress(progress);
   if (jobs < 0) throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " + std::to_string(jobs) + ")");
+  if (!out.is_none()) io::forget_reads();  // a writing call is a command of its own (io/input.hpp)
   auto data = std::make_shared<ParetoData>();
   const PyScenario sc = scenario_with_set(scenario, set);
   pareto::ParetoProblem& pb = data->problem;
@@ -155,7 +156,6 @@ PyPareto pareto_py(py::handle scenario, const std::string& objective, py::handle
   }
   if (dir) {
     const py::gil_scoped_release nogil;
-    io::forget_reads();
     pareto::write_pareto_outputs(pb, opt, data->result, *dir, figures);
   }
   return PyPareto{data};

@@ -94,6 +94,7 @@ PyTune tune_py(py::handle scenario, py::handle params, const std::string& object
                double global_fraction, py::handle set, int jobs, py::handle out, bool figures, py::handle progress) {
   check_progress(progress);
   if (jobs < 0) throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " + std::to_string(jobs) + ")");
+  if (!out.is_none()) io::forget_reads();  // a writing call is a command of its own (io/input.hpp)
   auto data = std::make_shared<TuneData>();
   const PyScenario sc = scenario_with_set(scenario, set);
   tune::TuneProblem& pb = data->problem;
@@ -174,7 +175,6 @@ PyTune tune_py(py::handle scenario, py::handle params, const std::string& object
     throw py::value_error(tune_message(tune::failure_message(pb, opt, data->result)));
   if (dir) {
     const py::gil_scoped_release nogil;
-    io::forget_reads();
     tune::write_tune_outputs(pb, opt, data->result, *dir, figures);
   }
   return PyTune{data};
@@ -195,6 +195,7 @@ struct PyTheory {
 PyTheory theory_py(py::handle scenario, py::handle errors_rad, double max_duration_s, py::handle set, int jobs,
                    py::handle out) {
   if (jobs < 0) throw py::value_error("jobs: expected 0 (one thread per core) or a positive count (got " + std::to_string(jobs) + ")");
+  if (!out.is_none()) io::forget_reads();  // a writing call is a command of its own (io/input.hpp)
   const PyScenario sc = scenario_with_set(scenario, set);
   theory::TheoryOptions opt;
   if (!errors_rad.is_none()) {  // the CLI's check of --errors, on the same text
@@ -231,7 +232,6 @@ PyTheory theory_py(py::handle scenario, py::handle errors_rad, double max_durati
     const py::gil_scoped_release nogil;
     r = std::make_shared<const theory::TheoryResult>(theory::analyse(sc.text, sc.source, opt));
     if (dir) {
-      io::forget_reads();
       io::OutputTransaction tx(*dir);
       tx.write_file("theory.json", theory::theory_json(*r).dump(2) + "\n");
       tx.write_file("theory.md", theory::theory_markdown(*r, 1));
