@@ -826,9 +826,12 @@ def robustness(
     gyro_noise_density_rad_s_rtHz: float = 0.0001,
     noise_control_period_s: float = 0.001,
     set: _SetArg = None,
+    progress: Optional[Callable[[Dict[str, Any]], Any]] = None,
 ) -> Robustness:
     """Delay at divergence and the observer's error with a rate filter, as `eostab robustness`
-    (--delay-max -> delay_max_s, --gyro-noise -> gyro_noise_density_rad_s_rtHz, ...)."""
+    (--delay-max -> delay_max_s, --gyro-noise -> gyro_noise_density_rad_s_rtHz, ...). The GIL is
+    released; progress({elapsed_s}) about every 0.1 s; Ctrl-C raises KeyboardInterrupt when the
+    bisection returns (it has no stop hook)."""
 
 def theory(
     scenario: Union[_PathLike, Scenario],

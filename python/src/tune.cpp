@@ -4,6 +4,7 @@
 // cmd_robustness.cpp), with their options as keyword arguments. tune releases
 // the GIL, reports progress and stops on KeyboardInterrupt (its cancel hook).
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <mutex>
@@ -246,7 +247,9 @@ struct PyRobustness {
 };
 
 PyRobustness robustness_py(py::handle scenario, double delay_max_s, double error_bound_rad, double rate_filter_hz,
-                           double gyro_noise_density_rad_s_rtHz, double noise_control_period_s, py::handle set) {
+                           double gyro_noise_density_rad_s_rtHz, double noise_control_period_s, py::handle set,
+                           py::handle progress) {
+  check_progress(progress);
   const auto positive = [](const char* arg, double v, const char* unit) {
     if (!(v > 0.0) || !std::isfinite(v))
       throw py::value_error(std::string(arg) + ": expected a finite number > 0 [" + unit + "] (got " + num(v) + ")");
@@ -273,13 +276,26 @@ PyRobustness robustness_py(py::handle scenario, double delay_max_s, double error
   }
   const std::initializer_list<ArgOf> args{
       {"max_delay_s", "delay_max_s"}, {"error_bound_rad", "error_bound_rad"}, {"filter_hz", "rate_filter_hz"}};
-  return with_arguments(args, [&] {
-    const py::gil_scoped_release nogil;
-    const std::vector<DelaySearchResult> delays = divergence_delays(*sc.scenario, dso);
-    const std::vector<ObserverErrorRow> obs = observer_error_with_filter(*noisy.scenario, rate_filter_hz);
-    return PyRobustness{std::make_shared<const nlohmann::json>(robustness_json(
-        *sc.scenario, delays, obs, error_bound_rad, gyro_noise_density_rad_s_rtHz, noise_control_period_s))};
+  std::shared_ptr<const nlohmann::json> j;
+  std::atomic<bool> cancel{false};  // the bisection has no stop hook: Ctrl-C is raised when it returns
+  const auto t0 = std::chrono::steady_clock::now();
+  with_arguments(args, [&] {
+    run_released(
+        [&] {
+          const std::vector<DelaySearchResult> delays = divergence_delays(*sc.scenario, dso);
+          const std::vector<ObserverErrorRow> obs = observer_error_with_filter(*noisy.scenario, rate_filter_hz);
+          j = std::make_shared<const nlohmann::json>(robustness_json(
+              *sc.scenario, delays, obs, error_bound_rad, gyro_noise_density_rad_s_rtHz, noise_control_period_s));
+        },
+        progress,
+        [&] {
+          py::dict d;
+          d["elapsed_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          return d;
+        },
+        cancel);
   });
+  return PyRobustness{j};
 }
 
 }  // namespace
@@ -368,9 +384,11 @@ void bind_tune(py::module_& m) {
   m.def("robustness", &robustness_py, py::arg("scenario"), py::kw_only(), py::arg("delay_max_s") = 0.05,
         py::arg("error_bound_rad") = 0.1, py::arg("rate_filter_hz") = 10.0,
         py::arg("gyro_noise_density_rad_s_rtHz") = 1e-4, py::arg("noise_control_period_s") = 1e-3,
-        py::arg("set") = py::none(),
+        py::arg("set") = py::none(), py::arg("progress") = py::none(),
         "Delay at divergence and the observer's error with a rate filter, as `eostab robustness`\n"
-        "(--delay-max -> delay_max_s, --gyro-noise -> gyro_noise_density_rad_s_rtHz, ...).");
+        "(--delay-max -> delay_max_s, --gyro-noise -> gyro_noise_density_rad_s_rtHz, ...). The GIL is\n"
+        "released; progress({elapsed_s}) about every 0.1 s; Ctrl-C raises KeyboardInterrupt when the\n"
+        "bisection returns (it has no stop hook).");
 }
 
 }  // namespace eostab::python

@@ -164,7 +164,10 @@ def test_margins_jitter_theory_robustness_equal_the_cli():
     t = eostab.theory(SCENARIOS / "step.toml", errors_rad=[-0.5, 0.5])
     assert t.to_dict() == json.loads(run_cli("theory", SCENARIOS / "step.toml", "--errors", "-0.5,0.5", "--format",
                                              "json").stdout)
-    r = eostab.robustness(SCENARIOS / "step-disturbed.toml", delay_max_s=0.005, rate_filter_hz=20)
+    seen = []
+    r = eostab.robustness(SCENARIOS / "step-disturbed.toml", delay_max_s=0.005, rate_filter_hz=20,
+                          progress=seen.append)
+    assert seen and seen[-1]["elapsed_s"] > 0  # at least the call once the work is done
     assert r.to_dict() == json.loads(run_cli("robustness", SCENARIOS / "step-disturbed.toml", "--delay-max", "0.005",
                                              "--rate-filter-hz", "20", "--format", "json").stdout)
 
