@@ -814,8 +814,8 @@ def margins(
 ) -> Margins:
     """Gain margin, delay at the limit cycle and the loop's GM/PM of every controller, as `eostab margins`
     (--no-loop -> loop=False, --max-gain -> max_gain, ...). out writes margins.json and the loop CSVs.
-    The GIL is released; progress({elapsed_s}) about every 0.1 s; Ctrl-C raises KeyboardInterrupt when
-    the search returns (the margins search has no stop hook)."""
+    The GIL is released; progress({elapsed_s}) about every 0.1 s; Ctrl-C (or a progress callback
+    raising) stops the search before its next probe run with KeyboardInterrupt."""
 
 def robustness(
     scenario: Union[_PathLike, Scenario],

@@ -366,7 +366,8 @@ PyMargins margins_py(py::handle scenario, py::handle controllers, double probe_s
   });
   io::check_estimate(freq::estimate(sc, rq), nullptr);
   const std::optional<std::string> dir = out_arg(out, figures && loop, "the loop figure");
-  std::atomic<bool> cancel{false};  // margins has no stop hook: Ctrl-C is raised when it returns
+  std::atomic<bool> cancel{false};
+  rq.cancel = &cancel;
   const auto t0 = std::chrono::steady_clock::now();
   run_released([&] { data->results = freq::margins(sc, rq); }, progress,
                [&] {
@@ -375,6 +376,7 @@ PyMargins margins_py(py::handle scenario, py::handle controllers, double probe_s
                  return d;
                },
                cancel);
+  rq.cancel = nullptr;
   if (dir) {
     const py::gil_scoped_release nogil;
     io::OutputTransaction tx(*dir);
@@ -514,8 +516,8 @@ void bind_freq(py::module_& m) {
         py::arg("progress") = py::none(),
         "Gain margin, delay at the limit cycle and the loop's GM/PM of every controller, as `eostab margins`\n"
         "(--no-loop -> loop=False, --max-gain -> max_gain, ...). out writes margins.json and the loop CSVs.\n"
-        "The GIL is released; progress({elapsed_s}) about every 0.1 s; Ctrl-C raises KeyboardInterrupt when\n"
-        "the search returns (the margins search has no stop hook).");
+        "The GIL is released; progress({elapsed_s}) about every 0.1 s; Ctrl-C (or a progress callback\n"
+        "raising) stops the search before its next probe run with KeyboardInterrupt.");
 
   py::class_<PyJitter>(m, "Jitter", "The result of eostab.jitter (jitter.json as typed fields).")
       .def_property_readonly("window_s", [](const PyJitter& j) { return j.data->report.window_s; })

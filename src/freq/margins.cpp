@@ -6,6 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "eostab/analysis/run.hpp"
 #include "eostab/sim/simulator.hpp"
 #include "common.hpp"
 #include "parallel.hpp"
@@ -13,6 +14,11 @@
 namespace eostab::freq {
 
 namespace {
+
+/// The stop hook (MarginsRequest::cancel), checked before each probe run and loop measurement.
+void margins_check_cancel(const MarginsRequest& rq) {
+  if (rq.cancel != nullptr && rq.cancel->load()) throw RunCancelled("the margins search was cancelled");
+}
 
 std::string num4(double v) {
   char buf[48];
@@ -135,6 +141,7 @@ namespace {
 GainMargin search_gain(const Scenario& sc, const ControllerSpec& c, const MarginsRequest& rq) {
   GainMargin g;
   const auto run = [&](double k) {
+    margins_check_cancel(rq);
     ++g.runs;
     return probe_stability(sc, c, rq.probe, k, 0).verdict;
   };
@@ -186,6 +193,7 @@ DelayAtLimitCycle search_delay(const Scenario& sc, const ControllerSpec& c, cons
   d.resolution_s = dt;
   const auto max_steps = static_cast<std::int64_t>(std::floor(rq.max_delay_s / dt + 1e-9));
   const auto run = [&](std::int64_t steps) {
+    margins_check_cancel(rq);
     ++d.runs;
     return probe_stability(sc, c, rq.probe, 1.0, steps).verdict;
   };
@@ -241,6 +249,7 @@ std::vector<LimitCyclePoint> limit_cycle_amplitude(const Scenario& sc, const Con
   const double dt = sc.simulation.dt_s;
   for (const double d : rq.amplitude_delays_s) {
     const auto steps = static_cast<std::int64_t>(std::llround(d / dt));
+    margins_check_cancel(rq);
     const ProbeResult p = probe_stability(sc, c, rq.probe, 1.0, steps);
     out.push_back({static_cast<double>(steps) * dt, p.rms_window2_rad, p.verdict});
   }
@@ -456,6 +465,7 @@ std::vector<ControllerMargins> margins(const Scenario& sc, const MarginsRequest&
     s.settings = rq.sweep;
     for (const ControllerSpec* c : ctrls) s.controllers.push_back(c->name);
     s.jobs = rq.jobs;
+    s.cancel = rq.cancel;
     loops = stepped_sine(sc, s);
   }
   // Bisections (gain and delay of each controller), the loop refinements and
@@ -470,6 +480,7 @@ std::vector<ControllerMargins> margins(const Scenario& sc, const MarginsRequest&
         if (rq.loop_sweep) {
           out[i].loop_measured = true;
           out[i].classical = classical_margins(loops[i].points, rq.coherence_threshold, rq.refinements, [&](double f) {
+            margins_check_cancel(rq);
             return measure_frequency(sc, c, Input::kPlantInput, Output::kLoop, rq.injection_V, f, rq.sweep);
           });
         }

@@ -211,7 +211,7 @@ def _stop(status):
     raise KeyboardInterrupt
 
 
-def test_a_progress_callback_raising_keyboardinterrupt_stops_freq_and_tune():
+def test_a_progress_callback_raising_keyboardinterrupt_stops_freq_tune_and_margins():
     calls = []
 
     def stop(status):
@@ -227,6 +227,10 @@ def test_a_progress_callback_raising_keyboardinterrupt_stops_freq_and_tune():
     with pytest.raises(KeyboardInterrupt):
         eostab.tune(SCENARIOS / "step.toml", controller="smc", params="c", objective="iae_rad_s",
                     evaluations=100000, jobs=2, progress=_stop)
+    assert time.monotonic() - t0 < 3.0
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        eostab.margins(FREQ, jobs=2, progress=_stop)  # every controller, the loop sweep: many seconds in full
     assert time.monotonic() - t0 < 3.0
 
 

@@ -16,6 +16,8 @@
 // third of the run against the middle third. docs/freq.md gives the method.
 #pragma once
 
+#include <atomic>
+
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -132,6 +134,10 @@ struct MarginsRequest {
   /// probe run, rounded to dt; at most kMaxAmplitudeDelays, each in [0, max_delay_s]); empty = none.
   std::vector<double> amplitude_delays_s;
   unsigned jobs{0};
+  /// Stop hook (may be null): once set, no further probe run or loop
+  /// measurement starts and margins() throws RunCancelled. The results are
+  /// the same with or without it.
+  const std::atomic<bool>* cancel{nullptr};
 };
 
 struct ControllerMargins {
