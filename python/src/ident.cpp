@@ -208,7 +208,8 @@ PyIdent identify_py(py::handle logs_arg, py::handle validate_arg, py::handle tim
   }
   auto data = std::make_shared<IdentData>();
   std::vector<ident::LogData> ld;
-  std::atomic<bool> cancel{false};  // the fit has no stop hook: Ctrl-C is raised when it returns
+  std::atomic<bool> cancel{false};
+  io.cancel = &cancel;
   const auto t0 = std::chrono::steady_clock::now();
   run_released(
       [&] {
@@ -223,6 +224,7 @@ PyIdent identify_py(py::handle logs_arg, py::handle validate_arg, py::handle tim
         return d;
       },
       cancel);
+  data->result.options.cancel = nullptr;  // the result outlives the flag
   // What the CLI records beside the library's options (its column and unit flags, as given or defaulted).
   const auto given = [](py::handle h, const char* dflt) { return h.is_none() ? std::string(dflt) : h.cast<std::string>(); };
   const std::string angle = angle_column.is_none() ? "theta_rad" : angle_column.cast<std::string>();
@@ -350,7 +352,9 @@ void bind_ident(py::module_& m) {
         "are its flags (--rate COL -> rate_column, --inertia -> inertia_kg_m2, --no-saturation-detect ->\n"
         "saturation_detect=False, --angle none -> angle_column=\"\", the log reader's --log-format ...\n"
         "--axis alike). out writes identification.json and identified.toml (figures=True: the fit figures).\n"
-        "Returns an Identification; to_lti() gives the identified plant for scipy.signal.");
+        "Returns an Identification; to_lti() gives the identified plant for scipy.signal. The GIL is\n"
+        "released; progress({elapsed_s}) about every 0.1 s; Ctrl-C (or a progress callback raising) stops\n"
+        "the fit before its next solver run with KeyboardInterrupt.");
 
   py::class_<PyExcitation>(m, "Excitation", "The result of eostab.excite: the command t_s, u_V to play on the axis.")
       .def_property_readonly("t_s", [](const PyExcitation& e) { return view_of(e.x->t_s, e.x); })

@@ -24,6 +24,7 @@
 #include <deque>
 #include <limits>
 
+#include "eostab/analysis/run.hpp"
 #include "eostab/sim/scenario.hpp"
 #include "internal.hpp"
 
@@ -379,6 +380,8 @@ struct OutputErrorFit::Impl {
 
   OutputErrorFit::Solve solve(int max_iterations, std::optional<double> tau_fixed, double lo, double hi,
                               bool coarse = false) {
+    // The stop hook (IdentOptions::cancel): before each solver run, never within one.
+    if (options.cancel != nullptr && options.cancel->load()) throw RunCancelled("the identification was cancelled");
     ceres::Problem& pr = *problem;
     double* g = st.g.data();
     last_max_iterations = max_iterations;

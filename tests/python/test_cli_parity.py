@@ -211,7 +211,7 @@ def _stop(status):
     raise KeyboardInterrupt
 
 
-def test_a_progress_callback_raising_keyboardinterrupt_stops_freq_tune_and_margins():
+def test_a_progress_callback_raising_keyboardinterrupt_stops_freq_tune_margins_and_identify():
     calls = []
 
     def stop(status):
@@ -231,6 +231,10 @@ def test_a_progress_callback_raising_keyboardinterrupt_stops_freq_tune_and_margi
     t0 = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
         eostab.margins(FREQ, jobs=2, progress=_stop)  # every controller, the loop sweep: many seconds in full
+    assert time.monotonic() - t0 < 3.0
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        eostab.identify(BENCH, delay=True, progress=_stop)  # the delay profile: 51 fits
     assert time.monotonic() - t0 < 3.0
 
 

@@ -24,6 +24,7 @@
 // corrected for their autocorrelation (Newey-West, which the summary leads with).
 #pragma once
 
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -90,6 +91,9 @@ struct IdentOptions {
   bool detect_saturation{true};
   /// The logs' time unit was stated: an implausible sample period then only warns.
   bool time_unit_given{false};
+  /// Stop hook (may be null): once set, no further solver run starts and
+  /// identify() throws RunCancelled. The result is the same with or without it.
+  const std::atomic<bool>* cancel{nullptr};
 };
 
 /// Checks options; throws ScenarioError naming the flag ("--delay-max: ...").
