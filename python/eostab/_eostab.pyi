@@ -768,7 +768,9 @@ def identify(
     are its flags (--rate COL -> rate_column, --inertia -> inertia_kg_m2, --no-saturation-detect ->
     saturation_detect=False, --angle none -> angle_column="", the log reader's --log-format ...
     --axis alike). out writes identification.json and identified.toml (figures=True: the fit figures).
-    Returns an Identification; to_lti() gives the identified plant for scipy.signal."""
+    Returns an Identification; to_lti() gives the identified plant for scipy.signal. The GIL is
+    released; progress({elapsed_s}) about every 0.1 s; Ctrl-C (or a progress callback raising) stops
+    the fit before its next solver run with KeyboardInterrupt."""
 
 def jitter(
     scenario: Union[_PathLike, Scenario],
