@@ -9,7 +9,8 @@ The Python interface over the same C++ engine as the ``eostab`` command line
     r = run["i-nftsmc"]
     r.metrics["settling_time_s"], r.t_s, r.theta_rad     # numpy views of the trace
 
-``eostab.dask`` runs sweeps on a Dask cluster (imported on demand).
+``eostab.dask`` runs sweeps on a Dask cluster, ``eostab.plot`` draws the CLI's figures
+with matplotlib (both imported on demand).
 """
 
 import sys as _sys
@@ -27,58 +28,102 @@ import threading as _threading
 from typing import Any as _Any, Dict as _Dict, Iterator as _Iterator, Optional as _Optional
 from typing import Tuple as _Tuple, Union as _Union
 
-from . import _eostab, _pythonic
+from . import _eostab, _pythonic, _results
 
 # Python's own TypeError for a wrong keyword or argument, on every function and method.
 _pythonic.install(_eostab)
+# to_dataframe() (pandas) and Identification.to_lti() (scipy), importing their package when called.
+_results.install(_eostab)
 
 from ._eostab import (  # noqa: E402
     Controller,
     ControllerStatus,
+    Excitation,
+    FrequencyResponse,
+    FrequencySweep,
+    Identification,
+    Jitter,
+    LogFit,
+    Margins,
     OutputError,
+    ParetoResult,
     Result,
+    Robustness,
     Run,
     Scenario,
     ScenarioError,
     Sweep,
     SweepError,
-    __version__,
+    Theory,
+    TuneResult,
     compare,
-    keys,
+    controller_style,
     controller_types,
+    excite,
+    freq,
+    identify,
+    jitter,
+    keys,
     load,
+    margins,
     merge,
     metrics,
     paper,
+    pareto,
     read_trace,
+    robustness,
     simulate,
     simulate_many,
     sweep,
+    theory,
+    tune,
+    __version__,
 )
 
 __all__ = [
     "Controller",
     "ControllerStatus",
+    "Excitation",
+    "FrequencyResponse",
+    "FrequencySweep",
+    "Identification",
+    "Jitter",
+    "LogFit",
+    "Margins",
     "OutputError",
+    "ParetoResult",
     "Result",
+    "Robustness",
     "Run",
     "Scenario",
     "ScenarioError",
     "Sweep",
     "SweepError",
-    "__version__",
+    "Theory",
+    "TuneResult",
     "compare",
-    "iter_sweep",
-    "keys",
+    "controller_style",
     "controller_types",
+    "excite",
+    "freq",
+    "identify",
+    "iter_sweep",
+    "jitter",
+    "keys",
     "load",
+    "margins",
     "merge",
     "metrics",
     "paper",
+    "pareto",
     "read_trace",
+    "robustness",
     "simulate",
     "simulate_many",
     "sweep",
+    "theory",
+    "tune",
+    "__version__",
 ]
 
 _DONE = object()
@@ -86,10 +131,10 @@ _DONE = object()
 
 def __getattr__(name: str) -> _Any:
     # eostab.dask on first use: `import eostab` itself needs no Dask.
-    if name == "dask":
+    if name in ("dask", "plot"):
         import importlib
 
-        return importlib.import_module(".dask", __name__)
+        return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'eostab' has no attribute {name!r}")
 
 
