@@ -76,6 +76,7 @@ constexpr std::size_t kFigurePoints = 4000;
 
 int compare_command(const CompareOptions& o) {
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
+  require_single_axis(sc, "eostab compare");  // docs/two-axis.md: which engines take two axes
   std::unique_ptr<io::OutputTransaction> out;
   if (!o.out.empty()) {
     out = std::make_unique<io::OutputTransaction>(o.out);

@@ -62,6 +62,7 @@ constexpr std::initializer_list<FlagOf> kFreqFlags{
 
 int freq_command(const FreqOptions& o) {
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
+  require_single_axis(sc, "eostab freq");  // docs/two-axis.md: which engines take two axes
   freq::SteppedSineRequest rq;
   const auto in = freq::parse_input(o.input);
   const auto out = freq::parse_output(o.output);

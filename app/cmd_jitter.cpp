@@ -35,6 +35,7 @@ struct JitterOptions {
 
 int jitter_command(const JitterOptions& o) {
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
+  require_single_axis(sc, "eostab jitter");  // docs/two-axis.md: which engines take two axes
   freq::JitterSettings st = o.settings;
   st.jobs = o.jobs;
   // One run per controller, as `run`: its traces in memory and its steps (no CSV).

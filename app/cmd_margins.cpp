@@ -59,6 +59,7 @@ constexpr std::initializer_list<FlagOf> kMarginsFlags{
 
 int margins_command(const MarginsOptions& o) {
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
+  require_single_axis(sc, "eostab margins");  // docs/two-axis.md: which engines take two axes
   freq::MarginsRequest rq = o.rq;
   rq.controllers = o.controllers;
   rq.jobs = o.jobs;

@@ -39,7 +39,7 @@ struct ParetoCliOptions {
 int pareto_command(const ParetoCliOptions& o) {
   pareto::ParetoProblem pb;
   pb.scenario_text = io::read_input(o.scenario, io::kScenarioFile);  // the one door in
-  (void)load_scenario_string(pb.scenario_text, o.scenario, o.sets);  // located errors first
+  require_single_axis(load_scenario_string(pb.scenario_text, o.scenario, o.sets), "eostab pareto");  // located errors first
   pb.scenario_source = o.scenario;
   pb.overrides = o.sets;
   pb.objective = o.objective;

@@ -49,6 +49,7 @@ int robustness_command(const RobustnessOptions& o) {
   check_positive("--gyro-noise", o.gyro_noise, "rad/s/sqrt(Hz)");
   check_positive("--noise-control-period", o.noise_control_s, "s");
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
+  require_single_axis(sc, "eostab robustness");  // docs/two-axis.md: which engines take two axes
   std::vector<std::string> noisy_sets = o.sets;
   noisy_sets.push_back("sensors.gyro_noise_density_rad_s_rtHz=" + std::to_string(o.gyro_noise));
   noisy_sets.push_back("simulation.control_period_s=" + std::to_string(o.noise_control_s));

@@ -12,7 +12,9 @@
 #include "eostab/io/output.hpp"
 #include "eostab/io/transaction.hpp"
 #include "eostab/sim/scenario.hpp"
+#include "eostab/analysis/run_gimbal.hpp"
 #include "eostab/analysis/run_json.hpp"
+#include "eostab/io/provenance.hpp"
 #include "eostab/report/run_outputs.hpp"
 
 namespace eostab::cli {
@@ -44,11 +46,44 @@ std::string summary_line(const ControllerRun& r, const Scenario& sc, const std::
   return line + " -> " + csv;
 }
 
+/// A two-axis scenario (docs/two-axis.md): DIR/metrics.json (per-axis and LOS
+/// metrics) and, per controller, NAME.yaw.csv, NAME.pitch.csv, NAME.los.csv.
+int run_gimbal_command(const Scenario& sc, const RunOptions& o) {
+  io::OutputTransaction out(o.out);
+  // Three traces per controller (two axis traces and the LOS trace, ~ one more).
+  io::check_estimate(estimate_run(sc, 3 * sc.controllers.size(), true, 0), &out);
+  const GimbalScenarioRun run = run_gimbal_scenario(sc, o.jobs);
+  std::string text;
+  for (const GimbalRun& r : run.runs) {
+    for (const auto& [axis, cr] : {std::pair<const char*, const ControllerRun*>{"yaw", &r.yaw}, {"pitch", &r.pitch}}) {
+      io::OutputFile& f = out.open_file(r.controller + "." + axis + ".csv");
+      write_trace_csv(cr->result.trace, f, &sc);
+      f.close();
+    }
+    out.write_file(r.controller + ".los.csv",
+                   provenance_csv_comments(provenance(kLosTraceFormat, 1, &sc)) + gimbal::los_trace_to_csv(r.los));
+    std::string line = r.controller + ":";
+    if (r.diverged) line += " FAILED: " + r.message + " (traces kept up to there)";
+    else
+      line += " LOS RMS error " + sci(r.los_metrics.los_rms_error_rad, 3) + " rad, max " +
+              sci(r.los_metrics.los_max_error_rad, 3) + " rad, jitter RMS " + sci(r.los_metrics.los_jitter_rms_rad, 3) +
+              " rad after " + general(sc.metrics.transient_s, 4) + " s";
+    text += line + " -> " + out.shown(r.controller + ".{yaw,pitch,los}.csv") + "\n";
+  }
+  out.write_file("metrics.json", gimbal_scenario_json(run).dump(2) + "\n");
+  out.commit();
+  text += "wrote " + out.shown("metrics.json") + "\n";
+  io::write_stdout(text);
+  if (run.any_non_finite()) return 4;
+  return run.any_diverged() ? 3 : 0;
+}
+
 int run_command(const RunOptions& o) {
   // Everything about the input is checked before anything is created; the
   // output folder is locked and staged (io/transaction.hpp), and the memory and
   // disk the run needs are checked before it starts.
   const Scenario sc = load_scenario_file(o.scenario, o.sets);
+  if (is_two_axis(sc)) return run_gimbal_command(sc, o);
   io::OutputTransaction out(o.out);
   const unsigned threads = run_threads(o.jobs, sc.controllers.size());
   io::check_estimate(estimate_run(sc, threads, true, 0), &out);

@@ -35,7 +35,7 @@ int theory_command(const TheoryCliOptions& o) {
   if (o.format != "table" && o.format != "json")
     throw theory::TheoryError("--format: expected table or json (got \"" + o.format + "\")");
   const std::string text = io::read_input(o.scenario, io::kScenarioFile);  // the one door in
-  (void)load_scenario_string(text, o.scenario, o.sets);                    // located errors first
+  require_single_axis(load_scenario_string(text, o.scenario, o.sets), "eostab theory"); // located errors first
   theory::TheoryOptions opt;
   opt.grid_errors_rad = io::parse_number_list("--errors", o.errors, -100.0, 100.0, 64);
   opt.overrides = o.sets;

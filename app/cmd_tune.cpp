@@ -85,7 +85,7 @@ int tune_command(const TuneCliOptions& o) {
   // Everything about the input is checked before anything is created.
   tune::TuneProblem pb;
   pb.scenario_text = io::read_input(o.scenario, io::kScenarioFile);  // the one door in
-  (void)load_scenario_string(pb.scenario_text, o.scenario, o.sets);  // located errors first
+  require_single_axis(load_scenario_string(pb.scenario_text, o.scenario, o.sets), "eostab tune");  // located errors first
   pb.scenario_source = o.scenario;
   pb.overrides = o.sets;
   pb.controller = o.controller;

@@ -403,6 +403,7 @@ SweepSpec load_sweep_string(const std::string& text, const std::string& source) 
     probe.push_back(v.key + "=" + val);
   }
   const Scenario base = load_scenario_string(s.scenario_text, s.scenario_path, probe);
+  require_single_axis(base, "eostab sweep");  // docs/two-axis.md: which engines take two axes
   note_probe(base, s);
   for (const ControllerSpec& c : base.controllers) s.controllers.push_back(c.name);
   s.transient_s = base.metrics.transient_s;

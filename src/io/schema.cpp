@@ -199,6 +199,8 @@ Section controller_section(const core::LawInfo& law) {
     sec.params.push_back(string("time_column", "t_s", "column of the time [s]"));
     sec.params.push_back(string("command_column", "u_V", "column of the command [V]"));
   }
+  // [controller.yaw], [controller.pitch]: a two-axis gimbal's per-axis gains (docs/two-axis.md).
+  if (law.kind != core::ControllerKind::kReplay) sec.subtables = {"yaw", "pitch"};
   return sec;
 }
 
@@ -222,7 +224,7 @@ std::vector<Section> build() {
                 "seed of every random input (gyro noise, random base motion); same seed, bit-identical output", 0,
                 9007199254740992.0)},
        {"plant", "friction", "reference", "disturbance", "simulation", "metrics", "controller", "sensors", "actuator",
-        "base_motion"}});
+        "base_motion", "gimbal", "axis"}});
   s.push_back({"plant",
                "[plant]",
                "nominal motor constants (eq. 1-2): what the controller and observer use, and the true plant unless "
@@ -236,6 +238,34 @@ std::vector<Section> build() {
                    std::vector<Param>{real("initial_angle_rad", "rad", 0.0, "θ(0)"),
                                       real("initial_rate_rad_s", "rad/s", 0.0, "θ'(0)")}),
                {"actual"}});
+  {
+    Param axes = string("axes", "[\"pitch\"]",
+                        "the gimbal's axes, outer to inner, as an array of strings: [\"yaw\", \"pitch\"] (a yaw "
+                        "frame about the base's z carrying a pitch frame about its y; the LOS is the pitch frame's x) "
+                        "or [\"pitch\"] (today's single axis)");
+    s.push_back({"gimbal",
+                 "[gimbal]",
+                 "a two-axis gimbal (docs/two-axis.md): the pitch axis is [plant] and its sections (or [axis.pitch]), "
+                 "the yaw axis [axis.yaw]; the base's body rates from [base_motion]",
+                 {axes, choice("coupling", {"kinematic", "rigid-body"}, "kinematic",
+                               "kinematic: the base rates projected into each axis, each axis the single-axis model; "
+                               "rigid-body: not implemented yet")},
+                 {}});
+    for (const char* name : {"yaw", "pitch"}) {
+      const std::string n(name);
+      s.push_back({"axis." + n,
+                   "[axis." + n + "]",
+                   "the " + n + " axis of a two-axis gimbal: the [plant] keys (initial_angle_rad is the joint angle " +
+                       (n == "yaw" ? "ψ(0), the LOS azimuth at t = 0" : "θ(0), the LOS elevation at t = 0") +
+                       "), with [axis." + n + ".actual], .friction, .reference (the commanded LOS " +
+                       (n == "yaw" ? "azimuth" : "elevation") + "), [[axis." + n +
+                       ".disturbance]], .sensors and .actuator as in a single-axis scenario",
+                   cat(motor_keys(false),
+                       std::vector<Param>{real("initial_angle_rad", "rad", 0.0, "joint angle at t = 0"),
+                                          real("initial_rate_rad_s", "rad/s", 0.0, "inertial rate of the axis at t = 0")}),
+                   {"actual", "friction", "reference", "disturbance", "sensors", "actuator"}});
+    }
+  }
   s.push_back({"plant.actual",
                "[plant.actual]",
                "true motor constants, for internal parameter variation (the controller keeps the nominal a, b)",

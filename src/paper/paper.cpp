@@ -163,6 +163,7 @@ PaperSummary run_paper(const PaperOptions& opt) {
   std::map<std::string, std::size_t> by_name;
   for (const std::string& f : cf.scenario_files) {
     Scenario sc = load_scenario_file((fs::path(opt.scenario_dir) / f).string(), opt.overrides);
+    require_single_axis(sc, "eostab paper");
     if (by_name.count(sc.name))
       throw ScenarioError(claims_path, 0, 0, "scenarios", "two scenario files are named \"" + sc.name + "\"");
     by_name[sc.name] = scenarios.size();

@@ -83,7 +83,10 @@ void apply_override(toml::table& root, const std::string& arg) {
   const Section* sec = nullptr;
   std::string leaf;
   if (seg[0] == "controller" || seg[0] == "disturbance") {
-    if (seg.size() != 3) bad_set(arg, "expected " + seg[0] + (seg[0] == "controller" ? ".NAME.KEY" : ".INDEX.KEY"));
+    // controller.NAME.yaw.KEY / controller.NAME.pitch.KEY: a two-axis gimbal's per-axis gains.
+    const bool per_axis = seg[0] == "controller" && seg.size() == 4 && (seg[2] == "yaw" || seg[2] == "pitch");
+    if (seg.size() != 3 && !per_axis)
+      bad_set(arg, "expected " + seg[0] + (seg[0] == "controller" ? ".NAME.KEY (or .NAME.yaw.KEY, .NAME.pitch.KEY)" : ".INDEX.KEY"));
     toml::node* an = root.get(seg[0]);
     if (an == nullptr || an->as_array() == nullptr) bad_set(arg, "the scenario has no [[" + seg[0] + "]]");
     std::string have;
@@ -93,8 +96,8 @@ void apply_override(toml::table& root, const std::string& arg) {
     bool known_type = false;
     for (const auto& ty : schema::types_of(seg[0])) known_type = known_type || ty == type;
     if (known_type) sec = &schema::section(seg[0] + "." + type);
-    target = found;
-    leaf = seg[2];
+    target = per_axis ? &ensure_table(*found, seg[2], arg) : found;
+    leaf = seg.back();
   } else if (seg.size() == 1) {
     sec = &schema::section("");
     leaf = seg[0];
@@ -110,8 +113,12 @@ void apply_override(toml::table& root, const std::string& arg) {
       for (const auto& ty : schema::types_of("reference")) known_type = known_type || ty == type;
       if (known_type) sec = &schema::section("reference." + type);
     } else {
+      // axis.yaw.SECTION.KEY: the axis's own friction, sensors, actuator, actual plant.
+      std::string lookup = path;
+      for (const char* ax : {"axis.yaw.", "axis.pitch."})
+        if (path.rfind(ax, 0) == 0) lookup = path.substr(std::string(ax).size()) == "actual" ? "plant.actual" : path.substr(std::string(ax).size());
       for (const Section& s : schema::sections())
-        if (s.path == path) sec = &s;
+        if (s.path == lookup) sec = &s;
       if (sec == nullptr) {
         std::vector<std::string> paths;
         for (const Section& s : schema::sections())

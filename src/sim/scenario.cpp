@@ -169,7 +169,7 @@ std::filesystem::path resolve_relative(const std::string& rel, const std::string
 }
 
 ControllerSpec read_controller(const toml::table& t, std::size_t index, const MotorConstants& nominal, FileAccess files,
-                               const std::string& file) {
+                               const std::string& file, const GimbalSpec& gimbal) {
   const std::string type = type_of(t, "controller", "controller." + std::to_string(index), file, nullptr);
   const toml::node* name_node = t.get("name");
   std::string name = type;
@@ -206,6 +206,10 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
     }
     p.kind = core::ControllerKind::kReplay;
     p.use_observer = false;
+    if (gimbal.two_axis)
+      r.fail("type", "a replay controller plays one command file, and a two-axis gimbal ([gimbal] axes = [\"yaw\", "
+                     "\"pitch\"]) needs one per axis: not supported yet (docs/two-axis.md)");
+    c.yaw_params = p;
     return c;
   }
   const core::LawInfo& law = *core::find_law(type.c_str());  // type_of() checked it against the registry
@@ -226,11 +230,35 @@ ControllerSpec read_controller(const toml::table& t, std::size_t index, const Mo
                                                  std::to_string(p.nftsmc.h) + " <= p/q = " + pq + ")");
     r.fail(key, key + " " + err.what);
   }
+  // [controller.yaw], [controller.pitch]: the same law on each axis of a
+  // two-axis gimbal, with the keys given there replacing the entry's own.
+  c.yaw_params = p;
+  c.yaw_params.model = gimbal.yaw.nominal.model();
+  for (const char* axis : {"yaw", "pitch"}) {
+    const toml::table* at = sub_table(t, axis, file);
+    if (at == nullptr) continue;
+    const std::string path = r.key_path(axis);
+    if (!gimbal.two_axis)
+      fail_at(at, file, path,
+              "per-axis gains need a two-axis gimbal ([gimbal] axes = [\"yaw\", \"pitch\"]); give the keys in the "
+              "[[controller]] entry itself");
+    const Reader ra(*at, schema::section("controller." + type), path, file);
+    for (const char* k : {"type", "name"})
+      if (ra.has(k)) ra.fail(k, "the law and name are the entry's; an axis table holds only gains");
+    core::ControllerParams<double>& q = std::string(axis) == "yaw" ? c.yaw_params : p;
+    TomlKeys axis_keys{ra};
+    core::describe(axis_keys, q, law.kind);
+    q.use_observer = law.observer && q.use_observer;
+    if (ra.has("output_limit_V")) q.output_limit_V = ra.real("output_limit_V");
+    const core::ParamCheck axis_err = core::check(q);
+    if (!axis_err.ok()) ra.fail(ra.blame({axis_err.key}), std::string(axis_err.key) + " " + axis_err.what);
+  }
   return c;
 }
 
-Disturbance read_disturbance(const toml::table& t, std::size_t index, const std::string& file, bool inertia_known) {
-  const std::string prefix = "disturbance." + std::to_string(index);
+Disturbance read_disturbance(const toml::table& t, std::size_t index, const std::string& file, bool inertia_known,
+                             const std::string& at = "") {
+  const std::string prefix = at + "disturbance." + std::to_string(index);
   const std::string type = type_of(t, "disturbance", prefix, file, nullptr);
   const Reader r(t, schema::section("disturbance." + type), prefix, file);
   if (!inertia_known && (type == "torque-sine" || type == "torque-constant"))
@@ -317,16 +345,18 @@ void read_multisine(const Reader& r, ReferenceSpec& ref) {
   ref.amplitude_rad = by_peak ? level : 0.0;
 }
 
+}  // namespace
+
 // A reference above the control Nyquist rate would alias in the controller.
-void check_reference_band(const toml::table& root, const std::string& file, const Scenario& sc) {
-  const double nyquist = 0.5 / sc.simulation.control_period_s;
-  const toml::table* rt = sub_table(root, "reference", file);
+void check_reference_band(const toml::table& holder, const std::string& at, const std::string& file,
+                          const ReferenceSpec& ref, double control_period_s) {
+  const double nyquist = 0.5 / control_period_s;
+  const toml::table* rt = sub_table(holder, "reference", file);
   if (rt == nullptr) return;
-  const ReferenceSpec& ref = sc.reference;
   const auto check = [&](const char* key, double f) {
     if (!(f < nyquist)) {
       const toml::node* n = rt->get(key);
-      fail_at(n != nullptr ? n : rt, file, std::string("reference.") + key,
+      fail_at(n != nullptr ? n : rt, file, at + "reference." + key,
               "expected below the control Nyquist rate 1/(2 control_period_s) = " + number_text(nyquist) + " Hz (got " +
                   number_text(f) + ")");
     }
@@ -339,11 +369,11 @@ void check_reference_band(const toml::table& root, const std::string& file, cons
   }
 }
 
-// [sensors], [actuator], [base_motion]: all off unless set (docs/sweeps.md).
-void read_realism(const toml::table& root, const std::string& file, FileAccess files, Scenario& sc) {
-  if (const toml::table* t = sub_table(root, "sensors", file)) {
-    const Reader r(*t, schema::section("sensors"), "sensors", file);
-    SensorSpec& s = sc.sensors;
+// [sensors], [actuator] of one axis: all off unless set (docs/sweeps.md).
+void read_axis_realism(const toml::table& holder, const std::string& at, const std::string& file, AxisSpec& axis) {
+  if (const toml::table* t = sub_table(holder, "sensors", file)) {
+    const Reader r(*t, schema::section("sensors"), at + "sensors", file);
+    SensorSpec& s = axis.sensors;
     s.encoder_counts_per_rev = r.real("encoder_counts_per_rev");
     const std::int64_t bits = r.integer("encoder_bits");
     if (bits > 0) {
@@ -357,13 +387,18 @@ void read_realism(const toml::table& root, const std::string& file, FileAccess f
     s.rate_source = r.choice("rate_source") == "encoder" ? RateSource::kEncoder : RateSource::kGyro;
     s.rate_filter_cutoff_hz = r.real("rate_filter_cutoff_hz");
   }
-  if (const toml::table* t = sub_table(root, "actuator", file)) {
-    const Reader r(*t, schema::section("actuator"), "actuator", file);
-    sc.actuator.saturation_V = r.real("saturation_V");
-    sc.actuator.pwm_bits = static_cast<int>(r.integer("pwm_bits"));
-    if (sc.actuator.pwm_bits > 0 && !(sc.actuator.saturation_V > 0))
+  if (const toml::table* t = sub_table(holder, "actuator", file)) {
+    const Reader r(*t, schema::section("actuator"), at + "actuator", file);
+    axis.actuator.saturation_V = r.real("saturation_V");
+    axis.actuator.pwm_bits = static_cast<int>(r.integer("pwm_bits"));
+    if (axis.actuator.pwm_bits > 0 && !(axis.actuator.saturation_V > 0))
       r.fail("pwm_bits", "needs saturation_V > 0 (the PWM range is ±saturation_V)");
   }
+}
+
+// [base_motion]: a fixed base unless set (docs/sweeps.md); in a two-axis
+// scenario also the body-rate file (gimbal_reader.cpp).
+void read_base_motion(const toml::table& root, const std::string& file, FileAccess files, Scenario& sc) {
   if (const toml::table* t = sub_table(root, "base_motion", file)) {
     const Reader r(*t, schema::section("base_motion"), "base_motion", file);
     BaseMotionSpec& b = sc.base_motion;
@@ -399,6 +434,7 @@ void read_realism(const toml::table& root, const std::string& file, FileAccess f
       sc.input_files.push_back(path.string());
       try {
         if (psd) b.psd = std::make_shared<const PsdProfile>(parse_psd_profile_csv(text, path.string()));
+        else if (body_rate_header(text)) read_body_rates(r, text, path.string(), sc);
         else b.profile = std::make_shared<const BaseProfile>(parse_base_profile_csv(text, path.string()));
       } catch (const std::runtime_error& e) {
         r.fail("file", e.what());
@@ -417,50 +453,45 @@ void read_realism(const toml::table& root, const std::string& file, FileAccess f
   }
 }
 
-}  // namespace
-
-Scenario build(const toml::table& root, const std::string& file, FileAccess files) {
-  Scenario sc;
-  sc.source = file;
-  const Reader top(root, schema::section(""), "", file);
-  sc.name = top.str("name");
-  // The name is a folder name in `eostab paper` and the figures' titles.
-  if (const std::string why = name_problem(sc.name, true); !why.empty())
-    top.fail("name", why + " (got " + quoted_text(sc.name) + ")");
-  sc.description = top.has("description") ? top.str("description") : "";
-  sc.duration_s = top.real("duration_s");
-  sc.seed = static_cast<std::uint64_t>(top.integer("seed"));
-
+/// One axis: its plant keys in `plant_table` (the [plant] table, or an
+/// [axis.NAME] table) read against the schema section `plant_section`, with
+/// key paths under `plant_path`; its companions ([plant.actual] or
+/// [axis.NAME.actual], friction, reference, disturbance, sensors, actuator) in
+/// `holder` under the key-path prefix `at` ("" or "axis.NAME.").
+AxisSpec read_axis(const toml::table* plant_table, const std::string& plant_section, const std::string& plant_path,
+                   const toml::table& holder, const std::string& at, const std::string& file) {
+  AxisSpec a;
   // [plant] and [plant.actual]
-  if (const toml::table* pt = sub_table(root, "plant", file)) {
-    const Reader r(*pt, schema::section("plant"), "plant", file);
+  if (plant_table != nullptr) {
+    const toml::table* pt = plant_table;
+    const Reader r(*pt, schema::section(plant_section), plant_path, file);
     if (r.has("from"))  // resolved by import_plant_file before the build; only --set can bring it back
       r.fail("from", "the plant file cannot be changed by --set after loading; edit the scenario");
-    sc.nominal = read_motor(r, MotorConstants{}, false);
-    check_model(r, sc.nominal, "the nominal model");
-    sc.initial_angle_rad = r.real("initial_angle_rad");
-    sc.initial_rate_rad_s = r.real("initial_rate_rad_s");
-    sc.actual = sc.nominal;
-    if (const toml::table* at = sub_table(*pt, "actual", file)) {
-      const Reader ra(*at, schema::section("plant.actual"), "plant.actual", file);
-      sc.actual = read_motor(ra, sc.nominal, true);
-      check_model(ra, sc.actual, "the actual plant");
+    a.nominal = read_motor(r, MotorConstants{}, false);
+    check_model(r, a.nominal, "the nominal model");
+    a.initial_angle_rad = r.real("initial_angle_rad");
+    a.initial_rate_rad_s = r.real("initial_rate_rad_s");
+    a.actual = a.nominal;
+    if (const toml::table* act = sub_table(*pt, "actual", file)) {
+      const Reader ra(*act, schema::section("plant.actual"), plant_path + ".actual", file);
+      a.actual = read_motor(ra, a.nominal, true);
+      check_model(ra, a.actual, "the actual plant");
     }
   } else {
-    sc.actual = sc.nominal;
+    a.actual = a.nominal;
   }
 
   // [friction]
-  if (const toml::table* ft = sub_table(root, "friction", file)) {
-    const Reader r(*ft, schema::section("friction"), "friction", file);
+  if (const toml::table* ft = sub_table(holder, "friction", file)) {
+    const Reader r(*ft, schema::section("friction"), at + "friction", file);
     const std::string model = r.choice("model");
-    FrictionParams& f = sc.friction;
+    FrictionParams& f = a.friction;
     f.model = model == "coulomb-viscous" ? FrictionModel::kCoulombViscous
               : model == "stribeck"      ? FrictionModel::kStribeck
               : model == "lugre"         ? FrictionModel::kLuGre
                                          : FrictionModel::kNone;
     // Torque levels, or accelerations (Tc/J, Ts/J) converted with the true plant's J.
-    const bool j_known = sc.actual.inertia_known;
+    const bool j_known = a.actual.inertia_known;
     for (const char* k : {"coulomb_Nm", "static_Nm", "viscous_Nm_s_per_rad"})
       if (!j_known && r.has(k))
         r.fail(k, needs_inertia("a friction torque") + ", or give the level as an acceleration (coulomb_rad_s2, "
@@ -471,7 +502,7 @@ Scenario build(const toml::table& root, const std::string& file, FileAccess file
       if (!r.has(accel_key)) return r.real(torque_key);
       if (r.has(torque_key))
         r.fail(accel_key, std::string("give ") + torque_key + " or " + accel_key + ", not both");
-      return r.real(accel_key) * sc.actual.inertia_kg_m2;
+      return r.real(accel_key) * a.actual.inertia_kg_m2;
     };
     f.coulomb_Nm = level("coulomb_Nm", "coulomb_rad_s2");
     f.static_Nm = level("static_Nm", "static_rad_s2");
@@ -483,8 +514,8 @@ Scenario build(const toml::table& root, const std::string& file, FileAccess file
     if ((f.model == FrictionModel::kStribeck || f.model == FrictionModel::kLuGre) && f.static_Nm < f.coulomb_Nm) {
       if (r.has("static_rad_s2") || r.has("coulomb_rad_s2"))
         r.fail(r.has("static_rad_s2") ? "static_rad_s2" : "static_Nm",
-               "expected a static level >= the Coulomb level (got " + number_text(f.static_Nm / sc.actual.inertia_kg_m2) +
-                   " < " + number_text(f.coulomb_Nm / sc.actual.inertia_kg_m2) + " rad/s²)");
+               "expected a static level >= the Coulomb level (got " + number_text(f.static_Nm / a.actual.inertia_kg_m2) +
+                   " < " + number_text(f.coulomb_Nm / a.actual.inertia_kg_m2) + " rad/s²)");
       r.fail("static_Nm", "expected >= coulomb_Nm = " + number_text(f.coulomb_Nm) + " (got " + number_text(f.static_Nm) + ")");
     }
     if (f.model == FrictionModel::kLuGre && !(f.coulomb_Nm > 0.0))
@@ -492,10 +523,10 @@ Scenario build(const toml::table& root, const std::string& file, FileAccess file
   }
 
   // [reference]
-  if (const toml::table* rt = sub_table(root, "reference", file)) {
-    const std::string type = type_of(*rt, "reference", "reference", file, "step");
-    const Reader r(*rt, schema::section("reference." + type), "reference", file);
-    ReferenceSpec& ref = sc.reference;
+  if (const toml::table* rt = sub_table(holder, "reference", file)) {
+    const std::string type = type_of(*rt, "reference", at + "reference", file, "step");
+    const Reader r(*rt, schema::section("reference." + type), at + "reference", file);
+    ReferenceSpec& ref = a.reference;
     ref.offset_rad = r.real("offset_rad");
     ref.start_time_s = r.real("start_time_s");
     if (type == "step") {
@@ -527,9 +558,38 @@ Scenario build(const toml::table& root, const std::string& file, FileAccess file
   }
 
   // [[disturbance]]
-  if (const toml::array* arr = array_of_tables(root, "disturbance", file)) {
+  if (const toml::array* arr = array_of_tables(holder, "disturbance", file)) {
     for (std::size_t i = 0; i < arr->size(); ++i)
-      sc.disturbances.push_back(read_disturbance(*arr->get(i)->as_table(), i, file, sc.actual.inertia_known));
+      a.disturbances.push_back(read_disturbance(*arr->get(i)->as_table(), i, file, a.actual.inertia_known, at));
+  }
+  read_axis_realism(holder, at, file, a);
+
+  return a;
+}
+
+Scenario build(const toml::table& root, const std::string& file, FileAccess files) {
+  Scenario sc;
+  sc.source = file;
+  const Reader top(root, schema::section(""), "", file);
+  sc.name = top.str("name");
+  // The name is a folder name in `eostab paper` and the figures' titles.
+  if (const std::string why = name_problem(sc.name, true); !why.empty())
+    top.fail("name", why + " (got " + quoted_text(sc.name) + ")");
+  sc.description = top.has("description") ? top.str("description") : "";
+  sc.duration_s = top.real("duration_s");
+  sc.seed = static_cast<std::uint64_t>(top.integer("seed"));
+
+  {
+    AxisSpec a = read_axis(sub_table(root, "plant", file), "plant", "plant", root, "", file);
+    sc.nominal = a.nominal;
+    sc.actual = a.actual;
+    sc.initial_angle_rad = a.initial_angle_rad;
+    sc.initial_rate_rad_s = a.initial_rate_rad_s;
+    sc.friction = a.friction;
+    sc.disturbances = std::move(a.disturbances);
+    sc.reference = std::move(a.reference);
+    sc.sensors = a.sensors;
+    sc.actuator = a.actuator;
   }
 
   // [simulation]
@@ -562,8 +622,9 @@ Scenario build(const toml::table& root, const std::string& file, FileAccess file
     check_samples(top, nullptr, sc);
   }
 
-  read_realism(root, file, files, sc);
-  check_reference_band(root, file, sc);
+  read_base_motion(root, file, files, sc);
+  check_reference_band(root, "", file, sc.reference, sc.simulation.control_period_s);
+  read_gimbal(root, file, files, sc);  // [gimbal], [axis.yaw], [axis.pitch] (gimbal_reader.cpp)
 
   // [metrics]
   if (const toml::table* mt = sub_table(root, "metrics", file)) {
@@ -598,7 +659,7 @@ Scenario build(const toml::table& root, const std::string& file, FileAccess file
   std::set<std::string> names;
   for (std::size_t i = 0; i < ctrls->size(); ++i) {
     const toml::table& t = *ctrls->get(i)->as_table();
-    ControllerSpec c = read_controller(t, i, sc.nominal, files, file);
+    ControllerSpec c = read_controller(t, i, sc.nominal, files, file, sc.gimbal);
     if (!names.insert(c.name).second) {
       const toml::node* n = t.get("name");
       fail_at(n != nullptr ? n : &t, file, "controller." + c.name + ".name",

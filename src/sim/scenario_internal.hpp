@@ -191,6 +191,23 @@ void import_plant_file(toml::table& root, const std::string& source, FileAccess 
 /// The validated Scenario of a prepared document (scenario.cpp).
 [[nodiscard]] Scenario build(const toml::table& root, const std::string& file, FileAccess files);
 
+/// One axis's plant and companion sections (scenario.cpp; docs there).
+[[nodiscard]] AxisSpec read_axis(const toml::table* plant_table, const std::string& plant_section,
+                                 const std::string& plant_path, const toml::table& holder, const std::string& at,
+                                 const std::string& file);
+/// A reference above the control Nyquist rate is refused (scenario.cpp).
+void check_reference_band(const toml::table& holder, const std::string& at, const std::string& file,
+                          const ReferenceSpec& ref, double control_period_s);
+/// [base_motion] (scenario.cpp).
+void read_base_motion(const toml::table& root, const std::string& file, FileAccess files, Scenario& sc);
+/// Whether a base-rate CSV's first row that is no comment is the body-rate
+/// header t_s,p_rad_s,q_rad_s,r_rad_s (gimbal_reader.cpp).
+[[nodiscard]] bool body_rate_header(const std::string& text);
+/// Parses a body-rate file into sc.gimbal.body; q also becomes sc.base_motion's profile (gimbal_reader.cpp).
+void read_body_rates(const Reader& r, const std::string& text, const std::string& path, Scenario& sc);
+/// [gimbal], [axis.yaw], [axis.pitch] (gimbal_reader.cpp), after [base_motion] and [simulation].
+void read_gimbal(const toml::table& root, const std::string& file, FileAccess files, Scenario& sc);
+
 /// Clears the location side tables around one load.
 struct ClearSideTables {
   ClearSideTables() {

@@ -420,6 +420,9 @@ SimResult simulate(const Scenario& sc, const ControllerSpec& spec, const SimOpti
 }
 
 void simulate_into(const Scenario& sc, const ControllerSpec& spec, SimResult& result, const SimOptions& options) {
+  // A two-axis gimbal runs in gimbal::simulate_gimbal, never as its pitch axis alone.
+  if (sc.gimbal.two_axis) [[unlikely]]
+    require_single_axis(sc, "the single-axis simulator");
   result.controller = spec.name;
   result.diverged = false;
   result.diverged_time_s = 0.0;

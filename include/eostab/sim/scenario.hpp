@@ -16,6 +16,7 @@
 #include "eostab/sim/plant.hpp"
 #include "eostab/sim/actuator.hpp"
 #include "eostab/sim/base_motion.hpp"
+#include "eostab/sim/gimbal_spec.hpp"
 #include "eostab/sim/reference.hpp"
 #include "eostab/sim/replay.hpp"
 #include "eostab/sim/sensors.hpp"
@@ -48,6 +49,10 @@ struct ControllerSpec {
   core::ControllerParams<double> params;  ///< unused by "replay"
   /// "replay": the command file played open loop (shared, immutable).
   std::shared_ptr<const CommandProfile> replay;
+  /// The yaw axis's parameters in a two-axis gimbal (`params` are the pitch
+  /// axis's): the entry's keys, then [controller.yaw]'s, with the yaw
+  /// axis's nominal model. Equal to `params` (but for the model) otherwise.
+  core::ControllerParams<double> yaw_params;
 };
 
 struct Scenario {
@@ -69,6 +74,7 @@ struct Scenario {
   SensorSpec sensors;          ///< [sensors]: ideal unless set
   ActuatorSpec actuator;       ///< [actuator]: ideal unless set
   BaseMotionSpec base_motion;  ///< [base_motion]: fixed base unless set
+  GimbalSpec gimbal;           ///< [gimbal], [axis.yaw]: a single pitch axis unless set (docs/two-axis.md)
   /// Every other file the load read (a base-rate profile CSV), as opened:
   /// what a sweep hashes so that --resume and merge notice a change.
   std::vector<std::string> input_files;
@@ -129,6 +135,13 @@ inline constexpr std::size_t kMaxNameBytes = 100;
 /// control characters escaped as in TOML ("a\u0000x"), and text longer than 80
 /// bytes shortened to its first 60 ("..." and the length).
 [[nodiscard]] std::string quoted_text(const std::string& text);
+
+/// Whether the scenario is a two-axis gimbal ([gimbal] axes = ["yaw", "pitch"]).
+[[nodiscard]] inline bool is_two_axis(const Scenario& sc) noexcept { return sc.gimbal.two_axis; }
+/// Throws ScenarioError "SOURCE: gimbal.axes: ENGINE takes single-axis
+/// scenarios only, ..." for a two-axis scenario: what each engine that does
+/// not take one yet calls first, instead of silently using the pitch axis.
+void require_single_axis(const Scenario& sc, const std::string& engine);
 
 /// Number of integration steps in duration_s (rounded to the nearest step).
 [[nodiscard]] std::int64_t step_count(const Scenario& sc) noexcept;
