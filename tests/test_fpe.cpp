@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "eostab/analysis/run.hpp"
+#include "eostab/analysis/run_gimbal.hpp"
 #include "eostab/sim/scenario.hpp"
 
 namespace {
@@ -271,6 +272,17 @@ TEST(FpeTrapped, ShippedScenariosSimulateWithoutInvalidOrDivideByZero) {
     if (ss.str().find("[[controller]]") == std::string::npos) continue;  // a claims file, not a scenario
     SCOPED_TRACE(e.path().string());
     const eostab::Scenario sc = eostab::load_scenario_file(e.path().string());
+    if (sc.gimbal.two_axis) {  // the two-axis loop (docs/two-axis.md), on its first 2 s
+      const eostab::Scenario short_sc = eostab::load_scenario_file(e.path().string(), {"duration_s=2"});
+      const FpeTrap trap;
+      const eostab::GimbalScenarioRun run = eostab::run_gimbal_scenario(short_sc, 0);
+      for (const eostab::GimbalRun& r : run.runs) {
+        EXPECT_TRUE(std::isfinite(r.pitch.metrics.iae)) << r.controller;
+        EXPECT_TRUE(std::isfinite(r.yaw.metrics.iae)) << r.controller;
+      }
+      ++ran;
+      continue;
+    }
     const FpeTrap trap;
     const eostab::ScenarioRun run = eostab::run_scenario(sc, 0);
     for (const eostab::ControllerRun& r : run.runs) {

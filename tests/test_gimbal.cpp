@@ -200,12 +200,10 @@ TEST(GimbalSimulation, AYawStepAtElevationMovesTheLosByCosTheta) {
   // The closed loop: elevation held at θ0 = 60°, azimuth stepped by 0.2 rad on
   // a fixed base. The LOS's great-circle move is cos δ = cos²θ0 cos Δψ + sin²θ0
   // with the simulated joint angles, and the LOS error ends at the joints' own.
-  std::string text = gimbal_file_text("two-axis-pitch-only.toml");
-  const double theta0 = std::acos(0.5);
-  const std::vector<std::string> sets = {"duration_s=6", "plant.initial_angle_rad=" + std::to_string(theta0),
-                                         "reference.offset_rad=" + std::to_string(theta0), "reference.amplitude_rad=0",
+  const double theta0 = 1.0471975511965976;  // acos(0.5), as written below
+  const std::vector<std::string> sets = {"duration_s=6", "plant.initial_angle_rad=1.0471975511965976",
+                                         "reference.offset_rad=1.0471975511965976", "reference.amplitude_rad=0",
                                          "axis.yaw.reference.amplitude_rad=0.2"};
-  (void)text;
   const eostab::Scenario sc =
       eostab::load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/two-axis-pitch-only.toml", sets);
   const eostab::GimbalRun r = eostab::run_gimbal(sc, sc.controllers[2]);  // smc
@@ -213,7 +211,7 @@ TEST(GimbalSimulation, AYawStepAtElevationMovesTheLosByCosTheta) {
   const eostab::gimbal::LosTrace& los = r.los;
   const std::size_t last = los.size() - 1;
   const double psi = los.psi_rad[last], theta = los.theta_rad[last];
-  EXPECT_NEAR(psi, 0.2, 2e-3);       // the yaw loop settled (fixed base: χ = ψ)
+  EXPECT_NEAR(psi, 0.2, 2e-3);       // the yaw loop settled (fixed base: λ_m = ψ)
   EXPECT_NEAR(theta, theta0, 2e-3);  // the pitch loop held
   const double c = std::cos(theta0);
   const double moved = eostab::gimbal::angle_between(eostab::gimbal::los_in_base(0.0, theta0),
@@ -222,7 +220,7 @@ TEST(GimbalSimulation, AYawStepAtElevationMovesTheLosByCosTheta) {
       std::acos(std::cos(theta0) * std::cos(theta) * std::cos(psi) + std::sin(theta0) * std::sin(theta));
   EXPECT_NEAR(moved, expect_moved, 1e-9);
   EXPECT_NEAR(moved / 0.2, c, 0.02);  // half the azimuth step at 60° elevation
-  // The yaw channel's trace is the azimuth (χ = ψ on a fixed base).
+  // The yaw channel's trace is the azimuth (eq. 13: λ_m = ψ on a fixed base).
   EXPECT_NEAR(r.yaw.result.trace.theta_rad[last], psi, 1e-12);
   // The LOS error against the command (azimuth 0.2, elevation θ0), eq. 9.
   EXPECT_NEAR(los.los_error_rad[last],
@@ -233,13 +231,14 @@ TEST(GimbalSimulation, AYawStepAtElevationMovesTheLosByCosTheta) {
 
 TEST(GimbalSimulation, BaseMotionUnderAStabilisedLosIsRejected) {
   // The shipped two-axis scenario, shortened: a UAV's body rates of up to
-  // 0.2 rad/s turn the base by ~0.1 rad, and the stabilised LOS stays within
-  // a few mrad of the command after the transient (the paper's controllers).
+  // 0.2 rad/s turn the base (and so the joints) by ~0.1 rad, and the
+  // stabilised LOS stays within 10 µrad of the command after the transient
+  // (the paper's i-nftsmc on both axes: 0.34 µrad measured).
   const eostab::Scenario sc =
       eostab::load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/two-axis.toml", {"duration_s=8", "metrics.transient_s=4"});
   const eostab::GimbalRun r = eostab::run_gimbal(sc, sc.controllers[0]);
   ASSERT_FALSE(r.diverged) << r.message;
-  EXPECT_LT(r.los_metrics.los_max_error_rad, 5e-3);
+  EXPECT_LT(r.los_metrics.los_max_error_rad, 1e-5);
   EXPECT_GT(r.los_metrics.los_max_error_rad, 0.0);
   EXPECT_LE(r.los_metrics.los_rms_error_rad, r.los_metrics.los_max_error_rad);
   EXPECT_LE(r.los_metrics.los_jitter_rms_rad, r.los_metrics.los_rms_error_rad + 1e-15);
@@ -276,15 +275,15 @@ axes = ["yaw", "pitch"]
 inertia_kg_m2 = 0.3
 [[controller]]
 type = "pid"
-kp = 10.0
+angle_kp = 10.0
 )";
 
 TEST(GimbalScenario, PerAxisGainsAndTheYawModel) {
   const eostab::Scenario sc = eostab::load_scenario_string(
-      std::string(kGimbalBase) + "[controller.yaw]\nkp = 20.0\n", "g.toml", {"controller.pid.pitch.kp=5"});
+      std::string(kGimbalBase) + "[controller.yaw]\nangle_kp = 20.0\n", "g.toml", {"controller.pid.pitch.angle_kp=5"});
   ASSERT_TRUE(sc.gimbal.two_axis);
-  EXPECT_EQ(sc.controllers[0].yaw_params.pid.kp, 20.0);
-  EXPECT_EQ(sc.controllers[0].params.pid.kp, 5.0);
+  EXPECT_EQ(sc.controllers[0].yaw_params.pid.angle_kp, 20.0);
+  EXPECT_EQ(sc.controllers[0].params.pid.angle_kp, 5.0);
   // The yaw law uses the yaw axis's nominal model: b = Ku Km / (J R) with J = 0.3.
   EXPECT_DOUBLE_EQ(sc.controllers[0].yaw_params.model.b_rad_s2_per_V, 11.0 * 6.0 / (0.3 * 7.77));
   EXPECT_DOUBLE_EQ(sc.controllers[0].params.model.b_rad_s2_per_V, 11.0 * 6.0 / (0.6 * 7.77));
@@ -317,11 +316,10 @@ TEST(GimbalScenario, LocatedOneLineErrors) {
   EXPECT_NE(gimbal_error_of(rigid).find("gimbal.coupling: \"rigid-body\""), std::string::npos) << gimbal_error_of(rigid);
   EXPECT_EQ(gimbal_error_of("name = \"g\"\nduration_s = 1.0\n[axis.yaw]\n[[controller]]\ntype = \"pid\"\n"),
             "g.toml:3:1: axis.yaw: a yaw axis needs [gimbal] axes = [\"yaw\", \"pitch\"]");
-  EXPECT_EQ(gimbal_error_of(std::string(kGimbalBase) + "[axis.yaw.friction]\nmodel = \"dry\"\n").find("g.toml:8:"), 0u);
-  EXPECT_NE(gimbal_error_of(std::string(kGimbalBase) + "[axis.yaw.friction]\nmodel = \"dry\"\n")
-                .find("axis.yaw.friction.model: expected one of"),
-            std::string::npos);
-  EXPECT_EQ(gimbal_error_of("name = \"g\"\nduration_s = 1.0\n[[controller]]\ntype = \"pid\"\n[controller.yaw]\nkp = 1.0\n")
+  // The axis's own sections, read by the single axis's code, located under axis.yaw.
+  EXPECT_EQ(gimbal_error_of(std::string(kGimbalBase) + "[axis.yaw.friction]\nmodel = \"dry\"\n"),
+            "g.toml:11:9: axis.yaw.friction.model: expected one of: none, coulomb-viscous, stribeck, lugre (got \"dry\")");
+  EXPECT_EQ(gimbal_error_of("name = \"g\"\nduration_s = 1.0\n[[controller]]\ntype = \"pid\"\n[controller.yaw]\nangle_kp = 1.0\n")
                 .find("g.toml:5:1: controller.pid.yaw: per-axis gains need a two-axis gimbal"),
             0u);
   EXPECT_NE(gimbal_error_of(std::string(kGimbalBase) + "[plant]\ninput_delay_s = 0.001\n").find("plant.input_delay_s: a plant input delay is not supported"),

@@ -129,8 +129,20 @@ void read_gimbal(const toml::table& root, const std::string& file, FileAccess fi
             names += *n.value<std::string>();
           }
         }
-      if (!ok || (names != "yaw,pitch" && names != "pitch"))
-        r.fail("axes", "expected [\"yaw\", \"pitch\"] (outer to inner) or [\"pitch\"] (got " + describe_node(*an) + ")");
+      if (!ok || (names != "yaw,pitch" && names != "pitch")) {
+        std::string got;
+        if (ok) {  // an array of strings: as written, ["roll"]
+          got.push_back('[');
+          for (const toml::node& n : *arr) {
+            if (got.size() > 1) got.append(", ");
+            got.append(quoted_text(*n.value<std::string>()));
+          }
+          got.push_back(']');
+        } else {
+          got = describe_node(*an);
+        }
+        r.fail("axes", "expected [\"yaw\", \"pitch\"] (outer to inner) or [\"pitch\"] (got " + got + ")");
+      }
       g.two_axis = names == "yaw,pitch";
     }
     if (r.choice("coupling") == "rigid-body")

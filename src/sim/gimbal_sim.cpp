@@ -8,6 +8,7 @@
 // run bit for bit (tests/test_gimbal.cpp).
 #include <cfloat>
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <stdexcept>
 
@@ -88,10 +89,28 @@ struct GimbalAxis {
   r.message = buf;
 }
 
-// The state of one RK4 step: the axes' (angle, rate), the joint angles, the
-// yaw channel's integrated secant rate χ and the base attitude.
-enum : std::size_t { kPhiY = 0, kOmY, kPhiP, kOmP, kPsi, kTheta, kChi, kQ0, kQ1, kQ2, kQ3, kGimbalStates };
+// The state of one RK4 step: the axes' (angle, rate), the joint angles and
+// the base attitude.
+enum : std::size_t { kPhiY = 0, kOmY, kPhiP, kOmP, kPsi, kTheta, kQ0, kQ1, kQ2, kQ3, kGimbalStates };
 using GState = std::array<double, kGimbalStates>;
+
+/// The LOS angles the controllers measure (eq. 13): the joint angles
+/// corrected by what the base attitude adds to the LOS's azimuth and
+/// elevation, λ_m = ψ + [λ(ℓ) - λ(ℓ_b)], ε_m = θ + [ε(ℓ) - ε(ℓ_b)]: the
+/// inertial azimuth and elevation of the LOS (ℓ = R(q_b) ℓ_b), and the joint
+/// angles exactly while the base has not turned (ℓ = ℓ_b bit for bit).
+struct LosAngles {
+  double azimuth_rad{0};
+  double elevation_rad{0};
+  Vec3 los{};
+};
+LosAngles measured_los(const GState& x) noexcept {
+  const Vec3 lb = los_in_base(x[kPsi], x[kTheta]);
+  const Vec3 l = rotate({x[kQ0], x[kQ1], x[kQ2], x[kQ3]}, lb);
+  const auto elevation = [](const Vec3& v) { return std::asin(std::fmax(-1.0, std::fmin(1.0, -v[2]))); };
+  const double daz = std::remainder(std::atan2(l[1], l[0]) - std::atan2(lb[1], lb[0]), 2.0 * std::numbers::pi);
+  return {x[kPsi] + daz, x[kTheta] + (elevation(l) - elevation(lb)), l};
+}
 
 }  // namespace
 
@@ -148,21 +167,20 @@ GimbalResult simulate_gimbal(const Scenario& sc, const ControllerSpec& spec) {
   x[kOmP] = sc.initial_rate_rad_s;
   x[kPsi] = sc.gimbal.yaw.initial_angle_rad;
   x[kTheta] = sc.initial_angle_rad;
-  x[kChi] = sc.gimbal.yaw.initial_angle_rad;
   x[kQ0] = 1.0;
 
   // The external accelerations of each axis at t, as the single axis
   // evaluates them (Plant::external_accel_rad_s2).
   const auto ext_y = [&](double t) noexcept { return yaw.plant.external_accel_rad_s2(t); };
   const auto ext_p = [&](double t) noexcept { return pitch.plant.external_accel_rad_s2(t); };
-  // dX/dt at one stage, from the inputs at its time (eq. 3-7, 11, 12 and each axis's eq. 1-2).
+  // dX/dt at one stage, from the inputs at its time (eq. 3-7, 11 and each axis's eq. 1-2).
   const auto deriv = [&](const GState& s, const Vec3& w, double ey, double ep, double& ay, double& ap) noexcept {
     const KinematicRates k = kinematic_rates(w, s[kPsi], s[kTheta], s[kOmY], s[kOmP]);
     ay = yaw.accel(s[kOmY], k.yaw_base_rad_s, ey);
     ap = pitch.accel(s[kOmP], k.pitch_base_rad_s, ep);
     const Quat q{s[kQ0], s[kQ1], s[kQ2], s[kQ3]};
     const Quat dq = attitude_rate(q, w);
-    return GState{s[kOmY], ay, s[kOmP], ap, k.psi_dot_rad_s, k.theta_dot_rad_s, k.secant_rad_s, dq[0], dq[1], dq[2], dq[3]};
+    return GState{s[kOmY], ay, s[kOmP], ap, k.psi_dot_rad_s, k.theta_dot_rad_s, dq[0], dq[1], dq[2], dq[3]};
   };
 
   Vec3 w_next = body.at(0.0);
@@ -182,14 +200,15 @@ GimbalResult simulate_gimbal(const Scenario& sc, const ControllerSpec& spec) {
     }
     if (control_tick) {
       const KinematicRates k = kinematic_rates(w1, x[kPsi], x[kTheta], x[kOmY], x[kOmP]);
-      // The yaw channel: the integrated secant-corrected pitch-frame z gyro (eq. 12).
-      if (!yaw.control(x[kChi], k.secant_rad_s, ref_y, control_dt)) {
+      const LosAngles meas = measured_los(x);
+      // The yaw channel: the LOS azimuth (eq. 13) and the secant-corrected pitch-frame z gyro (eq. 12).
+      if (!yaw.control(meas.azimuth_rad, k.secant_rad_s, ref_y, control_dt)) {
         gimbal_fail(out.yaw, t, RunStatus::kNonFinite, core::status_flag_signal(yaw.status.flags),
                     "non-finite value in the yaw axis's controller");
         break;
       }
-      // The pitch channel: exactly the single axis's measurement.
-      if (!pitch.control(x[kPhiP], x[kOmP], ref_p, control_dt)) {
+      // The pitch channel: the LOS elevation (eq. 13) and the pitch-frame y gyro g_y = ω_p.
+      if (!pitch.control(meas.elevation_rad, x[kOmP], ref_p, control_dt)) {
         gimbal_fail(out.pitch, t, RunStatus::kNonFinite, core::status_flag_signal(pitch.status.flags),
                     "non-finite value in the pitch axis's controller");
         break;
@@ -219,10 +238,12 @@ GimbalResult simulate_gimbal(const Scenario& sc, const ControllerSpec& spec) {
         tr.d_hat[j] = a.status.d_hat;
         tr.gamma[j] = a.status.gamma;
       };
-      log_axis(out.yaw.trace, yaw, x[kChi], k1[kChi], ref_y.theta_rad, ay1, x[kOmY]);
-      log_axis(out.pitch.trace, pitch, x[kPhiP], x[kOmP], ref_p.theta_rad, ap1, x[kOmP]);
+      const LosAngles meas = measured_los(x);
+      const double sigma = kinematic_rates(w1, x[kPsi], x[kTheta], x[kOmY], x[kOmP]).secant_rad_s;
+      log_axis(out.yaw.trace, yaw, meas.azimuth_rad, sigma, ref_y.theta_rad, ay1, x[kOmY]);
+      log_axis(out.pitch.trace, pitch, meas.elevation_rad, x[kOmP], ref_p.theta_rad, ap1, x[kOmP]);
       // The LOS in inertial space (eq. 5-6) against the command (eq. 8-10).
-      const Vec3 l = rotate({x[kQ0], x[kQ1], x[kQ2], x[kQ3]}, los_in_base(x[kPsi], x[kTheta]));
+      const Vec3& l = meas.los;
       const Vec3 lc = los_command(ref_y.theta_rad, ref_p.theta_rad);
       const SkyError sky = sky_error(l, ref_y.theta_rad, ref_p.theta_rad);
       los.t_s[j] = t;
@@ -271,8 +292,8 @@ GimbalResult simulate_gimbal(const Scenario& sc, const ControllerSpec& spec) {
     const auto bad = [&](double angle, double rate, double z) {
       return !(std::fabs(angle) <= theta_bound) || !(std::fabs(rate) <= DBL_MAX) || !(std::fabs(z) <= DBL_MAX);
     };
-    const bool bad_yaw = bad(x[kChi], x[kOmY], yaw.z) || !(std::fabs(x[kPsi]) <= DBL_MAX);
-    const bool bad_pitch = bad(x[kPhiP], x[kOmP], pitch.z) || !(std::fabs(x[kTheta]) <= DBL_MAX);
+    const bool bad_yaw = bad(x[kPsi], x[kOmY], yaw.z) || !(std::fabs(x[kPhiY]) <= DBL_MAX);
+    const bool bad_pitch = bad(x[kTheta], x[kOmP], pitch.z) || !(std::fabs(x[kPhiP]) <= DBL_MAX);
     if (bad_yaw || bad_pitch) [[unlikely]] {
       char what[160];
       std::snprintf(what, sizeof what, "%s axis: |angle| beyond the divergence bound %.6g rad or a non-finite state",

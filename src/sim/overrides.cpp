@@ -104,8 +104,19 @@ void apply_override(toml::table& root, const std::string& arg) {
   } else {
     std::string path = seg[0];
     for (std::size_t i = 1; i + 1 < seg.size(); ++i) path += "." + seg[i];
-    if (path == "reference") {
-      const toml::node* rt = root.get("reference");
+    // axis.yaw.SECTION.KEY: the axis's own reference, friction, sensors, actuator, actual plant.
+    std::string lookup = path;
+    const toml::table* holder = &root;
+    for (const char* ax : {"axis.yaw.", "axis.pitch."})
+      if (path.rfind(ax, 0) == 0) {
+        lookup = path.substr(std::string(ax).size());
+        if (lookup == "actual") lookup = "plant.actual";
+        const toml::node* axes = root.get("axis");
+        const toml::node* at = axes != nullptr && axes->is_table() ? axes->as_table()->get(seg[1]) : nullptr;
+        holder = at != nullptr && at->is_table() ? at->as_table() : nullptr;
+      }
+    if (lookup == "reference") {
+      const toml::node* rt = holder != nullptr ? holder->get("reference") : nullptr;
       std::string type = "step";
       if (rt && rt->is_table() && rt->as_table()->get("type") && rt->as_table()->get("type")->is_string())
         type = *rt->as_table()->get("type")->value<std::string>();
@@ -113,10 +124,6 @@ void apply_override(toml::table& root, const std::string& arg) {
       for (const auto& ty : schema::types_of("reference")) known_type = known_type || ty == type;
       if (known_type) sec = &schema::section("reference." + type);
     } else {
-      // axis.yaw.SECTION.KEY: the axis's own friction, sensors, actuator, actual plant.
-      std::string lookup = path;
-      for (const char* ax : {"axis.yaw.", "axis.pitch."})
-        if (path.rfind(ax, 0) == 0) lookup = path.substr(std::string(ax).size()) == "actual" ? "plant.actual" : path.substr(std::string(ax).size());
       for (const Section& s : schema::sections())
         if (s.path == lookup) sec = &s;
       if (sec == nullptr) {

@@ -101,10 +101,11 @@ inline constexpr const char* kLosCsvHeader =
 /// One controller on both axes of a two-axis scenario.
 struct GimbalResult {
   std::string controller;
-  /// The yaw channel: θ = the integrated secant-corrected rate χ (tracking the
-  /// commanded azimuth), ω = σ, and the yaw motor's u, s, D, D̂, γ.
+  /// The yaw channel: θ = the measured LOS azimuth (eq. 13) against the
+  /// commanded azimuth, ω = σ (eq. 12), and the yaw motor's u, s, D, D̂, γ.
   SimResult yaw;
-  /// The pitch channel, exactly as a single-axis run's trace.
+  /// The pitch channel: θ = the measured LOS elevation (eq. 13), ω = g_y;
+  /// on a fixed base exactly a single-axis run's trace.
   SimResult pitch;
   LosTrace los;
   bool diverged{false};  ///< either axis failed (see yaw/pitch status and message)
