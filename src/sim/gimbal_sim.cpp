@@ -251,7 +251,7 @@ GimbalResult simulate_gimbal(const Scenario& sc, const ControllerSpec& spec) {
       los.az_error_rad[j] = sky.az_rad;
       los.el_error_rad[j] = sky.el_rad;
       los.los_azimuth_rad[j] = std::atan2(l[1], l[0]);
-      los.los_elevation_rad[j] = std::asin(std::fmax(-1.0, std::fmin(1.0, -l[2])));
+      los.los_elevation_rad[j] = std::asin(std::fmax(-1.0, std::fmin(1.0, -l[2]))) + 0.0;  // + 0.0: no "-0" in the CSV
       los.psi_rad[j] = x[kPsi];
       los.theta_rad[j] = x[kTheta];
     }
