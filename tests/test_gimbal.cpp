@@ -93,6 +93,33 @@ TEST(GimbalDegenerate, PitchOnlyReproducesStepDisturbedToTheBit) {
   for (std::size_t i = 0; i < ref.runs.size(); ++i) expect_same_metrics(ref.runs[i].metrics, one.runs[i].metrics);
 }
 
+TEST(GimbalDegenerate, RealismAndLuGreStayBitIdentical) {
+  // The per-axis pieces reused from the single axis (LuGre's bristle step,
+  // seeded gyro noise, encoder quantization, computation delay, amplifier
+  // saturation and PWM) give the single-axis pitch run to the bit.
+  const std::vector<std::string> sets = {"duration_s=3",
+                                         "seed=7",
+                                         "friction.model=lugre",
+                                         "friction.static_Nm=0.15",
+                                         "sensors.gyro_noise_density_rad_s_rtHz=1e-4",
+                                         "sensors.encoder_bits=16",
+                                         "simulation.computation_delay_samples=2",
+                                         "actuator.saturation_V=5",
+                                         "actuator.pwm_bits=10"};
+  const eostab::Scenario single =
+      eostab::load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/step-disturbed.toml", sets);
+  const eostab::Scenario two =
+      eostab::load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/two-axis-pitch-only.toml", sets);
+  const eostab::SimResult a = eostab::simulate(single, single.controllers[0]);
+  const eostab::GimbalRun b = eostab::run_gimbal(two, two.controllers[0]);
+  ASSERT_FALSE(a.diverged) << a.message;
+  ASSERT_FALSE(b.diverged) << b.message;
+  EXPECT_EQ(a.trace.theta_rad, b.pitch.result.trace.theta_rad);
+  EXPECT_EQ(a.trace.u_V, b.pitch.result.trace.u_V);
+  EXPECT_EQ(a.trace.d_hat, b.pitch.result.trace.d_hat);
+  EXPECT_EQ(a.command.u_tv_V_per_s, b.pitch.result.command.u_tv_V_per_s);
+}
+
 // ---- the kinematics against closed forms ------------------------------------------
 
 // Rotation matrices written out independently of the library.

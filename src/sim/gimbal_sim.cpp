@@ -285,10 +285,12 @@ GimbalResult simulate_gimbal(const Scenario& sc, const ControllerSpec& spec) {
     for (std::size_t c = kQ0; c <= kQ3; ++c) x1[c] /= qn;
     x = x1;
     // LuGre: z is advanced exactly after the explicit step, at the step's end relative rate.
-    const KinematicRates k_end = kinematic_rates(w_next, x[kPsi], x[kTheta], x[kOmY], x[kOmP]);
-    if (yaw.plant.has_bristle_state()) yaw.z = yaw.plant.bristle_step(yaw.z, x[kOmY] - k_end.yaw_base_rad_s, dt);
-    if (pitch.plant.has_bristle_state())
-      pitch.z = pitch.plant.bristle_step(pitch.z, x[kOmP] - k_end.pitch_base_rad_s, dt);
+    if (yaw.plant.has_bristle_state() || pitch.plant.has_bristle_state()) {
+      const KinematicRates k_end = kinematic_rates(w_next, x[kPsi], x[kTheta], x[kOmY], x[kOmP]);
+      if (yaw.plant.has_bristle_state()) yaw.z = yaw.plant.bristle_step(yaw.z, x[kOmY] - k_end.yaw_base_rad_s, dt);
+      if (pitch.plant.has_bristle_state())
+        pitch.z = pitch.plant.bristle_step(pitch.z, x[kOmP] - k_end.pitch_base_rad_s, dt);
+    }
     const auto bad = [&](double angle, double rate, double z) {
       return !(std::fabs(angle) <= theta_bound) || !(std::fabs(rate) <= DBL_MAX) || !(std::fabs(z) <= DBL_MAX);
     };
