@@ -83,7 +83,10 @@ void apply_override(toml::table& root, const std::string& arg) {
   const Section* sec = nullptr;
   std::string leaf;
   if (seg[0] == "controller" || seg[0] == "disturbance") {
-    if (seg.size() != 3) bad_set(arg, "expected " + seg[0] + (seg[0] == "controller" ? ".NAME.KEY" : ".INDEX.KEY"));
+    // controller.NAME.yaw.KEY / controller.NAME.pitch.KEY: a two-axis gimbal's per-axis gains.
+    const bool per_axis = seg[0] == "controller" && seg.size() == 4 && (seg[2] == "yaw" || seg[2] == "pitch");
+    if (seg.size() != 3 && !per_axis)
+      bad_set(arg, "expected " + seg[0] + (seg[0] == "controller" ? ".NAME.KEY (or .NAME.yaw.KEY, .NAME.pitch.KEY)" : ".INDEX.KEY"));
     toml::node* an = root.get(seg[0]);
     if (an == nullptr || an->as_array() == nullptr) bad_set(arg, "the scenario has no [[" + seg[0] + "]]");
     std::string have;
@@ -93,16 +96,27 @@ void apply_override(toml::table& root, const std::string& arg) {
     bool known_type = false;
     for (const auto& ty : schema::types_of(seg[0])) known_type = known_type || ty == type;
     if (known_type) sec = &schema::section(seg[0] + "." + type);
-    target = found;
-    leaf = seg[2];
+    target = per_axis ? &ensure_table(*found, seg[2], arg) : found;
+    leaf = seg.back();
   } else if (seg.size() == 1) {
     sec = &schema::section("");
     leaf = seg[0];
   } else {
     std::string path = seg[0];
     for (std::size_t i = 1; i + 1 < seg.size(); ++i) path += "." + seg[i];
-    if (path == "reference") {
-      const toml::node* rt = root.get("reference");
+    // axis.yaw.SECTION.KEY: the axis's own reference, friction, sensors, actuator, actual plant.
+    std::string lookup = path;
+    const toml::table* holder = &root;
+    for (const char* ax : {"axis.yaw.", "axis.pitch."})
+      if (path.rfind(ax, 0) == 0) {
+        lookup = path.substr(std::string(ax).size());
+        if (lookup == "actual") lookup = "plant.actual";
+        const toml::node* axes = root.get("axis");
+        const toml::node* at = axes != nullptr && axes->is_table() ? axes->as_table()->get(seg[1]) : nullptr;
+        holder = at != nullptr && at->is_table() ? at->as_table() : nullptr;
+      }
+    if (lookup == "reference") {
+      const toml::node* rt = holder != nullptr ? holder->get("reference") : nullptr;
       std::string type = "step";
       if (rt && rt->is_table() && rt->as_table()->get("type") && rt->as_table()->get("type")->is_string())
         type = *rt->as_table()->get("type")->value<std::string>();
@@ -111,7 +125,7 @@ void apply_override(toml::table& root, const std::string& arg) {
       if (known_type) sec = &schema::section("reference." + type);
     } else {
       for (const Section& s : schema::sections())
-        if (s.path == path) sec = &s;
+        if (s.path == lookup) sec = &s;
       if (sec == nullptr) {
         std::vector<std::string> paths;
         for (const Section& s : schema::sections())
