@@ -56,12 +56,10 @@ int run_gimbal_command(const Scenario& sc, const RunOptions& o) {
   std::string text;
   for (const GimbalRun& r : run.runs) {
     for (const auto& [axis, cr] : {std::pair<const char*, const ControllerRun*>{"yaw", &r.yaw}, {"pitch", &r.pitch}}) {
-      io::OutputFile& f = out.open_file(r.controller + "." + axis + ".csv");
-      write_trace_csv(cr->result.trace, f, &sc);
-      f.close();
+      add_trace_csv(out, r.controller + "." + axis + ".csv", cr->result.trace, &sc);
     }
-    out.write_file(r.controller + ".los.csv",
-                   provenance_csv_comments(provenance(kLosTraceFormat, 1, &sc)) + gimbal::los_trace_to_csv(r.los));
+    write_csv_with_provenance(out, r.controller + ".los.csv", gimbal::los_trace_to_csv(r.los),
+                              provenance(kLosTraceFormat, 1, &sc));
     std::string line = r.controller + ":";
     if (r.diverged) line += " FAILED: " + r.message + " (traces kept up to there)";
     else

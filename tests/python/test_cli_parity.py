@@ -98,8 +98,10 @@ def test_excite_equals_the_cli(tmp_path):
             "4", "--sample-rate", "500", "--lines", "12", "--seed", "3")
     x = eostab.excite(signal="multisine", amplitude_V=0.3, band_hz=(0.5, 20), duration_s=4, sample_rate_hz=500,
                       lines=12, seed=3)
-    assert provenance_then(out.read_text(), x.to_csv())
-    t = np.loadtxt(out, delimiter=",", comments="#", skiprows=1 + out.read_text().count("\n#") + 1)
+    assert out.read_text() == x.to_csv()  # the header first; the provenance beside it
+    side = json.loads((tmp_path / "x.provenance.json").read_text())
+    assert side["file"] == "x.csv" and side["provenance"]["format"] == "eostab.excitation"
+    t = np.loadtxt(out, delimiter=",", skiprows=1)
     np.testing.assert_array_equal(t[:, 1], x.u_V)
     assert x.rms_V == pytest.approx(np.sqrt(np.mean((x.u_V - x.u_V.mean()) ** 2)), rel=1e-9)
     with pytest.raises(ValueError, match=r"^band_hz: .*lengthen duration_s"):
