@@ -8,6 +8,7 @@
 #include "eostab/sim/base_motion.hpp"
 #include "eostab/sim/random.hpp"
 #include "eostab/sim/sensors.hpp"
+#include "run_failure.hpp"
 
 namespace eostab {
 
@@ -26,26 +27,7 @@ namespace {
 [[gnu::noinline, gnu::cold]] void fail_non_finite(SimResult& result, double t, unsigned flags,
                                                   const core::Status<double>& status,
                                                   const core::Reference<double>& ref) {
-  result.diverged = true;
-  result.diverged_time_s = t;
-  result.status = RunStatus::kNonFinite;
-  result.signal = core::status_flag_signal(flags);
-  char what[160];
-  if (flags & core::kStatusNonFiniteReference)
-    std::snprintf(what, sizeof what, "non-finite reference (theta_ref = %g, omega_ref = %g, alpha_ref = %g)",
-                  ref.theta_rad, ref.omega_rad_s, ref.alpha_rad_s2);
-  else if (flags & core::kStatusNonFiniteMeasurement)
-    std::snprintf(what, sizeof what, "non-finite measurement of theta or omega");
-  else if (flags & core::kStatusNonFiniteObserver)
-    std::snprintf(what, sizeof what, "non-finite observer estimate d_hat (the NDOB kept %g)", status.d_hat);
-  else if (flags & core::kStatusNonFiniteSurface)
-    std::snprintf(what, sizeof what, "non-finite sliding variable s (s = %g)", status.s);
-  else if (flags & core::kStatusNonFiniteGain)
-    std::snprintf(what, sizeof what, "non-finite switching gain gamma (gamma = %g)", status.gamma);
-  else std::snprintf(what, sizeof what, "non-finite command u (0 V was sent instead)");
-  char buf[320];
-  std::snprintf(buf, sizeof buf, "controller %s failed at t = %.6g s: %s", result.controller.c_str(), t, what);
-  result.message = buf;
+  sim_detail::fail_non_finite(result, t, flags, status, ref);
 }
 
 std::int64_t ratio_steps(double period_s, double dt_s) {
@@ -351,18 +333,8 @@ void time_loop(Loop& L) {
     const bool bad =
         !(std::fabs(x0) <= theta_bound) || !(std::fabs(x1) <= DBL_MAX) || (kBristle && !(std::fabs(z) <= DBL_MAX));
     if (bad) [[unlikely]] {
-      const bool finite = std::isfinite(x0) && std::isfinite(x1) && std::isfinite(z);
-      SimResult& result = L.result;
-      result.diverged = true;
-      result.status = RunStatus::kDiverged;
-      result.signal = !std::isfinite(x1) && std::isfinite(x0) ? "omega" : (std::isfinite(z) ? "theta" : "z");
-      result.diverged_time_s = static_cast<double>(i + 1) * dt;
-      char buf[256];
-      std::snprintf(buf, sizeof buf, "controller %s diverged at t = %.6g s: %s (|theta| bound %.6g rad)",
-                    result.controller.c_str(), result.diverged_time_s,
-                    finite ? "|theta| exceeded the divergence bound" : "non-finite state",
-                    sc.simulation.divergence_bound_rad);
-      result.message = buf;
+      sim_detail::fail_diverged(L.result, static_cast<double>(i + 1) * dt, x0, x1, z,
+                                sc.simulation.divergence_bound_rad);
       break;
     }
   }
