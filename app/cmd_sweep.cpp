@@ -20,7 +20,25 @@ struct SweepCliOptions {
   bool resume{false};
   std::string shard;
   bool no_figures{false};
+  std::string engine{"scalar"};
 };
+
+// Which engine ran the runs, per controller, and why scalar where it was.
+std::string sweep_engine_lines(const sweep::SweepOutcome& r) {
+  std::string out;
+  char line[640];
+  for (const sweep::EngineUse& u : r.engines) {
+    if (u.batch)
+      std::snprintf(line, sizeof line, "engine: %s: batch (%s, W = %d, libmvec) for %llu runs\n", u.controller.c_str(),
+                    batch_isa(), batch_lanes(), static_cast<unsigned long long>(u.runs));
+    else
+      std::snprintf(line, sizeof line, "engine: %s: scalar for %llu runs (the first: run %llu): %s\n",
+                    u.controller.c_str(), static_cast<unsigned long long>(u.runs),
+                    static_cast<unsigned long long>(u.first_run), u.reason.c_str());
+    out += line;
+  }
+  return out;
+}
 
 int sweep_command(const SweepCliOptions& o) {
   const sweep::SweepSpec spec = sweep::load_sweep_file(o.file);
@@ -30,6 +48,7 @@ int sweep_command(const SweepCliOptions& o) {
   so.resume = o.resume;
   so.figures = !o.no_figures;
   if (!o.shard.empty()) so.shard = sweep::parse_shard(o.shard);
+  if (!parse_engine(o.engine, so.engine)) bad_flag("--engine", engine_value_error(o.engine));
   if (!so.out_dir.empty()) preflight_output(so.out_dir);
   const sweep::SweepOutcome r = sweep::run_sweep(spec, so);
   const double n = static_cast<double>(r.computed);
@@ -40,7 +59,7 @@ int sweep_command(const SweepCliOptions& o) {
                 static_cast<unsigned long long>(spec.runs), static_cast<unsigned long long>(r.resumed),
                 static_cast<unsigned long long>(r.computed), r.seconds, r.seconds > 0 ? n / r.seconds : 0.0,
                 r.out_dir.c_str());
-  io::write_stdout(std::string(line) + "summary: " + r.out_dir + "/summary.md\n");
+  io::write_stdout(std::string(line) + sweep_engine_lines(r) + "summary: " + r.out_dir + "/summary.md\n");
   return kExitOk;
 }
 
@@ -57,6 +76,10 @@ Command add_sweep_command(CLI::App& root) {
   app->add_option("--shard", o->shard, "run only slice I of N (0 <= I < N); join slices with `eostab merge`")
       ->type_name("I/N");
   app->add_flag("--no-figures", o->no_figures, "skip the histograms and envelope plots");
+  app->add_option("--engine", o->engine,
+                  "scalar (default: the reference), batch or auto (W runs at a time in SIMD lanes where the batch "
+                  "engine covers them, scalar elsewhere; docs/batch.md)")
+      ->type_name("ENGINE");
   app->footer(
       "Writes DIR/results.jsonl (one line per run, streamed as runs finish), results.csv,\n"
       "summary.json, summary.md and figures/ (histograms, tracking-error envelope).\n"

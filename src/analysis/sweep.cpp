@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string_view>
 #include <thread>
@@ -97,7 +98,9 @@ std::vector<std::pair<std::string, std::string>> sample_run(const SweepSpec& spe
   return out;
 }
 
-json run_record(const SweepSpec& spec, std::uint64_t index) {
+namespace detail {
+
+json record_start(const SweepSpec& spec, std::uint64_t index, std::optional<Scenario>& sc) {
   json rec;
   rec["run"] = index;
   const std::uint64_t seed = run_seed(spec, index);
@@ -111,50 +114,66 @@ json run_record(const SweepSpec& spec, std::uint64_t index) {
     overrides.push_back(k + "=" + v);
   }
   rec["params"] = params;
-  Scenario sc;
   try {
     sc = load_scenario_string(spec.scenario_text, spec.scenario_path, overrides);
   } catch (const ScenarioError& e) {  // an invalid sampled scenario is a failed run, anything else stops the sweep
     rec["error"] = e.what();
-    return rec;
+    sc.reset();
   }
-  const MetricsOptions mo = metrics_options(sc);
+  return rec;
+}
+
+void record_controller(const SweepSpec& spec, const Scenario& sc, const ControllerSpec& c, ControllerRun& r,
+                       json& ctrls, json& env) {
+  r.metrics = compute_metrics(r.result, metrics_options(sc));
+  json m = metrics_json(r);
+  m.erase("message");
+  m.erase("samples");
+  if (r.result.status == RunStatus::kOk) {  // the record of a good run is as it always was
+    m.erase("status");
+    m.erase("signal");
+  }
+  ctrls[c.name] = std::move(m);
+  if (spec.envelope_points > 1) {
+    // e(t) at t_j = j T/(P-1), the nearest logged sample; null after a divergence.
+    const Trace& tr = r.result.trace;
+    json e = json::array();
+    const double log_dt = sc.simulation.log_period_s;
+    for (std::size_t j = 0; j < spec.envelope_points; ++j) {
+      const double t = sc.duration_s * static_cast<double>(j) / static_cast<double>(spec.envelope_points - 1);
+      const auto k = static_cast<std::size_t>(std::llround(t / log_dt));
+      if (k < tr.size()) e.push_back(static_cast<float>(tr.error_rad[k]));
+      else e.push_back(nullptr);
+    }
+    env[c.name] = std::move(e);
+  }
+}
+
+void record_finish(const SweepSpec& spec, const Scenario& sc, json& rec, json ctrls, json env) {
+  rec["controllers"] = std::move(ctrls);
+  if (spec.envelope_points > 1) {
+    rec["envelope_t_s"] = json::array({0.0, sc.duration_s});
+    rec["envelope"] = std::move(env);
+  }
+}
+
+}  // namespace detail
+
+json run_record(const SweepSpec& spec, std::uint64_t index) {
+  std::optional<Scenario> sc;
+  json rec = detail::record_start(spec, index, sc);
+  if (!sc) return rec;
   json ctrls = json::object();
   json env = json::object();
   // Each worker thread keeps one trace's storage for all its runs: a fresh
   // 10-column trace per simulation would be allocated, page-faulted in and
   // returned to the kernel every time (docs/performance.md).
   thread_local ControllerRun r;
-  for (const ControllerSpec& c : sc.controllers) {
-    simulate_into(sc, c, r.result);
-    r.metrics = compute_metrics(r.result, mo);
-    json m = metrics_json(r);
-    m.erase("message");
-    m.erase("samples");
-    if (r.result.status == RunStatus::kOk) {  // the record of a good run is as it always was
-      m.erase("status");
-      m.erase("signal");
-    }
-    ctrls[c.name] = std::move(m);
-    if (spec.envelope_points > 1) {
-      // e(t) at t_j = j T/(P-1), the nearest logged sample; null after a divergence.
-      const Trace& tr = r.result.trace;
-      json e = json::array();
-      const double log_dt = sc.simulation.log_period_s;
-      for (std::size_t j = 0; j < spec.envelope_points; ++j) {
-        const double t = sc.duration_s * static_cast<double>(j) / static_cast<double>(spec.envelope_points - 1);
-        const auto k = static_cast<std::size_t>(std::llround(t / log_dt));
-        if (k < tr.size()) e.push_back(static_cast<float>(tr.error_rad[k]));
-        else e.push_back(nullptr);
-      }
-      env[c.name] = std::move(e);
-    }
+  for (const ControllerSpec& c : sc->controllers) {
+    simulate_into(*sc, c, r.result);
+    detail::record_controller(spec, *sc, c, r, ctrls, env);
   }
-  rec["controllers"] = std::move(ctrls);
-  if (spec.envelope_points > 1) {
-    rec["envelope_t_s"] = json::array({0.0, sc.duration_s});
-    rec["envelope"] = std::move(env);
-  }
+  detail::record_finish(spec, *sc, rec, std::move(ctrls), std::move(env));
   return rec;
 }
 
@@ -402,13 +421,15 @@ SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
   const std::uint64_t remaining = end - start;
   if (remaining < jobs) jobs = static_cast<unsigned>(std::max<std::uint64_t>(1, remaining));
   const std::uint64_t window = 4ULL * jobs + 4;  // reorder window: memory stays flat
+  // The batch engine takes blocks of batch_lanes() consecutive runs (one lane each).
+  const std::uint64_t block = opt.engine == Engine::kScalar ? 1 : static_cast<std::uint64_t>(batch_lanes());
 
   // Memory and disk, before the first run.
   {
     const std::uint64_t line = detail::record_bytes_bound(spec);
     io::Estimate e = detail::summary_estimate(spec, end - begin, opt.figures);
     const std::uint64_t traces =
-        io::sat_mul(io::sat_mul(spec.max_trace_samples, io::kTraceSampleBytes), jobs);
+        io::sat_mul(io::sat_mul(spec.max_trace_samples, io::kTraceSampleBytes), io::sat_mul(jobs, block));
     e.memory_bytes = io::sat_add(io::sat_add(e.memory_bytes, traces), io::sat_mul(window, line));
     e.memory_what = "memory: " + std::to_string(jobs) + (jobs == 1 ? " trace" : " traces") + " of " +
                     io::count_text(spec.max_trace_samples) + " samples (--jobs " + std::to_string(jobs) +
@@ -463,18 +484,21 @@ SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
     return go;
   };
 
+  std::vector<EngineUse> uses;  // under mu
   const auto worker = [&] {
     for (;;) {
-      const std::uint64_t i = next.fetch_add(1);
+      const std::uint64_t i = next.fetch_add(block);
       if (i >= end) return;
+      const std::uint64_t count = std::min(block, end - i);
       {
         std::unique_lock<std::mutex> lk(mu);
         cv_room.wait(lk, [&] { return stop || i < written + window; });
         if (stop) return;
       }
-      std::string line;
+      std::vector<std::string> lines;
+      std::vector<EngineUse> mine;
       try {
-        line = run_record(spec, i).dump();
+        for (const json& rec : run_records(spec, i, count, opt.engine, opt.math, mine)) lines.push_back(rec.dump());
       } catch (...) {  // std::bad_alloc too: rethrown by the main thread, never std::terminate
         std::lock_guard<std::mutex> lk(mu);
         if (!error) error = std::current_exception();
@@ -484,7 +508,8 @@ SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
         return;
       }
       std::lock_guard<std::mutex> lk(mu);
-      ready.emplace(i, std::move(line));
+      for (std::uint64_t j = 0; j < count; ++j) ready.emplace(i + j, std::move(lines[j]));
+      detail::merge_engine_uses(uses, mine);
       cv_ready.notify_all();
     }
   };
@@ -549,6 +574,7 @@ SweepOutcome run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
   if (error) std::rethrow_exception(error);
   journal.close();
   out.computed = written - start;
+  out.engines = std::move(uses);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.stopped = stopped && written < end;
   if (out.stopped) return out;  // the journal holds what was run; --resume continues it

@@ -5,12 +5,14 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "eostab/analysis/sweep.hpp"
+#include "eostab/analysis/run.hpp"
 #include "eostab/io/limits.hpp"
 
 namespace eostab::sweep::detail {
@@ -81,5 +83,17 @@ struct JournalScan {
 /// Memory and disk of summarizing `runs` records (results.csv, statistics,
 /// envelope, figures) of `spec`-shaped records.
 [[nodiscard]] io::Estimate summary_estimate(const SweepSpec& spec, std::uint64_t runs, bool figures);
+
+/// A run record's head (run, seed, params); `sc` gets the sampled scenario,
+/// or is empty when it is invalid (the record then holds its "error").
+[[nodiscard]] nlohmann::json record_start(const SweepSpec& spec, std::uint64_t index, std::optional<Scenario>& sc);
+/// One controller's metrics (from r.result, simulated) and envelope into ctrls and env.
+void record_controller(const SweepSpec& spec, const Scenario& sc, const ControllerSpec& c, ControllerRun& r,
+                       nlohmann::json& ctrls, nlohmann::json& env);
+/// The record's controllers and envelope.
+void record_finish(const SweepSpec& spec, const Scenario& sc, nlohmann::json& rec, nlohmann::json ctrls,
+                   nlohmann::json env);
+/// Adds `more` into `total` (same controller, engine and reason: one entry).
+void merge_engine_uses(std::vector<EngineUse>& total, const std::vector<EngineUse>& more);
 
 }  // namespace eostab::sweep::detail

@@ -99,6 +99,11 @@ struct BatchOps {
     return v;
   }
   BATCH_INLINE static V sel(M m, V a, V b) { return m ? a : b; }
+  BATCH_INLINE static bool all(M m) {
+    long long acc = -1;
+    for (int l = 0; l < W; ++l) acc &= m[l];
+    return acc != 0;
+  }
   BATCH_INLINE static V fabs(V x) { return sel(x < 0.0, -x, x); }  // |x| (NaN stays NaN; -0 -> -0 as fabs's sign does not matter below)
   // sign(x) in {-1, 0, +1}   (core::sign)
   BATCH_INLINE static V sign(V x) { return sel(x > 0.0, splat(1.0), sel(x < 0.0, splat(-1.0), splat(0.0))); }
@@ -291,6 +296,8 @@ BATCH_INLINE void batch_loop(Job& job) {
           o.ref = ref;
           active[l] = false;
           --running;
+          x0[l] = 0.0;  // computed on from a finite state, never written
+          x1[l] = 0.0;
           continue;
         }
         job.stats[l]->add(cmd[l]);
@@ -347,22 +354,23 @@ BATCH_INLINE void batch_loop(Job& job) {
     x1 = x1 + sixth_dt * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     // |θ| > bound or a non-finite state ends the lane (simulator.cpp's check)
     const M ok = (O::fabs(x0) <= job.theta_bound) & (O::fabs(x1) <= DBL_MAX);
-    for (int l = 0; l < W; ++l) {
-      if (ok[l] || !active[l]) continue;
-      LaneOutcome& o = job.out[l];
-      o.end = LaneEnd::kDiverged;
-      o.t_s = t1;
-      o.x0 = x0[l];
-      o.x1 = x1[l];
-      active[l] = false;
-      --running;
-    }
-    if (running == 0) break;
-    // A finished lane keeps being computed (one vector for all) from a finite state.
-    for (int l = 0; l < W; ++l) {
-      if (active[l]) continue;
-      x0[l] = 0.0;
-      x1[l] = 0.0;
+    if (!O::all(ok)) [[unlikely]] {
+      for (int l = 0; l < W; ++l) {
+        if (ok[l]) continue;
+        if (active[l]) {
+          LaneOutcome& o = job.out[l];
+          o.end = LaneEnd::kDiverged;
+          o.t_s = t1;
+          o.x0 = x0[l];
+          o.x1 = x1[l];
+          active[l] = false;
+          --running;
+        }
+        // A finished (or padding) lane keeps being computed (one vector for all) from a finite state.
+        x0[l] = 0.0;
+        x1[l] = 0.0;
+      }
+      if (running == 0) break;
     }
   }
 }

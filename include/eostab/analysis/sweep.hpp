@@ -26,6 +26,7 @@
 #include <nlohmann/json.hpp>
 
 #include "eostab/io/transaction.hpp"
+#include "eostab/sim/batch.hpp"
 
 namespace eostab::sweep {
 
@@ -81,10 +82,25 @@ struct SweepSpec {
 /// The sampled values of run `index` as (key, TOML text) pairs.
 [[nodiscard]] std::vector<std::pair<std::string, std::string>> sample_run(const SweepSpec& spec, std::uint64_t index);
 
+/// How many of a sweep's (run, controller) simulations one engine ran, and why
+/// (scalar: "--engine scalar", or the batch engine's reason).
+struct EngineUse {
+  std::string controller;
+  bool batch{false};
+  std::string reason;
+  std::uint64_t runs{0};
+  std::uint64_t first_run{0};  ///< the lowest run index counted here
+};
+
 /// Simulates run `index` (every controller) and returns its JSON record:
 /// {"run", "seed", "params", "controllers": {name: metrics}, "envelope": {name: [e]}}
 /// or, when the sampled scenario is invalid, {"run", "seed", "params", "error"}.
 [[nodiscard]] nlohmann::json run_record(const SweepSpec& spec, std::uint64_t index);
+/// The records of runs begin .. begin + count - 1 (count <= batch_lanes() for
+/// the batch engine to fill its lanes), each as run_record() writes it, the
+/// simulations run by `engine`; `uses` gets one entry per (run, controller).
+[[nodiscard]] std::vector<nlohmann::json> run_records(const SweepSpec& spec, std::uint64_t begin, std::uint64_t count,
+                                                      Engine engine, BatchMath math, std::vector<EngineUse>& uses);
 
 struct Shard {
   std::uint64_t index{0};  ///< 0-based
@@ -112,7 +128,14 @@ struct SweepOptions {
   /// holds the complete leading runs, a valid folder for --resume. An
   /// exception it throws is rethrown after the same orderly stop.
   std::function<bool()> keep_going;
+  /// Which engine simulates the runs (docs/batch.md): scalar (the reference),
+  /// or batch/auto: batch_lanes() consecutive runs at a time in the batch
+  /// engine, each controller where it covers it, the scalar engine elsewhere.
+  /// results.jsonl has the same fields either way.
+  Engine engine{Engine::kScalar};
+  BatchMath math{BatchMath::kVector};
 };
+
 
 struct SweepOutcome {
   std::string out_dir;
@@ -121,6 +144,7 @@ struct SweepOutcome {
   std::uint64_t computed{0};       ///< runs computed now
   double seconds{0};               ///< wall time of the run phase
   bool stopped{false};             ///< on_record or keep_going stopped it (no summary written)
+  std::vector<EngineUse> engines;  ///< the runs computed now, by controller, engine and reason
 };
 
 /// Runs (the shard of) the sweep and writes OUT/sweep.json, OUT/results.jsonl,
