@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "eostab/analysis/run.hpp"
+#include "eostab/analysis/sweep.hpp"
 #include "eostab/sim/batch.hpp"
 #include "eostab/sim/scenario.hpp"
 
@@ -154,6 +155,37 @@ TEST(BatchEngine, UncoveredFeaturesRunOnTheScalarEngineAndSayWhy) {
   const Scenario other = batch_scenario("sine-disturbed.toml", {"duration_s=0.6"});
   EXPECT_EQ(batch_compatible(base, base.controllers[0], other, other.controllers[0]), "a different duration");
   EXPECT_EQ(batch_compatible(base, base.controllers[0], base, base.controllers[2]), "a different controller type");
+}
+
+TEST(BatchEngine, SweepRecordsOfTheBatchEngineMatchTheScalarOnes) {
+  // The robustness sweep's first 4 runs (one batch of W = 4 on AVX2): the same
+  // run, seed and params, the same fields, every metric within 1e-9 relative
+  // (no switching decision flipped there, docs/batch.md), and the engine named.
+  const sweep::SweepSpec spec = sweep::load_sweep_file(std::string(EOSTAB_SCENARIO_DIR) + "/robustness.toml");
+  std::vector<sweep::EngineUse> uses;
+  const std::vector<nlohmann::json> recs = sweep::run_records(spec, 0, 4, Engine::kBatch, BatchMath::kVector, uses);
+  ASSERT_EQ(recs.size(), 4u);
+  for (std::uint64_t i = 0; i < 4; ++i) {
+    const nlohmann::json ref = sweep::run_record(spec, i);
+    EXPECT_EQ(recs[i]["run"], ref["run"]);
+    EXPECT_EQ(recs[i]["seed"], ref["seed"]);
+    EXPECT_EQ(recs[i]["params"], ref["params"]);
+    for (const auto& [name, m] : ref["controllers"].items()) {
+      ASSERT_TRUE(recs[i]["controllers"].contains(name));
+      for (const auto& [key, v] : m.items()) {
+        const nlohmann::json& w = recs[i]["controllers"][name][key];
+        ASSERT_EQ(w.type(), v.type()) << name << " " << key;
+        if (v.is_number_float())
+          EXPECT_LE(std::fabs(w.get<double>() - v.get<double>()), 1e-9 * std::fabs(v.get<double>())) << name << " " << key;
+        else EXPECT_EQ(w, v) << name << " " << key;
+      }
+    }
+  }
+  ASSERT_EQ(uses.size(), spec.controllers.size());
+  for (const sweep::EngineUse& u : uses) {
+    EXPECT_TRUE(u.batch) << u.controller << ": " << u.reason;
+    EXPECT_EQ(u.runs, 4u);
+  }
 }
 
 TEST(BatchEngine, EngineFlagValues) {
