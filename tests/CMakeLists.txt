@@ -25,6 +25,8 @@ if(EOSTAB_UNITY_BUILD)
   # same helper in an anonymous namespace, test_serve_api.cpp and test_theory.cpp).
   set_source_files_properties(test_step_info.cpp test_log_reader.cpp test_identify_errors.cpp test_cli_logs.cpp
                               PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+  # The batch engine's tests (issue 26) alone too: the other files' batches stay as they were.
+  set_source_files_properties(test_batch.cpp test_batch_accuracy.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 endif()
 target_link_libraries(eostab_tests PRIVATE eostab eostab_ctrl GTest::gtest GTest::gtest_main Eigen3::Eigen)
 # bench/bare_loop.hpp: the benchmarks' independent yardstick, checked against the simulator (test_bare_loop.cpp).

@@ -9,3 +9,6 @@ target_link_libraries(eostab_sim PRIVATE mvec)
 # does; -Wno-psabi: see the file's head.
 set_source_files_properties(batch_isa.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi"
                                                      SKIP_UNITY_BUILD_INCLUSION ON)
+# The batch engine's other files outside the library's unity batches
+# (EOSTAB_UNITY_BUILD_LIBRARY): the batches of the files before them stay as they were.
+set_source_files_properties(batch.cpp run_failure.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
