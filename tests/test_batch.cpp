@@ -47,9 +47,9 @@ void batch_expect_identical(const SimResult& a, const SimResult& b, const std::s
   EXPECT_EQ(a.message, b.message);
   EXPECT_EQ(a.signal, b.signal);
   ASSERT_EQ(a.trace.size(), b.trace.size());
-  const std::vector<double> Trace::*cols[] = {&Trace::t_s,  &Trace::theta_rad, &Trace::theta_ref_rad, &Trace::error_rad,
-                                              &Trace::omega_rad_s, &Trace::u_V, &Trace::s, &Trace::d,
-                                              &Trace::d_hat, &Trace::gamma};
+  const std::vector<double> Trace::*cols[] = {
+      &Trace::t_s, &Trace::theta_rad, &Trace::theta_ref_rad, &Trace::error_rad, &Trace::omega_rad_s, &Trace::u_V,
+      &Trace::s,   &Trace::d,         &Trace::d_hat,         &Trace::gamma};
   for (const auto col : cols) {
     const std::vector<double>& x = a.trace.*col;
     const std::vector<double>& y = b.trace.*col;
@@ -132,12 +132,13 @@ TEST(BatchEngine, LanesThatDivergeEndEarlyAndTheOthersGoOn) {
 TEST(BatchEngine, UncoveredFeaturesRunOnTheScalarEngineAndSayWhy) {
   const Scenario base = batch_scenario("sine-disturbed.toml", {"duration_s=0.5"});
   EXPECT_EQ(batch_coverage(base, base.controllers[0]), "");
-  const Scenario lugre = batch_scenario("sine-disturbed.toml", {"duration_s=0.5", "friction.model=lugre", "friction.static_Nm=0.15"});
+  const Scenario lugre =
+      batch_scenario("sine-disturbed.toml", {"duration_s=0.5", "friction.model=lugre", "friction.static_Nm=0.15"});
   EXPECT_EQ(batch_coverage(lugre, lugre.controllers[0]), "friction model lugre");
-  const Scenario delay =
-      batch_scenario("sine-disturbed.toml", {"duration_s=0.5", "sensors.sample_delay_samples=2"});
+  const Scenario delay = batch_scenario("sine-disturbed.toml", {"duration_s=0.5", "sensors.sample_delay_samples=2"});
   EXPECT_EQ(batch_coverage(delay, delay.controllers[1]), "sensors.sample_delay_samples > 0");
-  const Scenario sched = batch_scenario("sine-disturbed.toml", {"duration_s=0.5", "controller.i-nftsmc.gain_schedule=on-error"});
+  const Scenario sched =
+      batch_scenario("sine-disturbed.toml", {"duration_s=0.5", "controller.i-nftsmc.gain_schedule=on-error"});
   EXPECT_EQ(batch_coverage(sched, sched.controllers[0]), "gain_schedule other than from-start");
   // A mixed set: the uncovered lanes on the scalar engine, named, bit for bit.
   std::vector<BatchLane> lanes = {{&base, 0}, {&lugre, 0}, {&base, 2}, {&delay, 1}};
@@ -176,7 +177,8 @@ TEST(BatchEngine, SweepRecordsOfTheBatchEngineMatchTheScalarOnes) {
         const nlohmann::json& w = recs[i]["controllers"][name][key];
         ASSERT_EQ(w.type(), v.type()) << name << " " << key;
         if (v.is_number_float())
-          EXPECT_LE(std::fabs(w.get<double>() - v.get<double>()), 1e-9 * std::fabs(v.get<double>())) << name << " " << key;
+          EXPECT_LE(std::fabs(w.get<double>() - v.get<double>()), 1e-9 * std::fabs(v.get<double>()))
+              << name << " " << key;
         else EXPECT_EQ(w, v) << name << " " << key;
       }
     }

@@ -115,9 +115,13 @@ TEST(BatchAccuracy, WithoutSwitchingDecisionsTheMetricsAgreeTo1e9) {
   double worst = 0.0;
   for (std::size_t i = 0; i < p.batch.size(); ++i) {
     const Metrics &b = p.batch[i], &s = p.scalar[i];
-    for (const auto& [x, y] : {std::pair{b.rms_error_rad, s.rms_error_rad}, {b.iae, s.iae}, {b.ise, s.ise},
-                               {b.control_rms_V, s.control_rms_V}, {b.max_abs_error_rad, s.max_abs_error_rad},
-                               {*b.u_hf_rms_V, *s.u_hf_rms_V}, {*b.u_tv_V_per_s, *s.u_tv_V_per_s}}) {
+    for (const auto& [x, y] : {std::pair{b.rms_error_rad, s.rms_error_rad},
+                               {b.iae, s.iae},
+                               {b.ise, s.ise},
+                               {b.control_rms_V, s.control_rms_V},
+                               {b.max_abs_error_rad, s.max_abs_error_rad},
+                               {*b.u_hf_rms_V, *s.u_hf_rms_V},
+                               {*b.u_tv_V_per_s, *s.u_tv_V_per_s}}) {
       EXPECT_LE(rel_diff(x, y), 1e-9) << "lane " << i;
       worst = std::max(worst, rel_diff(x, y));
     }
@@ -129,10 +133,10 @@ TEST(BatchAccuracy, WithoutSwitchingDecisionsTheMetricsAgreeTo1e9) {
 TEST(BatchAccuracy, SettlingWithinOneControlPeriod) {
   std::vector<Scenario> scs;
   for (int i = 0; i < 4; ++i)
-    scs.push_back(load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/step-disturbed.toml",
-                                     accuracy_lane(i, {"controller.i-nftsmc.switching=tanh",
-                                                       "controller.nftsmc-fixed.switching=tanh",
-                                                       "controller.smc.switching=tanh"})));
+    scs.push_back(load_scenario_file(
+        std::string(EOSTAB_SCENARIO_DIR) + "/step-disturbed.toml",
+        accuracy_lane(i, {"controller.i-nftsmc.switching=tanh", "controller.nftsmc-fixed.switching=tanh",
+                          "controller.smc.switching=tanh"})));
   const EnginePair p = accuracy_runs(scs);
   const double period = scs[0].simulation.control_period_s;
   for (std::size_t i = 0; i < p.batch.size(); ++i) {
@@ -148,10 +152,9 @@ TEST(BatchAccuracy, SignSwitchingHasTheSameDistribution) {
   // compared (KS, p > 0.05), and the per-run differences are printed.
   std::vector<Scenario> scs;
   for (int i = 0; i < 16; ++i)
-    scs.push_back(load_scenario_file(
-        std::string(EOSTAB_SCENARIO_DIR) + "/sine-disturbed.toml",
-        accuracy_lane(i, {"duration_s=6", "simulation.control_period_s=1e-3",
-                          "sensors.gyro_noise_density_rad_s_rtHz=1e-4"})));
+    scs.push_back(load_scenario_file(std::string(EOSTAB_SCENARIO_DIR) + "/sine-disturbed.toml",
+                                     accuracy_lane(i, {"duration_s=6", "simulation.control_period_s=1e-3",
+                                                       "sensors.gyro_noise_density_rad_s_rtHz=1e-4"})));
   const EnginePair p = accuracy_runs(scs);
   const std::size_t per = scs[0].controllers.size();
   for (std::size_t c = 0; c < per; ++c) {

@@ -118,8 +118,7 @@ std::string batch_coverage(const Scenario& sc, const ControllerSpec& spec) {
   return "";
 }
 
-std::string batch_compatible(const Scenario& a, const ControllerSpec& ca, const Scenario& b,
-                             const ControllerSpec& cb) {
+std::string batch_compatible(const Scenario& a, const ControllerSpec& ca, const Scenario& b, const ControllerSpec& cb) {
   const SimulationSpec &sa = a.simulation, &sb = b.simulation;
   if (sa.dt_s != sb.dt_s || sa.control_period_s != sb.control_period_s || sa.log_period_s != sb.log_period_s)
     return "a different step, control or log period";
@@ -136,7 +135,7 @@ std::string batch_compatible(const Scenario& a, const ControllerSpec& ca, const 
   if (!a.disturbances.empty() && (a.disturbances[0].frequency_rad_s != b.disturbances[0].frequency_rad_s ||
                                   a.disturbances[0].phase_rad != b.disturbances[0].phase_rad))
     return "a different disturbance frequency or phase";
-  const core::ControllerParams<double> &pa = ca.params, &pb = cb.params;
+  const core::ControllerParams<double>&pa = ca.params, &pb = cb.params;
   if (pa.kind != pb.kind) return "a different controller type";
   const bool oa = core::law_info(pa.kind).observer && pa.use_observer;
   const bool ob = core::law_info(pb.kind).observer && pb.use_observer;
@@ -181,8 +180,9 @@ void batch_reset(SimResult& result, const ControllerSpec& spec, std::size_t capa
 }
 
 std::vector<double>* batch_column(Trace& tr, int c) {
-  std::vector<double>* const cols[] = {&tr.t_s, &tr.theta_rad, &tr.theta_ref_rad, &tr.error_rad, &tr.omega_rad_s,
-                                       &tr.u_V, &tr.s,         &tr.d,             &tr.d_hat,     &tr.gamma};
+  std::vector<double>* const cols[] = {
+      &tr.t_s, &tr.theta_rad, &tr.theta_ref_rad, &tr.error_rad, &tr.omega_rad_s, &tr.u_V,
+      &tr.s,   &tr.d,         &tr.d_hat,         &tr.gamma};
   return cols[c];
 }
 
@@ -220,13 +220,13 @@ void batch_lane_constants(bd::Job& job, int l, const Scenario& sc, const Control
   const core::NftsmcParams<double>& c = p.nftsmc;
   k.alpha[l] = c.alpha;
   k.beta[l] = c.beta;
-  k.eq_coef[l] = c.beta * static_cast<double>(c.q) / static_cast<double>(c.p);             // βq/p
-  k.gh_coef[l] = static_cast<double>(c.g) / (c.alpha * static_cast<double>(c.h));          // g/(αh)
+  k.eq_coef[l] = c.beta * static_cast<double>(c.q) / static_cast<double>(c.p);     // βq/p
+  k.gh_coef[l] = static_cast<double>(c.g) / (c.alpha * static_cast<double>(c.h));  // g/(αh)
   k.epsilon[l] = c.epsilon;
   k.sigma_th[l] = c.sigma_threshold;
   k.gamma0[l] = c.f_rad_s2;
-  k.g_inf[l] = c.n_rad_s3 / c.k_per_s;          // N/k
-  k.g_decay[l] = std::exp(-c.k_per_s * dt);      // e^(-kT)
+  k.g_inf[l] = c.n_rad_s3 / c.k_per_s;       // N/k
+  k.g_decay[l] = std::exp(-c.k_per_s * dt);  // e^(-kT)
   const bool nft = batch_is_nftsmc(p.kind);
   k.c[l] = p.smc.c_per_s;
   k.k_sw[l] = p.smc.switching_gain;

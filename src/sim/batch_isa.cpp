@@ -42,12 +42,12 @@ eostab::batch_detail::BatchV2 _ZGVbN2v_cbrt(eostab::batch_detail::BatchV2);
 eostab::batch_detail::BatchV2 _ZGVbN2vv_pow(eostab::batch_detail::BatchV2, eostab::batch_detail::BatchV2);
 __attribute__((target("avx2"))) eostab::batch_detail::BatchV4 _ZGVdN4v_tanh(eostab::batch_detail::BatchV4);
 __attribute__((target("avx2"))) eostab::batch_detail::BatchV4 _ZGVdN4v_cbrt(eostab::batch_detail::BatchV4);
-__attribute__((target("avx2"))) eostab::batch_detail::BatchV4 _ZGVdN4vv_pow(eostab::batch_detail::BatchV4,
-                                                                             eostab::batch_detail::BatchV4);
+__attribute__((target("avx2")))
+eostab::batch_detail::BatchV4 _ZGVdN4vv_pow(eostab::batch_detail::BatchV4, eostab::batch_detail::BatchV4);
 __attribute__((target("avx512f"))) eostab::batch_detail::BatchV8 _ZGVeN8v_tanh(eostab::batch_detail::BatchV8);
 __attribute__((target("avx512f"))) eostab::batch_detail::BatchV8 _ZGVeN8v_cbrt(eostab::batch_detail::BatchV8);
-__attribute__((target("avx512f"))) eostab::batch_detail::BatchV8 _ZGVeN8vv_pow(eostab::batch_detail::BatchV8,
-                                                                                eostab::batch_detail::BatchV8);
+__attribute__((target("avx512f")))
+eostab::batch_detail::BatchV8 _ZGVeN8vv_pow(eostab::batch_detail::BatchV8, eostab::batch_detail::BatchV8);
 }
 
 namespace eostab::batch_detail {
@@ -104,7 +104,8 @@ struct BatchOps {
     for (int l = 0; l < W; ++l) acc &= m[l];
     return acc != 0;
   }
-  BATCH_INLINE static V fabs(V x) { return sel(x < 0.0, -x, x); }  // |x| (NaN stays NaN; -0 -> -0 as fabs's sign does not matter below)
+  // |x| (NaN stays NaN; -0 stays -0: only |x| > 0 and |x| <= bound are asked below)
+  BATCH_INLINE static V fabs(V x) { return sel(x < 0.0, -x, x); }
   // sign(x) in {-1, 0, +1}   (core::sign)
   BATCH_INLINE static V sign(V x) { return sel(x > 0.0, splat(1.0), sel(x < 0.0, splat(-1.0), splat(0.0))); }
   // core::is_finite: x == x && x != inf && x != -inf
@@ -172,9 +173,9 @@ BATCH_INLINE void batch_loop(Job& job) {
   const V ctl_a = O::load(k.ctl_a), ctl_b = O::load(k.ctl_b), limit_V = O::load(k.limit_V);
   const V ob_phi = O::load(k.ob_phi), ob_inv_gamma = O::load(k.ob_inv_gamma), ob_decay = O::load(k.ob_decay),
           ob_one_minus = O::load(k.ob_one_minus);
-  const V alpha = O::load(k.alpha), beta = O::load(k.beta), eq_coef = O::load(k.eq_coef),
-          gh_coef = O::load(k.gh_coef), epsilon = O::load(k.epsilon), sigma_th = O::load(k.sigma_th),
-          g_inf = O::load(k.g_inf), g_decay = O::load(k.g_decay);
+  const V alpha = O::load(k.alpha), beta = O::load(k.beta), eq_coef = O::load(k.eq_coef), gh_coef = O::load(k.gh_coef),
+          epsilon = O::load(k.epsilon), sigma_th = O::load(k.sigma_th), g_inf = O::load(k.g_inf),
+          g_decay = O::load(k.g_decay);
   const V c = O::load(k.c), k_sw = O::load(k.k_sw), lambda = O::load(k.lambda), layer = O::load(k.layer);
   const double dt = job.dt, half_dt = 0.5 * dt, sixth_dt = dt / 6.0;
   const std::int64_t n = job.n, m = job.m, r = job.r;
@@ -187,10 +188,10 @@ BATCH_INLINE void batch_loop(Job& job) {
     running += active[l] ? 1 : 0;
   }
   V x0 = O::load(k.x0), x1 = O::load(k.x1);
-  V u = zero;                                             // the voltage the amplifier applies
+  V u = zero;                                                     // the voltage the amplifier applies
   V gamma = job.law == Law::kINftsmc ? O::load(k.gamma0) : zero;  // γ(0) = F (I-NFTSMC), 0 (fixed gain)
-  V d_hat = zero, x2_prev = zero, u_prev = zero;          // the NDOB's state
-  V st_s = zero, st_gamma = zero, st_dhat = zero;         // the last control tick's status
+  V d_hat = zero, x2_prev = zero, u_prev = zero;                  // the NDOB's state
+  V st_s = zero, st_gamma = zero, st_dhat = zero;                 // the last control tick's status
   bool observer_started = false;
   const auto ext_scalar = [&](double t) noexcept { return std::sin(job.sine_w * t + job.sine_ph); };
   // D_ext(t) = 0 + A sin(ω t + φ)   (Plant::external_accel_rad_s2 for one sine from t = 0)
@@ -217,10 +218,11 @@ BATCH_INLINE void batch_loop(Job& job) {
         }
       }
       const V y_th = O::load(yth), y_om = O::load(yom);
-      const bool ref_bad = !core::is_finite(ref.theta_rad) || !core::is_finite(ref.omega_rad_s) ||
-                           !core::is_finite(ref.alpha_rad_s2);
+      const bool ref_bad =
+          !core::is_finite(ref.theta_rad) || !core::is_finite(ref.omega_rad_s) || !core::is_finite(ref.alpha_rad_s2);
       const M meas_ok = O::finite(y_th) & O::finite(y_om);
-      // D̂ (eq. 3, exact-ZOH): D_raw = (x2_k - φ x2_{k-1})/Γ - b u_{k-1}; D̂_k = e^(-lT) D̂_{k-1} + (1 - e^(-lT)) D_raw
+      // D̂ (eq. 3, exact-ZOH): D_raw = (x2_k - φ x2_{k-1})/Γ - b u_{k-1};
+      // D̂_k = e^(-lT) D̂_{k-1} + (1 - e^(-lT)) D_raw
       M ob_ok = meas_ok | ~meas_ok;  // all true
       if (job.observer) {
         if (!observer_started) {
@@ -235,7 +237,7 @@ BATCH_INLINE void batch_loop(Job& job) {
         }
         x2_prev = y_om;
       }
-      const V e = y_th - ref.theta_rad;       // e = x1 - xd
+      const V e = y_th - ref.theta_rad;        // e = x1 - xd
       const V e_dot = y_om - ref.omega_rad_s;  // ė = x2 - xd'
       V s, cmd, st_g = zero;
       if (job.law == Law::kSmc) {

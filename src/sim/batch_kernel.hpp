@@ -36,7 +36,7 @@ enum class Fric : int { kNone = 0, kCoulombTanh = 1, kCoulombSign = 2 };
 /// Per-lane constants (structure of arrays, kMaxLanes wide; lanes past
 /// `lanes` repeat lane 0 and are inactive from the start).
 struct LaneConstants {
-  double a[kMaxLanes], b[kMaxLanes], inv_j[kMaxLanes];   // true plant, eq. (1)-(2)
+  double a[kMaxLanes], b[kMaxLanes], inv_j[kMaxLanes];    // true plant, eq. (1)-(2)
   double tc[kMaxLanes], bv[kMaxLanes], phi_f[kMaxLanes];  // Coulomb, viscous, smoothing φ
   double sine_amp[kMaxLanes];                             // the one acceleration sine's amplitude
   double x0[kMaxLanes], x1[kMaxLanes];                    // initial θ, ω
