@@ -8,10 +8,13 @@
 //  * BatchMath::kVector with the sign switching of the paper: the same
 //    distribution of each metric over a small sweep (two-sample KS test).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -200,6 +203,20 @@ TEST(BatchEngine, EngineFlagValues) {
   EXPECT_EQ(e, Engine::kScalar);
   EXPECT_FALSE(parse_engine("Batch", e));
   EXPECT_EQ(engine_value_error("simd"), "expected scalar, batch or auto (got \"simd\")");
+  // The command line: the exact one-line error, exit status 2, nothing written.
+  const std::string out = (std::filesystem::temp_directory_path() / "eostab-batch-engine-flag").string();
+  std::filesystem::remove_all(out);
+  const std::string cmd = std::string(EOSTAB_CLI_PATH) + " sweep " + EOSTAB_SCENARIO_DIR +
+                          "/robustness.toml --engine simd --out " + out + " 2>&1";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string text;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, pipe) != nullptr) text += buf;
+  const int status = ::pclose(pipe);
+  EXPECT_EQ(text, "eostab: --engine: expected scalar, batch or auto (got \"simd\")\n");
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  EXPECT_FALSE(std::filesystem::exists(out));
   const int w = batch_lanes();
   EXPECT_TRUE(w == 2 || w == 4 || w == 8);
 }
