@@ -53,8 +53,9 @@ std::vector<tune::Parameter> params_arg(py::handle params) {
         if (r.size() != 2 && r.size() != 3)
           throw py::value_error("params[" + t + "]: expected (LOW, HIGH) or (LOW, HIGH, \"log\") (got " +
                                 std::string(py::repr(v)) + ")");
-        t += "=" + num(r[0].cast<double>()) + ":" + num(r[1].cast<double>());
-        if (r.size() == 3) t += ":" + r[2].cast<std::string>();
+        // Appended piece by piece: GCC 12's -Wrestrict misfires on "=" + std::string (its PR 105329).
+        t.append("=").append(num(r[0].cast<double>())).append(":").append(num(r[1].cast<double>()));
+        if (r.size() == 3) t.append(":").append(r[2].cast<std::string>());
       }
       texts.push_back(t);
     }
