@@ -44,7 +44,9 @@ namespace {
 // The widest the CPU runs, or fewer when EOSTAB_BATCH_LANES = 2 or 4 asks for
 // it (benchmarks of each W on one machine; a wider request is not honoured).
 int batch_lanes_once() noexcept {
-  const int cpu = __builtin_cpu_supports("avx512f") ? 8 : (__builtin_cpu_supports("avx2") ? 4 : 2);
+  const int cpu = !batch_detail::kWideLoops                 ? 2
+                  : __builtin_cpu_supports("avx512f") ? 8
+                  : (__builtin_cpu_supports("avx2") ? 4 : 2);
   const char* env = std::getenv("EOSTAB_BATCH_LANES");
   if (env == nullptr) return cpu;
   const std::string_view want(env);
@@ -294,9 +296,13 @@ void batch_run_group(const std::vector<BatchLane>& lanes, const std::vector<std:
       job.sensors[l] = &group->sensors.back();
     }
   }
+#if !defined(__clang__)
   if (w == 8) bd::run_w8(job);
   else if (w == 4) bd::run_w4(job);
   else bd::run_w2(job);
+#else
+  bd::run_w2(job);  // batch_lanes() is 2 in a clang build (kWideLoops)
+#endif
   for (int l = 0; l < job.lanes; ++l) {
     SimResult& res = out[idx[static_cast<std::size_t>(l)]];
     const bd::LaneOutcome& o = job.out[l];

@@ -40,6 +40,7 @@ extern "C" {
 eostab::batch_detail::BatchV2 _ZGVbN2v_tanh(eostab::batch_detail::BatchV2);
 eostab::batch_detail::BatchV2 _ZGVbN2v_cbrt(eostab::batch_detail::BatchV2);
 eostab::batch_detail::BatchV2 _ZGVbN2vv_pow(eostab::batch_detail::BatchV2, eostab::batch_detail::BatchV2);
+#if !defined(__clang__)  // kWideLoops (batch_kernel.hpp)
 __attribute__((target("avx2"))) eostab::batch_detail::BatchV4 _ZGVdN4v_tanh(eostab::batch_detail::BatchV4);
 __attribute__((target("avx2"))) eostab::batch_detail::BatchV4 _ZGVdN4v_cbrt(eostab::batch_detail::BatchV4);
 __attribute__((target("avx2")))
@@ -48,6 +49,7 @@ __attribute__((target("avx512f"))) eostab::batch_detail::BatchV8 _ZGVeN8v_tanh(e
 __attribute__((target("avx512f"))) eostab::batch_detail::BatchV8 _ZGVeN8v_cbrt(eostab::batch_detail::BatchV8);
 __attribute__((target("avx512f")))
 eostab::batch_detail::BatchV8 _ZGVeN8vv_pow(eostab::batch_detail::BatchV8, eostab::batch_detail::BatchV8);
+#endif
 }
 
 namespace eostab::batch_detail {
@@ -66,6 +68,7 @@ struct BatchTypes<2> {
   BATCH_INLINE static V cbrt(V x) { return _ZGVbN2v_cbrt(x); }
   BATCH_INLINE static V pow(V x, V y) { return _ZGVbN2vv_pow(x, y); }
 };
+#if !defined(__clang__)  // kWideLoops (batch_kernel.hpp)
 template <>
 struct BatchTypes<4> {
   using V = BatchV4;
@@ -82,6 +85,8 @@ struct BatchTypes<8> {
   BATCH_INLINE static V cbrt(V x) { return _ZGVeN8v_cbrt(x); }
   BATCH_INLINE static V pow(V x, V y) { return _ZGVeN8vv_pow(x, y); }
 };
+
+#endif
 
 template <int W>
 struct BatchOps {
@@ -380,7 +385,9 @@ BATCH_INLINE void batch_loop(Job& job) {
 }  // namespace
 
 void run_w2(Job& job) noexcept { batch_loop<2>(job); }
+#if !defined(__clang__)  // kWideLoops (batch_kernel.hpp)
 __attribute__((target("avx2"))) void run_w4(Job& job) noexcept { batch_loop<4>(job); }
 __attribute__((target("avx512f"))) void run_w8(Job& job) noexcept { batch_loop<8>(job); }
+#endif
 
 }  // namespace eostab::batch_detail

@@ -84,9 +84,22 @@ struct Job {
   LaneOutcome out[kMaxLanes]{};
 };
 
+/// Whether this build has the 4- and 8-lane loops. GCC builds them under
+/// target attributes; clang (the fuzzers' build) refuses a 32- or 64-byte
+/// vector argument to libmvec from a function not itself compiled for AVX
+/// ("changes the ABI"), and the kernel's always-inline helpers are not, so a
+/// clang build has the 2-lane (SSE2) loop only.
+#if defined(__clang__)
+inline constexpr bool kWideLoops = false;
+#else
+inline constexpr bool kWideLoops = true;
+#endif
+
 /// The loop for W lanes (batch_isa.cpp); returns nothing, fills job.out.
 void run_w2(Job& job) noexcept;
+#if !defined(__clang__)
 void run_w4(Job& job) noexcept;
 void run_w8(Job& job) noexcept;
+#endif
 
 }  // namespace eostab::batch_detail
