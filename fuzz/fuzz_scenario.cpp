@@ -11,8 +11,9 @@
 //     dt, periods whole multiples of dt, duration >= dt, valid motor
 //     constants, unique controller names, controller parameters that pass
 //     core::validate and the paper's constraints on p, q, g, h, ...);
-//  3. an accepted scenario simulates (a short prefix of every controller,
-//     up to 4 of them) without crashing, and its trace is well formed.
+//  3. an accepted single-axis scenario simulates (a short prefix of every
+//     controller, up to 4 of them) without crashing, and its trace is well
+//     formed (a two-axis one is loaded and checked, not simulated yet).
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -132,6 +133,9 @@ void check_invariants(const eostab::Scenario& sc) {
 }
 
 void check_simulation(const eostab::Scenario& sc) {
+  // A two-axis gimbal is loaded and checked above, but the single-axis
+  // simulator refuses it by design (docs/two-axis.md): not simulated here yet.
+  if (eostab::is_two_axis(sc)) return;
   eostab::Scenario prefix = sc;
   const std::int64_t steps = std::min<std::int64_t>(eostab::step_count(sc), 256);
   prefix.duration_s = static_cast<double>(steps) * sc.simulation.dt_s;
