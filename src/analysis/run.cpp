@@ -43,6 +43,24 @@ Metrics compute_metrics(const SimResult& result, const MetricsOptions& options) 
   return m;
 }
 
+void run_on_threads(unsigned n, const std::function<void()>& worker, std::atomic<std::size_t>& next,
+                    std::size_t count) {
+  if (n <= 1) {
+    worker();
+    return;
+  }
+  std::vector<std::thread> pool;
+  pool.reserve(n);
+  try {
+    for (unsigned t = 0; t < n; ++t) pool.emplace_back(worker);
+  } catch (...) {
+    next = count;  // the started workers stop taking work
+    for (auto& th : pool) th.join();
+    throw;
+  }
+  for (auto& th : pool) th.join();
+}
+
 unsigned run_threads(unsigned jobs, std::size_t controllers) noexcept {
   const unsigned n = jobs == 0 ? std::max(1u, std::thread::hardware_concurrency()) : jobs;
   return static_cast<unsigned>(std::max<std::size_t>(1, std::min<std::size_t>(n, controllers)));
@@ -83,21 +101,7 @@ ScenarioRun run_scenario(const Scenario& sc, const ScenarioRunOptions& options) 
       }
     }
   };
-  const unsigned n = run_threads(options.jobs, count);
-  if (n <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(n);
-    try {
-      for (unsigned t = 0; t < n; ++t) pool.emplace_back(worker);
-    } catch (...) {
-      next = count;
-      for (auto& th : pool) th.join();
-      throw;
-    }
-    for (auto& th : pool) th.join();
-  }
+  run_on_threads(run_threads(options.jobs, count), worker, next, count);
   if (error) std::rethrow_exception(error);
   return out;
 }

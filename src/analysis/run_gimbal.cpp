@@ -6,7 +6,6 @@
 #include <cmath>
 #include <exception>
 #include <mutex>
-#include <thread>
 
 #include "eostab/analysis/run_json.hpp"
 
@@ -67,21 +66,7 @@ GimbalScenarioRun run_gimbal_scenario(const Scenario& sc, unsigned jobs) {
       }
     }
   };
-  const unsigned n = run_threads(jobs, count);
-  if (n <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    pool.reserve(n);
-    try {
-      for (unsigned t = 0; t < n; ++t) pool.emplace_back(worker);
-    } catch (...) {
-      next = count;
-      for (auto& th : pool) th.join();
-      throw;
-    }
-    for (auto& th : pool) th.join();
-  }
+  run_on_threads(run_threads(jobs, count), worker, next, count);
   if (error) std::rethrow_exception(error);
   return out;
 }

@@ -1,6 +1,7 @@
 // eostab: run every controller of a scenario and compute its metrics.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -55,6 +56,11 @@ struct ScenarioRunOptions {
 
 /// Threads run_scenario uses for `controllers` controllers.
 [[nodiscard]] unsigned run_threads(unsigned jobs, std::size_t controllers) noexcept;
+/// `worker` on `n` threads (inline when n <= 1), joined; a thread that cannot
+/// start sets `next` to `count` (the running workers take no more work) and
+/// its exception is rethrown after the join. The workers' own errors are theirs.
+void run_on_threads(unsigned n, const std::function<void()>& worker, std::atomic<std::size_t>& next,
+                    std::size_t count);
 
 /// Samples the simulator allocates for one controller's trace.
 [[nodiscard]] std::uint64_t trace_samples(const Scenario& sc) noexcept;

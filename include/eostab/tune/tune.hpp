@@ -36,7 +36,7 @@ enum class Scale : int { kLinear = 0, kLog = 1 };
 
 /// One tuned key of the controller, with its search range.
 struct Parameter {
-  std::string key;  ///< a key of the controller's table, as `eostab list` shows it ("F", "angle_kp")
+  std::string key;  ///< a key of the controller's table, as `eostab list` shows it (e.g. "F")
   double low{0};
   double high{0};
   Scale scale{Scale::kLinear};  ///< kLog: searched uniformly in log(value) (gains spanning decades)
